@@ -43,9 +43,15 @@ target_include_directories(flex_robot PUBLIC robot/include)
 target_link_libraries(flex_robot PUBLIC flex_io flex_model flex_sim flex_control flex_design)
 flex_warnings(flex_robot)
 
+# The central node's protocol side (any transport) and its real-time cycle on Linux.
+add_library(flex_node STATIC node/src/node_core.cpp)
+target_include_directories(flex_node PUBLIC node/include)
+target_link_libraries(flex_node PUBLIC flex_control flex_common)
+flex_warnings(flex_node)
+
 add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp)
 target_include_directories(flex_closedloop PUBLIC closedloop/include)
-target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_hal_sim)
+target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim)
 flex_warnings(flex_closedloop)
 
 find_package(nlohmann_json 3 REQUIRED)

@@ -99,7 +99,37 @@ void ClosedLoop::reset_at_rest(const model::VectorJ& theta) {
 }
 
 void ClosedLoop::send_control(protocol::ControlCommand command, int target) {
-  pending_controls_.push_back({static_cast<std::uint8_t>(target), command, 0});
+  if (!node_ || !node_->send_control(command, target)) {
+    throw std::logic_error("closed loop: no simulated node, or its control queue is full");
+  }
+}
+
+fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
+                                const ClosedLoopOptions& options) {
+  const auto& joint = robot.config.joints.at(static_cast<std::size_t>(j));
+  const double tick_s = 1.0 / robot.config.joint_rate_hz;
+  const auto per_cycle = static_cast<std::uint32_t>(std::lround(robot.config.joint_rate_hz / robot.config.node_rate_hz));
+  fw::JointAppConfig c;
+  c.joint = j + 1;
+  c.classic = !options.bus.fd;
+  c.params = joint.torque_loop;
+  if (!options.torque_feedback) c.params.desired_motor_inertia_kgm2 = c.params.motor_inertia_kgm2;
+  c.state_period_ticks = per_cycle;
+  c.state_phase_ticks = 3 % per_cycle;  // the second tick of every cycle (after the start-up tick)
+  c.watchdog_ticks = 3 * per_cycle;     // three node cycles
+  c.heartbeat_ticks = 100 * per_cycle;
+  c.brake_engage_ticks = static_cast<std::uint32_t>(std::ceil(options.brake_engage_s / tick_s));
+  c.torque_limit_Nm = fw::TorqueQ::from_double(joint.joint_torque_limit_Nm);
+  c.torque_step_limit_Nm = fw::TorqueQ::from_double(params.torque_rate_limit_Nm_per_s * tick_s);
+  // Safe stop: local damping ~ critical for the scaled motor on its spring, sqrt(K B_theta).
+  c.safe_stop_damping_Nms_per_rad =
+      fw::DampingQ::from_double(std::sqrt(joint.torque_loop.stiffness_Nm_per_rad * c.params.desired_motor_inertia_kgm2));
+  c.speed_limit_rad_per_s = protocol::ThetaDotWire::from_double(1.5 * joint.speed_limit_rad_per_s);  // 1.5 x rated
+  fw::JointApp probe;
+  if (!fw::JointApp::create(c, probe)) {
+    throw std::invalid_argument("closed loop over CAN: joint " + joint.name + ": the board refuses its configuration");
+  }
+  return c;
 }
 
 void ClosedLoop::start_boards() {
@@ -108,147 +138,84 @@ void ClosedLoop::start_boards() {
     throw std::invalid_argument("closed loop over CAN: the protocol carries at most " + std::to_string(protocol::kMaxJoints) +
                                 " joints");
   }
-  const bool classic = !options_.bus.fd;
   bus_ = std::make_unique<hal::sim::SimBus>(options_.bus, n + 1);
   apps_.assign(static_cast<std::size_t>(n), fw::JointApp{});
-  for (int j = 0; j < n; ++j) {
-    const auto& joint = robot_.config.joints[static_cast<std::size_t>(j)];
-    fw::JointAppConfig c;
-    c.joint = j + 1;
-    c.classic = classic;
-    c.params = joint.torque_loop;
-    if (!options_.torque_feedback) c.params.desired_motor_inertia_kgm2 = c.params.motor_inertia_kgm2;
-    const auto per_cycle = static_cast<std::uint32_t>(ticks_per_cycle_);
-    c.state_period_ticks = per_cycle;
-    c.state_phase_ticks = 3 % per_cycle;  // the second tick of every cycle (after the start-up tick)
-    c.watchdog_ticks = 3 * per_cycle;     // three node cycles
-    c.heartbeat_ticks = 100 * per_cycle;
-    c.brake_engage_ticks = static_cast<std::uint32_t>(std::ceil(options_.brake_engage_s / tick_s_));
-    c.torque_limit_Nm = fw::TorqueQ::from_double(joint.joint_torque_limit_Nm);
-    c.torque_step_limit_Nm = fw::TorqueQ::from_double(params_.torque_rate_limit_Nm_per_s * tick_s_);
-    // Safe stop: local damping ~ critical for the scaled motor on its spring, sqrt(K B_theta).
-    c.safe_stop_damping_Nms_per_rad = fw::DampingQ::from_double(
-        std::sqrt(joint.torque_loop.stiffness_Nm_per_rad * c.params.desired_motor_inertia_kgm2));
-    c.speed_limit_rad_per_s = protocol::ThetaDotWire::from_double(1.5 * joint.speed_limit_rad_per_s);  // 1.5 x rated
-    if (!fw::JointApp::create(c, apps_[static_cast<std::size_t>(j)])) {
-      throw std::invalid_argument("closed loop over CAN: joint " + joint.name + ": the board refuses its configuration");
+  for (int j = 0; j < n; ++j) fw::JointApp::create(board_config(robot_, j, params_, options_), apps_[static_cast<std::size_t>(j)]);
+  node_ = std::make_unique<node::NodeCore>(node::NodeCoreOptions{n, options_.bus.fd});
+  joint_silent_.assign(static_cast<std::size_t>(n), false);
+  brake_request_.assign(static_cast<std::size_t>(n), false);
+  brake_since_s_.assign(static_cast<std::size_t>(n), 0.0);
+  external_ticks_ = 0;
+  if (options_.external_node) {
+    // The boards wait in boot for the real node; their spring-applied brakes hold from power-on.
+    for (int j = 0; j < n; ++j) {
+      brake_request_[static_cast<std::size_t>(j)] = true;
+      brake_since_s_[static_cast<std::size_t>(j)] = time_s() - options_.brake_engage_s;
+      plant_.set_brake(j, true);
     }
+    return;
   }
   // Start-up, outside the clock: the node's heartbeat, its first command (u = gbar), enable.
-  protocol::CanFrame frames[6];
-  int count = 0;
-  protocol::HeartbeatMsg hb;
-  hb.state = protocol::JointState::kEnabled;
-  hb.counter = heartbeat_counter_++;
-  frames[count++] = protocol::encode_node_heartbeat(hb);
-  protocol::CommandMsg cmd;
-  cmd.counter = command_counter_++;
-  for (int j = 0; j < n; ++j) cmd.u[j] = protocol::TorqueWire::from_double(controller_.u[j]);
-  if (classic) {
-    for (int g = 1; g <= (n + 2) / 3; ++g) frames[count++] = protocol::encode_command_part(cmd, g);
-  } else {
-    frames[count++] = protocol::encode_command(cmd);
-  }
-  frames[count++] = protocol::encode_control({0, protocol::ControlCommand::kEnable, control_counter_++});
+  node::NodeCore::Output start;
+  node_->start_running(theta_measured_, controller_.u, start);
   const model::VectorJ tau_rest = plant_.joint_torque();  // the springs carry gravity: enable is bumpless
   for (int j = 0; j < n; ++j) {
     fw::JointInputs in;
     in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
     in.tau_Nm = fw::TorqueQ::from_double(tau_rest[j]);
-    apps_[static_cast<std::size_t>(j)].tick(frames, count, in);
+    apps_[static_cast<std::size_t>(j)].tick(start.frames, start.count, in);
     if (apps_[static_cast<std::size_t>(j)].state() != protocol::JointState::kEnabled) {
       throw std::runtime_error("closed loop over CAN: a board did not enable at start-up");
     }
   }
-  node_inbox_ = protocol::NodeInbox(n, classic);
-  node_theta_ = theta_measured_;
-  node_theta_dot_.setZero(n);
-  missing_.assign(static_cast<std::size_t>(n), 0);
-  joint_silent_.assign(static_cast<std::size_t>(n), false);
-  brake_request_.assign(static_cast<std::size_t>(n), false);
-  brake_since_s_.assign(static_cast<std::size_t>(n), 0.0);
   for (int j = 0; j < n; ++j) plant_.set_brake(j, false);
-  pending_controls_.clear();
-  node_silent_ = false;
-  node_stats_ = {};
 }
 
 void ClosedLoop::bus_cycle() {
-  const int n = robot_.model.n;
   const double t0 = time_s();
-  ++node_stats_.cycles;
   // The node: the states that reached it by its cycle start.
   bus_->run_until(t0);
-  bool seen[protocol::kMaxJoints] = {};
-  protocol::CanFrame rx[hal::sim::SimBus::kQueueDepth];
-  for (int count; (count = bus_->receive(0, t0, rx, hal::sim::SimBus::kQueueDepth)) > 0;) {
-    for (int i = 0; i < count; ++i) {
-      const auto m = node_inbox_.receive(rx[i]);
-      if (m.kind != protocol::NodeInbox::Kind::kState) continue;
-      node_theta_[m.joint - 1] = m.state.theta.to_double();
-      node_theta_dot_[m.joint - 1] = m.state.theta_dot.to_double();
-      seen[m.joint - 1] = true;
-      ++node_stats_.states_received;
-    }
+  protocol::CanFrame rx[hal::sim::SimBus::kQueueDepth];  // the station's whole receive queue
+  const int count = bus_->receive(0, t0, rx, hal::sim::SimBus::kQueueDepth);
+  node::NodeCore::Output out;
+  node_->cycle(robot_.model, params_, controller_, rx, count, out);
+  for (int i = 0; i < out.count; ++i) bus_->send(0, out.frames[i], t0);
+  faulted_ = node_->stats().stopped;
+  for (int k = 0; k < ticks_per_cycle_; ++k) {
+    const double t_s = t0 + k * tick_s_;
+    bus_->run_until(t_s);
+    protocol::CanFrame board_rx[hal::sim::SimBus::kQueueDepth];
+    board_tick(
+        t_s,
+        [&](int j, const protocol::CanFrame*& frames) {
+          frames = board_rx;
+          return bus_->receive(j + 1, t_s, board_rx, hal::sim::SimBus::kQueueDepth);
+        },
+        [&](int j, const protocol::CanFrame& f) { bus_->send(j + 1, f, t_s); });
   }
-  bool stop_now = false;
-  if (node_stats_.cycles > 1) {  // the first cycle follows start-up: no state is due yet
-    for (int j = 0; j < n; ++j) {
-      int& missing = missing_[static_cast<std::size_t>(j)];
-      missing = seen[j] ? 0 : missing + 1;
-      if (!seen[j]) ++node_stats_.states_missing;
-      node_stats_.max_consecutive_missing = std::max(node_stats_.max_consecutive_missing, missing);
-      // One missing state is tolerated (a lost frame: the last one is used); two in a row mean a
-      // silent or late joint: noticed 3 cycles after its last state.
-      if (missing >= 2 && !node_stats_.stopped) {
-        stop_now = true;
-        node_stats_.stopped_for_joint = j + 1;
-      }
-    }
-  }
-  if (!node_silent_) {
-    for (const auto& c : pending_controls_) {
-      bus_->send(0, protocol::encode_control({c.target, c.command, control_counter_++}), t0);
-    }
-    pending_controls_.clear();
-    if (node_stats_.cycles % 100 == 0) {
-      protocol::HeartbeatMsg hb;
-      hb.state = node_stats_.stopped ? protocol::JointState::kFault : protocol::JointState::kEnabled;
-      hb.counter = heartbeat_counter_++;
-      bus_->send(0, protocol::encode_node_heartbeat(hb), t0);
-    }
-    if (!node_stats_.stopped && !stop_now) {
-      const control::Status status = control::compute(robot_.model, params_, controller_, node_theta_, node_theta_dot_);
-      if (status != control::Status::kOk) {
-        stop_now = true;
-        node_stats_.stopped_for_joint = 0;
-      } else {
-        protocol::CommandMsg cmd;
-        cmd.counter = command_counter_++;
-        for (int j = 0; j < n; ++j) cmd.u[j] = protocol::TorqueWire::from_double(controller_.u[j]);
-        if (options_.bus.fd) {
-          bus_->send(0, protocol::encode_command(cmd), t0);
-        } else {
-          for (int g = 1; g <= (n + 2) / 3; ++g) bus_->send(0, protocol::encode_command_part(cmd, g), t0);
-        }
-        ++node_stats_.commands_sent;
-      }
-    }
-    if (stop_now) {  // every joint to its safe state; the node goes quiet
-      bus_->send(0, protocol::encode_control({0, protocol::ControlCommand::kStop, control_counter_++}), t0);
-      node_stats_.stopped = true;
-      node_stats_.stop_cycle = node_stats_.cycles;
-    }
-  }
-  faulted_ = node_stats_.stopped;
-  for (int k = 0; k < ticks_per_cycle_; ++k) bus_joint_tick(t0 + k * tick_s_);
 }
 
-void ClosedLoop::bus_joint_tick(double t_s) {
+int ClosedLoop::external_tick(const protocol::CanFrame* rx, int count, protocol::CanFrame* tx, int max) {
+  if (!options_.can_bus || !options_.external_node) throw std::logic_error("closed loop: external_tick needs external_node");
+  int sent = 0;
+  const double t_s = time_s();
+  board_tick(
+      t_s,
+      [&](int, const protocol::CanFrame*& frames) {
+        frames = rx;
+        return count;
+      },
+      [&](int, const protocol::CanFrame& f) {
+        if (sent < max) tx[sent++] = f;
+      });
+  ++external_ticks_;
+  return sent;
+}
+
+template <typename Source, typename Sink>
+void ClosedLoop::board_tick(double t_s, Source&& source, Sink&& sink) {
   const int n = robot_.model.n;
   const model::VectorJ tau_true = plant_.joint_torque();
-  bus_->run_until(t_s);
-  protocol::CanFrame rx[hal::sim::SimBus::kQueueDepth];
   for (int j = 0; j < n; ++j) {
     const auto js = static_cast<std::size_t>(j);
     const double tau = options_.ideal_sensors ? tau_true[j] : sensors_[js].torque_Nm(tau_true[j]);
@@ -256,8 +223,9 @@ void ClosedLoop::bus_joint_tick(double t_s) {
     in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
     in.theta_dot = protocol::ThetaDotWire::from_double(theta_dot_estimate_[j]);
     in.tau_Nm = fw::TorqueQ::from_double(tau);
-    const int count = bus_->receive(j + 1, t_s, rx, hal::sim::SimBus::kQueueDepth);
-    const fw::JointOutputs out = apps_[js].tick(rx, count, in);
+    const protocol::CanFrame* frames = nullptr;
+    const int count = source(j, frames);
+    const fw::JointOutputs out = apps_[js].tick(frames, count, in);
     tau_m_[j] = out.motor_torque_Nm.to_double();
     u_applied_[j] = apps_[js].command_Nm().to_double();
     // The brake engages brake_engage_s after it was commanded (spring-applied: released by power).
@@ -265,7 +233,7 @@ void ClosedLoop::bus_joint_tick(double t_s) {
     brake_request_[js] = out.brake;
     plant_.set_brake(j, out.brake && t_s - brake_since_s_[js] >= options_.brake_engage_s - 1e-12);
     if (joint_silent_[js]) continue;
-    for (int i = 0; i < out.frame_count; ++i) bus_->send(j + 1, out.frames[i], t_s);
+    for (int i = 0; i < out.frame_count; ++i) sink(j, out.frames[i]);
   }
   advance_plant();
 }

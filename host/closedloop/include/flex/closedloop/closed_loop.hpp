@@ -22,6 +22,12 @@
 // 3 cycles of its last state), or a
 // failed gbar, makes it order every joint to a safe stop (control frame kStop) and go quiet.
 // From theta sampled to u applied this is again ~1.5 node cycles on average (1 ms + hold).
+// The node's side is flex/node/node_core.hpp, the same code `flexctl node` runs on SocketCAN.
+//
+// With external_node (and can_bus), the node is outside: the boards start in boot and wait for a
+// real node's heartbeat and enable, and frames come and go through external_tick() (one joint
+// tick: the frames delivered to every board, the frames the boards send). `flexctl
+// virtual-robot` puts this behind a SocketCAN interface.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +39,7 @@
 #include "flex/firmware/joint_app.hpp"
 #include "flex/firmware/torque_loop.hpp"
 #include "flex/hal/sim/sim_bus.hpp"
+#include "flex/node/node_core.hpp"
 #include "flex/robot/robot.hpp"
 #include "flex/sim/plant.hpp"
 #include "flex/sim/sensors.hpp"
@@ -53,16 +60,18 @@ struct ClosedLoopOptions {
   bool can_bus = false;
   hal::sim::SimBusConfig bus{};
   double brake_engage_s = 0.02;  // a spring-applied holding brake's engage time (estimate)
+  // The node is outside (a real interface): frames through external_tick (see above).
+  bool external_node = false;
 };
 
 // What the node saw on the bus (can_bus mode).
-struct NodeBusStats {
-  std::uint64_t cycles = 0, commands_sent = 0, states_received = 0, states_missing = 0;
-  int max_consecutive_missing = 0;
-  bool stopped = false;          // the node ordered a safe stop
-  int stopped_for_joint = 0;     // the joint it lost (0: its own law failed)
-  std::uint64_t stop_cycle = 0;  // the cycle in which it did
-};
+using NodeBusStats = node::NodeStats;
+
+// The joint-board application's configuration of joint index j (0-based) in this loop: its
+// torque loop, limits from the config and the params, state frame timing, watchdog (three node
+// cycles), brake and safe-stop damping. Throws std::invalid_argument if the board refuses it.
+fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
+                                const ClosedLoopOptions& options);
 
 // The delays this loop puts between theta and u, for the damping design's correction
 // (design::LoopCorrection; zero if params.loop_correction_mode is kNone).
@@ -103,17 +112,24 @@ class ClosedLoop {
   // can_bus mode: the boards, the bus, what the node saw; fault injection for tests.
   const fw::JointApp& board(int joint) const { return apps_.at(static_cast<std::size_t>(joint - 1)); }
   const hal::sim::SimBus& bus() const { return *bus_; }
-  const NodeBusStats& node_stats() const { return node_stats_; }
-  const protocol::FrameCounts& node_counts() const { return node_inbox_.counts(); }
-  void set_node_silent(bool silent) { node_silent_ = silent; }   // the node sends nothing
+  const NodeBusStats& node_stats() const { return node_->stats(); }
+  const protocol::FrameCounts& node_counts() const { return node_->counts(); }
+  void set_node_silent(bool silent) { node_->set_silent(silent); }   // the node sends nothing
   void set_joint_silent(int joint, bool silent) { joint_silent_.at(static_cast<std::size_t>(joint - 1)) = silent; }
   // Sends a control frame from the node (reset, enable ...) at the start of the next cycle.
   void send_control(protocol::ControlCommand command, int target = 0);
 
+  // external_node mode: one joint tick. rx reach every board; the boards' frames go to tx (up to
+  // max; returns how many). ticks_per_cycle() ticks make one node cycle.
+  int external_tick(const protocol::CanFrame* rx, int count, protocol::CanFrame* tx, int max);
+  int ticks_per_cycle() const { return ticks_per_cycle_; }
+  double tick_s() const { return tick_s_; }
+
  private:
   void advance_plant();
   void bus_cycle();
-  void bus_joint_tick(double t_s);
+  template <typename Source, typename Sink>
+  void board_tick(double t_s, Source&& source, Sink&& sink);
   void start_boards();
   void joint_tick();
   void sample_boards();
@@ -134,15 +150,10 @@ class ClosedLoop {
   // can_bus mode.
   std::unique_ptr<hal::sim::SimBus> bus_;
   std::vector<fw::JointApp> apps_;
-  protocol::NodeInbox node_inbox_{1, false};
-  model::VectorJ node_theta_, node_theta_dot_;
-  std::vector<int> missing_;
+  std::unique_ptr<node::NodeCore> node_;
   std::vector<bool> joint_silent_, brake_request_;
   std::vector<double> brake_since_s_;
-  std::vector<protocol::ControlMsg> pending_controls_;
-  bool node_silent_ = false;
-  NodeBusStats node_stats_;
-  std::uint8_t command_counter_ = 0, control_counter_ = 0, heartbeat_counter_ = 0;
+  std::uint64_t external_ticks_ = 0;
 };
 
 }  // namespace flex::closedloop

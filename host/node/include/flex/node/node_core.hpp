@@ -1,0 +1,100 @@
+// The central node's side of the CAN protocol, whatever carries the frames (the simulated bus,
+// SocketCAN): one call per node cycle with the frames that arrived since the last, out come the
+// frames to send. It gathers the joints' states, supervises them, computes u by the impedance law
+// (flex/control) and sends it. No allocation after construction; fixed-size frame buffers.
+//
+// Phases:
+//   starting  every cycle a node heartbeat (the boards leave boot for ready on it) and an idle
+//             command (u = 0, not applied by boards that are not enabled; it paces a lockstep
+//             plant). Once every joint has reported its state, the first real command
+//             u = gbar(theta) goes out, followed by enable: the boards start bumplessly.
+//   running   heartbeat every heartbeat_cycles, command every cycle. A joint whose state is
+//             missing missing_limit cycles in a row (2: within 3 cycles of its last state), or a
+//             failed law (gbar not converged), makes the node order every joint to a safe stop
+//             (control frame kStop) and go quiet: stopped.
+//   finished  finish(): disable for every joint (motor off, brake on) and one last command frame,
+//             so that a lockstep plant advances to apply it.
+#pragma once
+
+#include <cstdint>
+
+#include "flex/control/impedance_controller.hpp"
+#include "flex/protocol/codec.hpp"
+
+namespace flex::node {
+
+struct NodeCoreOptions {
+  int joints = 7;
+  bool fd = true;                        // the command as one FD frame, or as classic parts
+  int missing_limit = 2;                 // one lost state is tolerated: the last one is used
+  std::uint64_t heartbeat_cycles = 100;  // 100 ms at 1 kHz (the boards' heartbeat supervision)
+};
+
+enum class NodePhase : std::uint8_t { kStarting, kRunning, kStopped, kFinished };
+
+struct NodeStats {
+  std::uint64_t cycles = 0;  // running cycles (the simulator's count: from the first command on)
+  std::uint64_t commands_sent = 0, states_received = 0, states_missing = 0;
+  int max_consecutive_missing = 0;
+  bool stopped = false;          // the node ordered a safe stop
+  int stopped_for_joint = 0;     // the joint it lost (0: its own law failed)
+  std::uint64_t stop_cycle = 0;  // the running cycle in which it did
+  std::uint64_t starting_cycles = 0;
+};
+
+class NodeCore {
+ public:
+  static constexpr int kMaxFramesPerCycle = 16;
+  static constexpr int kMaxPendingControls = 8;
+  struct Output {
+    protocol::CanFrame frames[kMaxFramesPerCycle];
+    int count = 0;
+  };
+
+  // Throws std::invalid_argument for more joints than the protocol carries.
+  explicit NodeCore(const NodeCoreOptions& options);
+
+  // Skips the starting phase when the states are known already (the simulator's start-up
+  // outside the clock): heartbeat, the command u, enable; running from here.
+  void start_running(const model::VectorJ& theta, const model::VectorJ& u, Output& out);
+
+  // One node cycle: rx are the frames received since the last cycle. Appends to out.
+  void cycle(const model::Model& model, const control::ImpedanceParams& params, control::ControllerData& controller,
+             const protocol::CanFrame* rx, int count, Output& out);
+
+  // Ends the session: disable every joint (and a last command frame); finished.
+  void finish(Output& out);
+
+  // Queues a control frame (reset, enable ...) for the start of the next cycle; false if full.
+  bool send_control(protocol::ControlCommand command, int target = 0);
+  void set_silent(bool silent) { silent_ = silent; }  // sends nothing (fault injection)
+
+  NodePhase phase() const { return phase_; }
+  const NodeStats& stats() const { return stats_; }
+  const protocol::FrameCounts& counts() const { return inbox_.counts(); }
+  const model::VectorJ& theta() const { return theta_; }          // as last reported (wire formats)
+  const model::VectorJ& theta_dot() const { return theta_dot_; }
+  const model::VectorJ& tau() const { return tau_; }
+  bool all_reported() const;  // every joint has reported a state at least once
+
+ private:
+  void ingest(const protocol::CanFrame* rx, int count, bool* seen);
+  void push(const protocol::CanFrame& f, Output& out);
+  void push_heartbeat(Output& out);
+  void push_command(const model::VectorJ& u, Output& out);
+  void push_control(protocol::ControlCommand c, int target, Output& out);
+
+  NodeCoreOptions options_;
+  protocol::NodeInbox inbox_;
+  NodePhase phase_ = NodePhase::kStarting;
+  NodeStats stats_;
+  model::VectorJ theta_, theta_dot_, tau_, idle_u_;
+  int missing_[protocol::kMaxJoints] = {};
+  bool reported_[protocol::kMaxJoints] = {};
+  protocol::ControlMsg pending_[kMaxPendingControls];
+  int pending_count_ = 0;
+  bool silent_ = false;
+  std::uint8_t command_counter_ = 0, control_counter_ = 0, heartbeat_counter_ = 0;
+};
+
+}  // namespace flex::node

@@ -1,0 +1,157 @@
+#include "flex/node/node_core.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace flex::node {
+
+NodeCore::NodeCore(const NodeCoreOptions& options)
+    : options_(options), inbox_(std::clamp(options.joints, 1, protocol::kMaxJoints), !options.fd) {
+  if (options.joints < 1 || options.joints > protocol::kMaxJoints) {
+    throw std::invalid_argument("node: the protocol carries 1 to " + std::to_string(protocol::kMaxJoints) + " joints, not " +
+                                std::to_string(options.joints));
+  }
+  if (options.missing_limit < 1 || options.heartbeat_cycles < 1) {
+    throw std::invalid_argument("node: missing_limit and heartbeat_cycles must be at least 1");
+  }
+  for (model::VectorJ* v : {&theta_, &theta_dot_, &tau_, &idle_u_}) v->setZero(options.joints);
+}
+
+bool NodeCore::all_reported() const {
+  return std::all_of(reported_, reported_ + options_.joints, [](bool r) { return r; });
+}
+
+void NodeCore::push(const protocol::CanFrame& f, Output& out) {
+  if (out.count < kMaxFramesPerCycle) out.frames[out.count++] = f;
+}
+
+void NodeCore::push_heartbeat(Output& out) {
+  protocol::HeartbeatMsg hb;
+  hb.state = phase_ == NodePhase::kStopped ? protocol::JointState::kFault : protocol::JointState::kEnabled;
+  hb.counter = heartbeat_counter_++;
+  push(protocol::encode_node_heartbeat(hb), out);
+}
+
+void NodeCore::push_command(const model::VectorJ& u, Output& out) {
+  protocol::CommandMsg cmd;
+  cmd.counter = command_counter_++;
+  for (int j = 0; j < options_.joints; ++j) cmd.u[j] = protocol::TorqueWire::from_double(u[j]);
+  if (options_.fd) {
+    push(protocol::encode_command(cmd), out);
+  } else {
+    for (int g = 1; g <= (options_.joints + 2) / 3; ++g) push(protocol::encode_command_part(cmd, g), out);
+  }
+  ++stats_.commands_sent;
+}
+
+void NodeCore::push_control(protocol::ControlCommand c, int target, Output& out) {
+  push(protocol::encode_control({static_cast<std::uint8_t>(target), c, control_counter_++}), out);
+}
+
+bool NodeCore::send_control(protocol::ControlCommand command, int target) {
+  if (pending_count_ >= kMaxPendingControls) return false;
+  pending_[pending_count_++] = {static_cast<std::uint8_t>(target), command, 0};
+  return true;
+}
+
+void NodeCore::start_running(const model::VectorJ& theta, const model::VectorJ& u, Output& out) {
+  theta_ = theta;
+  theta_dot_.setZero();
+  std::fill(reported_, reported_ + options_.joints, true);
+  push_heartbeat(out);
+  push_command(u, out);
+  push_control(protocol::ControlCommand::kEnable, 0, out);
+  phase_ = NodePhase::kRunning;
+  stats_ = {};  // the start-up command is outside the cycles
+  std::fill(missing_, missing_ + options_.joints, 0);
+}
+
+void NodeCore::ingest(const protocol::CanFrame* rx, int count, bool* seen) {
+  for (int i = 0; i < count; ++i) {
+    const auto m = inbox_.receive(rx[i]);
+    if (m.kind != protocol::NodeInbox::Kind::kState) continue;
+    const int j = m.joint - 1;
+    theta_[j] = m.state.theta.to_double();
+    theta_dot_[j] = m.state.theta_dot.to_double();
+    tau_[j] = m.state.tau.to_double();
+    seen[j] = reported_[j] = true;
+    ++stats_.states_received;
+  }
+}
+
+void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& params,
+                     control::ControllerData& controller, const protocol::CanFrame* rx, int count, Output& out) {
+  bool seen[protocol::kMaxJoints] = {};
+  ingest(rx, count, seen);
+  if (phase_ == NodePhase::kFinished) return;
+  const auto flush_controls = [&] {
+    for (int i = 0; i < pending_count_; ++i) push_control(pending_[i].command, pending_[i].target, out);
+    pending_count_ = 0;
+  };
+  if (phase_ == NodePhase::kStarting) {
+    ++stats_.starting_cycles;
+    if (silent_) return;
+    flush_controls();
+    push_heartbeat(out);
+    if (!all_reported()) {
+      push_command(idle_u_, out);
+      --stats_.commands_sent;  // idle commands are not counted as control commands
+      return;
+    }
+    if (control::compute(model, params, controller, theta_, theta_dot_) != control::Status::kOk) {
+      push_command(idle_u_, out);  // no law yet: stay starting, the boards stay ready
+      --stats_.commands_sent;
+      return;
+    }
+    push_command(controller.u, out);
+    push_control(protocol::ControlCommand::kEnable, 0, out);
+    phase_ = NodePhase::kRunning;
+    const std::uint64_t starting = stats_.starting_cycles;
+    stats_ = {};
+    stats_.starting_cycles = starting;
+    return;
+  }
+  ++stats_.cycles;
+  bool stop_now = false;
+  if (stats_.cycles > 1) {  // the first cycle follows start-up: no state is due yet
+    for (int j = 0; j < options_.joints; ++j) {
+      missing_[j] = seen[j] ? 0 : missing_[j] + 1;
+      if (!seen[j]) ++stats_.states_missing;
+      stats_.max_consecutive_missing = std::max(stats_.max_consecutive_missing, missing_[j]);
+      if (missing_[j] >= options_.missing_limit && !stats_.stopped) {
+        stop_now = true;
+        stats_.stopped_for_joint = j + 1;
+      }
+    }
+  }
+  if (silent_) return;
+  flush_controls();
+  if (stats_.cycles % options_.heartbeat_cycles == 0) push_heartbeat(out);
+  if (phase_ == NodePhase::kRunning && !stop_now) {
+    if (control::compute(model, params, controller, theta_, theta_dot_) != control::Status::kOk) {
+      stop_now = true;
+      stats_.stopped_for_joint = 0;
+    } else {
+      push_command(controller.u, out);
+    }
+  }
+  if (stop_now) {  // every joint to its safe state; the node goes quiet
+    push_control(protocol::ControlCommand::kStop, 0, out);
+    stats_.stopped = true;
+    stats_.stop_cycle = stats_.cycles;
+    phase_ = NodePhase::kStopped;
+  }
+}
+
+void NodeCore::finish(Output& out) {
+  if (phase_ == NodePhase::kFinished) return;
+  if (!silent_) {
+    push_control(protocol::ControlCommand::kDisable, 0, out);
+    push_command(idle_u_, out);
+    --stats_.commands_sent;
+  }
+  phase_ = NodePhase::kFinished;
+}
+
+}  // namespace flex::node
