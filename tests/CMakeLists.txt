@@ -47,3 +47,17 @@ set_tests_properties("cli: flexctl bus-budget and dbc" PROPERTIES LABELS unit)
 flex_test(test_sim_bus unit SOURCES unit/test_sim_bus.cpp LIBS flex_hal_sim)
 add_test(NAME "cli: flexctl sim over CAN" COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_can_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
+
+# The node's protocol side against the virtual robot in process (lockstep).
+flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop flex_node)
+
+# The whole robot across a real kernel CAN stack: node and virtual robot on vcan, in User-Mode
+# Linux where this kernel has no vcan (tests/socketcan/vcan_robot.sh). Function, not timing.
+# Not under the sanitizers: ASan's shadow memory does not fit a small UML guest.
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  add_test(NAME "socketcan: node and virtual-robot over vcan, lockstep, 10 s of robot time"
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/socketcan/vcan_robot.sh $<TARGET_FILE:flexctl>
+                   ${CMAKE_CURRENT_BINARY_DIR}/vcan-run 10)
+  set_tests_properties("socketcan: node and virtual-robot over vcan, lockstep, 10 s of robot time"
+                       PROPERTIES LABELS socketcan RUN_SERIAL TRUE TIMEOUT 600)
+endif()

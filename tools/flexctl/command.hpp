@@ -15,5 +15,6 @@ void add_model_command(CLI::App& app, Action& action);
 void add_design_command(CLI::App& app, Action& action);
 void add_sim_command(CLI::App& app, Action& action);
 void add_bus_commands(CLI::App& app, Action& action);  // dbc, bus-budget
+void add_node_commands(CLI::App& app, Action& action);  // node, virtual-robot
 
 }  // namespace flex::cli

@@ -45,6 +45,12 @@ void NodeCore::push_command(const model::VectorJ& u, Output& out) {
   ++stats_.commands_sent;
 }
 
+// u = 0: not applied by boards that are not enabled; not counted as a control command.
+void NodeCore::push_idle_command(Output& out) {
+  push_command(idle_u_, out);
+  --stats_.commands_sent;
+}
+
 void NodeCore::push_control(protocol::ControlCommand c, int target, Output& out) {
   push(protocol::encode_control({static_cast<std::uint8_t>(target), c, control_counter_++}), out);
 }
@@ -95,13 +101,11 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
     flush_controls();
     push_heartbeat(out);
     if (!all_reported()) {
-      push_command(idle_u_, out);
-      --stats_.commands_sent;  // idle commands are not counted as control commands
+      push_idle_command(out);
       return;
     }
     if (control::compute(model, params, controller, theta_, theta_dot_) != control::Status::kOk) {
-      push_command(idle_u_, out);  // no law yet: stay starting, the boards stay ready
-      --stats_.commands_sent;
+      push_idle_command(out);  // no law yet: stay starting, the boards stay ready
       return;
     }
     push_command(controller.u, out);
@@ -142,14 +146,16 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
     stats_.stop_cycle = stats_.cycles;
     phase_ = NodePhase::kStopped;
   }
+  if (phase_ == NodePhase::kStopped && options_.pace_when_stopped) {
+    push_idle_command(out);
+  }
 }
 
 void NodeCore::finish(Output& out) {
   if (phase_ == NodePhase::kFinished) return;
   if (!silent_) {
     push_control(protocol::ControlCommand::kDisable, 0, out);
-    push_command(idle_u_, out);
-    --stats_.commands_sent;
+    push_idle_command(out);
   }
   phase_ = NodePhase::kFinished;
 }

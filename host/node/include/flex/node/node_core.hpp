@@ -28,6 +28,9 @@ struct NodeCoreOptions {
   bool fd = true;                        // the command as one FD frame, or as classic parts
   int missing_limit = 2;                 // one lost state is tolerated: the last one is used
   std::uint64_t heartbeat_cycles = 100;  // 100 ms at 1 kHz (the boards' heartbeat supervision)
+  // Stopped, the node still sends an idle command each cycle (boards in safe stop or fault ignore
+  // it) so that a lockstep plant keeps advancing its time through the safe reaction.
+  bool pace_when_stopped = false;
 };
 
 enum class NodePhase : std::uint8_t { kStarting, kRunning, kStopped, kFinished };
@@ -82,6 +85,7 @@ class NodeCore {
   void push(const protocol::CanFrame& f, Output& out);
   void push_heartbeat(Output& out);
   void push_command(const model::VectorJ& u, Output& out);
+  void push_idle_command(Output& out);
   void push_control(protocol::ControlCommand c, int target, Output& out);
 
   NodeCoreOptions options_;

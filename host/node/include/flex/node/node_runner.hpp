@@ -1,0 +1,124 @@
+// The central node on a real CAN port at its rate: absolute-deadline wake-ups (Pacer), SCHED_FIFO
+// and mlockall when permitted, per cycle: read every frame that arrived, wait for missing states
+// until the gather deadline, run NodeCore (states, supervision, the law), send. At the end the
+// boards are disabled (brakes on) and a summary is returned. A template over the port
+// (hal::CanPort plus wait_readable(timeout_s)): SocketCAN on Linux.
+#pragma once
+
+#include <algorithm>
+#include <csignal>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "flex/node/node_core.hpp"
+#include "flex/node/realtime.hpp"
+
+namespace flex::node {
+
+struct NodeRunOptions {
+  double duration_s = 10.0;  // wall time, starting phase included
+  RealtimeRequest realtime{};
+  // After its wake-up the node waits at most this fraction of a period for states not yet in
+  // (a late joint); then it uses what it has (one missing state is tolerated by NodeCore).
+  double gather_fraction = 0.5;
+  double start_timeout_s = 5.0;  // no joint state within this: give up (nothing enabled)
+  // Lockstep with a virtual robot that advances per command (`flexctl virtual-robot --lockstep`):
+  // each cycle waits for every joint's state (up to lockstep_timeout_s of wall time) before it
+  // computes, so the loop is deterministic however slow the machine; the rate is at most the
+  // configured one (the Pacer still paces), and durations count cycles.
+  bool lockstep = false;
+  double lockstep_timeout_s = 1.0;
+  const volatile std::sig_atomic_t* stop = nullptr;  // set by a signal handler: end early
+};
+
+struct NodeRunSummary {
+  std::uint64_t cycles = 0, starting_cycles = 0, deadline_misses = 0, skipped_periods = 0;
+  std::uint64_t frames_sent = 0, frames_received = 0, frames_rejected = 0, send_failures = 0;
+  std::uint64_t states_missing = 0, commands_sent = 0;
+  int max_consecutive_missing = 0;
+  bool started = false, stopped = false;
+  int stopped_for_joint = 0;
+  double tip_error_m = 0.0, max_tip_error_m = 0.0;  // |x(theta) - x_d| while running
+  double lateness_median_s = 0.0, lateness_p99_s = 0.0, lateness_max_s = 0.0;
+  RealtimeResult realtime;
+};
+
+// How many state frames of the joints a frame set holds (by identifier; NodeCore decodes them).
+inline int count_state_frames(const protocol::CanFrame* rx, int count, bool fd, int joints) {
+  int n = 0;
+  for (int i = 0; i < count; ++i) {
+    const std::uint32_t id = rx[i].id;
+    const std::uint32_t base = fd ? protocol::kStateLayout.base_id : protocol::kStateBLayout.base_id;  // classic: the B half completes
+    if (id > base && id <= base + static_cast<std::uint32_t>(joints)) ++n;
+  }
+  return n;
+}
+
+template <typename Port>
+NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParams& params, Port& port,
+                        const NodeCoreOptions& core_options, const NodeRunOptions& options) {
+  constexpr int kMaxRx = 64;
+  NodeRunSummary s;
+  NodeCore core(core_options);
+  control::ControllerData controller(model);
+  const double period_s = params.period_s;
+  const auto total_cycles = static_cast<std::uint64_t>(std::llround(options.duration_s / period_s));
+  LatenessStats lateness(static_cast<std::size_t>(total_cycles) + 16);
+  s.realtime = enter_realtime(options.realtime);
+  Pacer pacer(period_s);
+  protocol::CanFrame rx[kMaxRx];
+  NodeCore::Output out;
+  const auto send_all = [&] {
+    for (int i = 0; i < out.count; ++i) {
+      if (!port.send(out.frames[i])) ++s.send_failures;
+    }
+    out.count = 0;
+  };
+  pacer.start();
+  const double started_at_s = monotonic_now_s();
+  for (std::uint64_t k = 0; k < total_cycles; ++k) {
+    if (options.stop != nullptr && *options.stop) break;
+    lateness.add(pacer.wait());
+    int count = port.receive(rx, kMaxRx);
+    const bool starting = core.phase() == NodePhase::kStarting;
+    if (core.phase() == NodePhase::kRunning || (options.lockstep && starting && k > 0)) {
+      const double gather_until = options.lockstep ? monotonic_now_s() + options.lockstep_timeout_s
+                                                   : pacer.deadline_s() + options.gather_fraction * period_s;
+      while (count < kMaxRx && count_state_frames(rx, count, core_options.fd, core_options.joints) < core_options.joints) {
+        const double left = gather_until - monotonic_now_s();
+        if (left <= 0.0 || !port.wait_readable(left)) break;
+        count += port.receive(rx + count, kMaxRx - count);
+      }
+    }
+    s.frames_received += static_cast<std::uint64_t>(count);
+    core.cycle(model, params, controller, rx, count, out);
+    send_all();
+    if (core.phase() == NodePhase::kRunning) {
+      s.started = true;
+      s.tip_error_m = controller.pose_error.head<3>().norm();
+      s.max_tip_error_m = std::max(s.max_tip_error_m, s.tip_error_m);
+    }
+    if (core.phase() == NodePhase::kStarting && monotonic_now_s() - started_at_s > options.start_timeout_s) break;
+  }
+  core.finish(out);
+  send_all();
+  const NodeStats& st = core.stats();
+  s.cycles = st.cycles;
+  s.starting_cycles = st.starting_cycles;
+  s.commands_sent = st.commands_sent;
+  s.states_missing = st.states_missing;
+  s.max_consecutive_missing = st.max_consecutive_missing;
+  s.stopped = st.stopped;
+  s.stopped_for_joint = st.stopped_for_joint;
+  s.frames_sent = port.status().sent;
+  s.frames_rejected = core.counts().total_rejected();
+  s.deadline_misses = pacer.deadline_misses();
+  s.skipped_periods = pacer.skipped_periods();
+  s.lateness_median_s = lateness.median_s();
+  s.lateness_p99_s = lateness.percentile_s(99.0);
+  s.lateness_max_s = lateness.max_s();
+  return s;
+}
+
+}  // namespace flex::node

@@ -1,0 +1,110 @@
+#!/usr/bin/env python3
+"""Checks a vcan run of `flexctl node` against `flexctl virtual-robot --lockstep`.
+
+The candump -L trace: between two consecutive commands (0x020, CAN FD) every joint's state
+(0x101 ... 0x107) appears exactly once, in every cycle of the session; the JSON summaries: no
+frame rejected, no state missing, the node never stopped, the pose held within the tolerance, at
+least DURATION seconds of robot time.
+"""
+import argparse
+import json
+import re
+import sys
+
+LINE = re.compile(r"^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]{3,8})(##?)([0-9A-Fa-f]*)$")
+COMMAND_ID, STATE_BASE, JOINTS = 0x020, 0x100, 7
+
+
+def read_trace(path):
+    frames = []
+    with open(path) as f:
+        for n, line in enumerate(f, 1):
+            line = line.strip()
+            if not line:
+                continue
+            m = LINE.match(line)
+            if not m:
+                raise SystemExit(f"{path}:{n}: not a candump -L line: {line!r}")
+            frames.append((float(m.group(1)), int(m.group(3), 16), m.group(4) == "##"))
+    return frames
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--trace", required=True)
+    ap.add_argument("--node", required=True)
+    ap.add_argument("--robot", required=True)
+    ap.add_argument("--duration", type=float, required=True)
+    ap.add_argument("--tolerance-m", type=float, default=1e-3)
+    ap.add_argument("--out", required=True)
+    a = ap.parse_args()
+
+    failures = []
+    def expect(ok, what):
+        if not ok:
+            failures.append(what)
+
+    node = json.loads(open(a.node).read().strip().splitlines()[-1])
+    robot = json.loads(open(a.robot).read().strip().splitlines()[-1])
+    frames = read_trace(a.trace)
+
+    # Cycles: the intervals between consecutive command frames, from the first command after
+    # which every joint reports, to the last one.
+    commands = [i for i, f in enumerate(frames) if f[1] == COMMAND_ID]
+    intervals = list(zip(commands, commands[1:]))
+    states_per_interval = []
+    for lo, hi in intervals:
+        ids = [frames[i][1] for i in range(lo + 1, hi)]
+        states_per_interval.append(sorted(i - STATE_BASE for i in ids if STATE_BASE < i <= STATE_BASE + JOINTS))
+    full = list(range(1, JOINTS + 1))
+    first = next((k for k, s in enumerate(states_per_interval) if s == full), None)
+    expect(first is not None, "no cycle with the states of every joint")
+    irregular = []
+    if first is not None:
+        # The last interval holds the session end (disable); the one after the robot's last cycle
+        # may be cut short.
+        for k in range(first, len(states_per_interval) - 1):
+            if states_per_interval[k] != full:
+                irregular.append(k)
+    expect(not irregular, f"{len(irregular)} cycles without exactly one state per joint (first: {irregular[:5]})")
+    expect(all(f[2] for f in frames if f[1] == COMMAND_ID or STATE_BASE < f[1] <= STATE_BASE + JOINTS),
+           "a command or state frame that is not CAN FD")
+    sent = node.get("frames_sent", 0) + robot.get("frames_sent", 0)
+    expect(len(frames) == sent, f"the trace holds {len(frames)} frames, node and robot sent {sent}")
+    expect(len(commands) == robot.get("commands_received"),
+           f"the trace holds {len(commands)} commands, the robot received {robot.get('commands_received')}")
+    checked_cycles = 0 if first is None else len(states_per_interval) - 1 - first
+
+    expect(node.get("started") is True, "the node never started the robot")
+    expect(node.get("stopped") is False, f"the node stopped the robot (joint {node.get('stopped_for_joint')})")
+    expect(node.get("frames_rejected") == 0, f"node rejected {node.get('frames_rejected')} frames")
+    expect(node.get("states_missing") == 0, f"node missed {node.get('states_missing')} states")
+    expect(robot.get("frames_rejected") == 0, f"boards rejected {robot.get('frames_rejected')} frames")
+    expect(robot.get("irregular_cycles") == 0, f"{robot.get('irregular_cycles')} robot cycles without one whole command")
+    expect(robot.get("robot_time_s", 0) >= a.duration - 1e-9, f"robot time {robot.get('robot_time_s')} s < {a.duration} s")
+    expect(robot.get("max_tip_error_m", 1) <= a.tolerance_m, f"tip moved {robot.get('max_tip_error_m')} m > {a.tolerance_m} m")
+    expect(node.get("max_tip_error_m", 1) <= a.tolerance_m, f"node's tip error {node.get('max_tip_error_m')} m > {a.tolerance_m} m")
+    expect(all(b["state"] != 4 and b["fault"] == 0 for b in robot.get("boards", [])), "a board ended in fault")
+
+    result = {
+        "passed": not failures,
+        "failures": failures,
+        "trace_frames": len(frames),
+        "trace_commands": len(commands),
+        "checked_cycles": checked_cycles,
+        "robot_time_s": robot.get("robot_time_s"),
+        "robot_max_tip_error_m": robot.get("max_tip_error_m"),
+        "node_max_tip_error_m": node.get("max_tip_error_m"),
+        "node_frames_rejected": node.get("frames_rejected"),
+        "boards_frames_rejected": robot.get("frames_rejected"),
+        "node_cycles": node.get("cycles"),
+        "node_deadline_misses": node.get("deadline_misses"),
+    }
+    with open(a.out, "w") as f:
+        json.dump(result, f, indent=1)
+    print(json.dumps(result))
+    return 0 if not failures else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,114 @@
+#!/bin/sh
+# The whole robot, simulated, across a real kernel CAN stack: `flexctl virtual-robot --lockstep`
+# (plant + 7 joint boards) against `flexctl node` on vcan0 (mtu 72, CAN FD), for DURATION seconds
+# of robot time, while `candump -L` records the bus to a tmpfs. Then check_vcan_run.py checks the
+# trace and both JSON summaries: the pose held, the expected frames in every cycle, none rejected.
+#
+#   vcan_robot.sh FLEXCTL OUTDIR [DURATION_S] [CONFIG]
+#
+# Where this machine's kernel offers vcan (root, module vcan), it runs here directly; otherwise it
+# boots User-Mode Linux (Debian user-mode-linux; modules can, can-raw, can-dev, vcan from
+# /usr/lib/uml/modules) with the host filesystem as its root and runs itself inside as init. A
+# kernel in user space is not real time: this asserts function, not timing.
+set -eu
+
+if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
+  # --- inside the UML guest (PID 1) or directly on a vcan-capable host ---
+  export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+  OUT="$FLEX_OUT"
+  if [ "$$" = 1 ]; then
+    mount -t proc proc /proc
+    mount -t sysfs sys /sys
+    KV=$(uname -r)
+    M=/usr/lib/uml/modules/$KV/kernel
+    for mod in net/can/can.ko net/can/can-raw.ko drivers/net/can/dev/can-dev.ko drivers/net/can/vcan.ko; do
+      insmod "$M/$mod"
+    done
+    IFACE=vcan0
+    SHM="$OUT/guest-tmpfs"
+    mkdir -p "$SHM"
+    mount -t tmpfs tmpfs "$SHM"
+  else
+    IFACE=${FLEX_IFACE:-flexvcan0}
+    SHM=$(mktemp -d /dev/shm/flexvcan.XXXXXX)
+  fi
+  run() {
+    ip link add dev "$IFACE" type vcan 2>/dev/null || true
+    ip link set "$IFACE" mtu 72
+    ip link set up "$IFACE"
+    sysctl -qw net.core.rmem_max=33554432 2>/dev/null || true
+    # A large receive buffer: candump must not drop frames when the guest is busy.
+    candump -L -r 16777216 "$IFACE" > "$SHM/trace.log" &
+    DUMP=$!
+    sleep 0.3
+    CFG=""
+    [ -n "${FLEX_CONFIG:-}" ] && CFG="--config $FLEX_CONFIG"
+    # The robot runs a little longer than the node, so the node's session end (disable) ends it.
+    "$FLEX_CTL" virtual-robot --iface "$IFACE" --lockstep --duration "$(awk "BEGIN{print $FLEX_DURATION + 1}")" $CFG \
+      > "$SHM/robot.json" 2> "$SHM/robot.err" &
+    ROBOT=$!
+    sleep 0.5
+    # The node's wall-clock duration: the robot's time plus the start-up cycles.
+    "$FLEX_CTL" node --iface "$IFACE" --lockstep --duration "$(awk "BEGIN{print $FLEX_DURATION + 0.05}")" $CFG \
+      > "$SHM/node.json" 2> "$SHM/node.err" || echo "node exit $?" >> "$SHM/node.err"
+    wait $ROBOT || echo "robot exit $?" >> "$SHM/robot.err"
+    # candump may lag behind on a slow guest (its socket buffer is large): wait until the trace
+    # stops growing, then end it with SIGINT (it flushes and exits cleanly).
+    last=-1
+    for _ in $(seq 60); do
+      size=$(stat -c %s "$SHM/trace.log")
+      [ "$size" = "$last" ] && break
+      last=$size
+      sleep 0.5
+    done
+    kill -INT $DUMP 2>/dev/null || true
+    wait $DUMP 2>/dev/null || true
+    cp "$SHM/node.json" "$SHM/node.err" "$SHM/robot.json" "$SHM/robot.err" "$OUT/"
+    gzip -c "$SHM/trace.log" > "$OUT/trace.log.gz"
+    /usr/bin/python3 "$FLEX_CHECK" --trace "$SHM/trace.log" --node "$OUT/node.json" --robot "$OUT/robot.json" \
+      --duration "$FLEX_DURATION" --out "$OUT/result.json" > "$OUT/check.txt" 2>&1
+    echo $? > "$OUT/check.rc"
+  }
+  run || echo 99 > "$OUT/check.rc"
+  if [ "$$" = 1 ]; then
+    umount "$SHM" 2>/dev/null || true
+    sync
+    poweroff -f
+  fi
+  rm -rf "$SHM"
+  ip link del "$IFACE" 2>/dev/null || true
+  exit 0
+fi
+
+# --- on the host ---
+FLEXCTL=$(readlink -f "$1")
+OUT=$(mkdir -p "$2" && readlink -f "$2")
+DURATION=${3:-10}
+CONFIG=${4:-}
+[ -n "$CONFIG" ] && CONFIG=$(readlink -f "$CONFIG")
+HERE=$(dirname "$(readlink -f "$0")")
+SELF="$HERE/vcan_robot.sh"
+rm -f "$OUT/check.rc" "$OUT/result.json"
+export FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py"
+
+if [ "$(id -u)" = 0 ] && ip link add dev flexvcanprobe type vcan 2>/dev/null; then
+  ip link del flexvcanprobe
+  echo "vcan_robot: vcan on this kernel: running directly"
+  FLEX_VCAN_GUEST=1 FLEX_IFACE=flexvcan0 sh "$SELF"
+else
+  command -v linux >/dev/null || { echo "vcan_robot: no vcan here and no User-Mode Linux (Debian user-mode-linux)"; exit 1; }
+  echo "vcan_robot: booting User-Mode Linux"
+  # Unknown key=value kernel parameters reach init as its environment.
+  timeout $((120 + 3 * ${DURATION%.*})) linux mem=768M root=/dev/root rootfstype=hostfs rootflags=/ rw \
+    init="$SELF" FLEX_VCAN_GUEST=1 FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" \
+    FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" con0=fd:0,fd:1 con=null \
+    < /dev/null > "$OUT/uml-console.log" 2>&1 || true
+fi
+
+if [ ! -f "$OUT/check.rc" ]; then
+  echo "vcan_robot: the run did not complete; console:"
+  tail -40 "$OUT/uml-console.log" 2>/dev/null || true
+  exit 1
+fi
+cat "$OUT/check.txt"
+exit "$(cat "$OUT/check.rc")"

@@ -1,0 +1,183 @@
+// flexctl node: the central node on a real CAN interface (SocketCAN) at the config's rate.
+// flexctl virtual-robot: the plant and the joint boards (the firmware code) behind a real interface.
+// Together they are the whole robot, simulated, across a kernel CAN stack. Each prints one JSON
+// summary line on stdout at the end; notices (real-time permissions) go to stderr.
+#include <csignal>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "flex/closedloop/virtual_robot.hpp"
+#include "flex/hal/socketcan/socketcan_port.hpp"
+#include "flex/node/node_runner.hpp"
+#include "flex/robot/controller_setup.hpp"
+
+namespace flex::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+extern "C" void on_signal(int) { g_stop = 1; }
+
+void install_signal_handlers() {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+}
+
+struct RunOptions {
+  std::string iface, config;
+  double duration_s = 10.0;
+  bool lockstep = false, no_realtime = false, ideal_sensors = false;
+  int priority = 80;
+  std::uint64_t seed = 1;
+};
+
+void add_common(CLI::App* c, RunOptions& o) {
+  c->add_option("--iface", o.iface, "CAN interface (SocketCAN), e.g. vcan0 or can0")->required();
+  c->add_option("--config", o.config, "ROBOT.yaml (default: the project's lwr7); bus format from its bus: section");
+  c->add_option("--duration", o.duration_s, "seconds to run (robot time for virtual-robot; default 10)")
+      ->check(CLI::Range(0.001, 1e6));
+  c->add_flag("--no-realtime", o.no_realtime, "do not ask for SCHED_FIFO and mlockall");
+  c->add_option("--priority", o.priority, "SCHED_FIFO priority (default 80)")->check(CLI::Range(1, 99));
+}
+
+node::RealtimeRequest realtime_request(const RunOptions& o) {
+  node::RealtimeRequest r;
+  r.sched_fifo = r.lock_memory = !o.no_realtime;
+  r.priority = o.priority;
+  return r;
+}
+
+void print_notices(const char* who, const node::RealtimeResult& r) {
+  for (const auto& n : r.notices) std::cerr << "flexctl " << who << ": notice: " << n << "\n";
+}
+
+nlohmann::json realtime_json(const node::RealtimeResult& r) {
+  return {{"sched_fifo", r.sched_fifo}, {"mlockall", r.memory_locked}};
+}
+
+int run_node_command(const RunOptions& o) {
+  const robot::Robot robot = robot::load_robot(o.config);
+  const control::ImpedanceParams params = robot::impedance_params(robot);
+  const bool fd = robot.config.bus.format == "fd";
+  hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
+  install_signal_handlers();
+  node::NodeCoreOptions core;
+  core.joints = robot.model.n;
+  core.fd = fd;
+  core.pace_when_stopped = true;  // a lockstep virtual robot keeps its time through the safe stop
+  node::NodeRunOptions run;
+  run.duration_s = o.duration_s;
+  run.realtime = realtime_request(o);
+  run.stop = &g_stop;
+  run.lockstep = o.lockstep;
+  const node::NodeRunSummary s = node::run_node(robot.model, params, port, core, run);
+  print_notices("node", s.realtime);
+  const auto& ps = port.status();
+  nlohmann::json j = {{"role", "node"},
+                      {"iface", o.iface},
+                      {"format", fd ? "fd" : "classic"},
+                      {"rate_hz", robot.config.node_rate_hz},
+                      {"lockstep", o.lockstep},
+                      {"cycles", s.cycles},
+                      {"starting_cycles", s.starting_cycles},
+                      {"deadline_misses", s.deadline_misses},
+                      {"skipped_periods", s.skipped_periods},
+                      {"frames_sent", s.frames_sent},
+                      {"frames_received", s.frames_received},
+                      {"frames_rejected", s.frames_rejected},
+                      {"send_failures", s.send_failures},
+                      {"commands_sent", s.commands_sent},
+                      {"states_missing", s.states_missing},
+                      {"max_consecutive_missing", s.max_consecutive_missing},
+                      {"started", s.started},
+                      {"stopped", s.stopped},
+                      {"stopped_for_joint", s.stopped_for_joint},
+                      {"tip_error_m", s.tip_error_m},
+                      {"max_tip_error_m", s.max_tip_error_m},
+                      {"lateness_s", {{"median", s.lateness_median_s}, {"p99", s.lateness_p99_s}, {"max", s.lateness_max_s}}},
+                      {"bus", {{"error_frames", ps.error_frames}, {"bus_off_events", ps.bus_off_events}, {"bus_off", ps.bus_off}}},
+                      {"realtime", realtime_json(s.realtime)}};
+  std::cout << j.dump() << std::endl;
+  if (!s.started) {
+    std::cerr << "flexctl node: error: no state from every joint within the start timeout: nothing was enabled\n";
+    return 1;
+  }
+  return s.stopped ? 3 : 0;
+}
+
+int run_virtual_robot_command(const RunOptions& o) {
+  const robot::Robot robot = robot::load_robot(o.config);
+  const control::ImpedanceParams params = robot::impedance_params(robot);
+  const bool fd = robot.config.bus.format == "fd";
+  closedloop::ClosedLoopOptions options;
+  options.can_bus = true;
+  options.external_node = true;
+  options.bus.fd = fd;
+  options.ideal_sensors = o.ideal_sensors;
+  options.seed = o.seed;
+  closedloop::ClosedLoop loop(robot, params, options);
+  hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
+  install_signal_handlers();
+  closedloop::VirtualRobotOptions run;
+  run.duration_s = o.duration_s;
+  run.lockstep = o.lockstep;
+  run.realtime = realtime_request(o);
+  run.stop = &g_stop;
+  const closedloop::VirtualRobotSummary s = closedloop::run_virtual_robot(robot, loop, port, fd, run);
+  if (!o.lockstep) print_notices("virtual-robot", s.realtime);
+  nlohmann::json boards = nlohmann::json::array();
+  for (int j = 1; j <= robot.model.n; ++j) {
+    const auto& b = loop.board(j);
+    boards.push_back({{"joint", j},
+                      {"state", static_cast<int>(b.state())},
+                      {"fault", static_cast<int>(b.fault())},
+                      {"frames_rejected", b.counts().total_rejected()}});
+  }
+  const auto& ps = port.status();
+  nlohmann::json j = {{"role", "virtual-robot"},
+                      {"iface", o.iface},
+                      {"format", fd ? "fd" : "classic"},
+                      {"lockstep", o.lockstep},
+                      {"cycles", s.cycles},
+                      {"ticks", s.ticks},
+                      {"robot_time_s", s.robot_time_s},
+                      {"enabled_cycles", s.enabled_cycles},
+                      {"deadline_misses", s.deadline_misses},
+                      {"frames_sent", s.frames_sent},
+                      {"frames_received", s.frames_received},
+                      {"frames_rejected", s.frames_rejected},
+                      {"send_failures", s.send_failures},
+                      {"commands_received", s.commands_received},
+                      {"irregular_cycles", s.irregular_cycles},
+                      {"tip_error_m", s.tip_error_m},
+                      {"max_tip_error_m", s.max_tip_error_m},
+                      {"ended_by", s.ended_by},
+                      {"boards", boards},
+                      {"bus", {{"error_frames", ps.error_frames}, {"bus_off_events", ps.bus_off_events}, {"bus_off", ps.bus_off}}}};
+  if (!o.lockstep) j["realtime"] = realtime_json(s.realtime);
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+void add_node_commands(CLI::App& app, Action& action) {
+  auto o = std::make_shared<RunOptions>();
+  auto* n = app.add_subcommand("node", "The central node on a real CAN interface (SocketCAN), at the config's rate");
+  add_common(n, *o);
+  n->add_flag("--lockstep", o->lockstep,
+              "wait each cycle for every joint's state (against virtual-robot --lockstep: deterministic on a slow machine)");
+  n->callback([o, &action] { action = [o] { return run_node_command(*o); }; });
+
+  auto v = std::make_shared<RunOptions>();
+  auto* r = app.add_subcommand("virtual-robot", "The simulated plant and its 7 joint boards behind a real CAN interface");
+  add_common(r, *v);
+  r->add_flag("--lockstep", v->lockstep, "advance one node cycle of robot time per command frame received (deterministic)");
+  r->add_flag("--ideal-sensors", v->ideal_sensors, "ideal encoders and torque sensors instead of the config's models");
+  r->add_option("--seed", v->seed, "sensor noise seed (default 1)");
+  r->callback([v, &action] { action = [v] { return run_virtual_robot_command(*v); }; });
+}
+
+}  // namespace flex::cli
