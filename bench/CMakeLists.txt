@@ -31,3 +31,11 @@ target_link_libraries(bench_node_cycle PRIVATE flex_closedloop flex_kdl_referenc
 flex_warnings(bench_node_cycle)
 add_test(NAME bench_node_cycle COMMAND bench_node_cycle)
 set_tests_properties(bench_node_cycle PROPERTIES LABELS bench)
+
+# bench_node_timing: wake-up lateness and deadline misses of the 1 kHz node on the wall clock,
+# with and without SCHED_FIFO (10 s each).
+add_executable(bench_node_timing bench_node_timing.cpp)
+target_link_libraries(bench_node_timing PRIVATE flex_closedloop flex_node nlohmann_json::nlohmann_json)
+flex_warnings(bench_node_timing)
+add_test(NAME bench_node_timing COMMAND bench_node_timing 10)
+set_tests_properties(bench_node_timing PROPERTIES LABELS bench RUN_SERIAL TRUE)

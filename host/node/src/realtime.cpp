@@ -86,11 +86,12 @@ void sleep_until(double t_s) {
 }  // namespace
 
 double Pacer::wait() {
+  bool missed = false;
   if (!first_) {
     next_s_ += period_s_;
     const double now = monotonic_now_s();
     if (now > next_s_) {
-      ++misses_;  // the last cycle's work ran past this deadline
+      missed = true;  // the last cycle's work ran past this deadline
       if (now > next_s_ + period_s_) {
         const double gone = std::floor((now - next_s_) / period_s_);
         skipped_ += static_cast<std::uint64_t>(gone);
@@ -101,7 +102,7 @@ double Pacer::wait() {
   first_ = false;
   sleep_until(next_s_);
   const double lateness = monotonic_now_s() - next_s_;
-  if (lateness > period_s_) ++misses_;
+  if (missed || lateness > period_s_) ++misses_;  // one per cycle
   return lateness;
 }
 
