@@ -34,6 +34,24 @@ if r.returncode == 0:
     check(s["loop"]["faulted_cycles"] == 0, "one lost frame in a thousand does not stop the node")
     check(s["max_energy_increase_J"] <= 1e-6 * s["initial_energy_J"], "V does not rise over CAN")
 
+# The default transport is the simulated bus; --transport direct (or the file's key) runs in process.
+for args, expected in (([], "can"), (["--transport", "direct"], "direct")):
+    out = tempfile.mkdtemp()
+    r = subprocess.run([flexctl, "sim", "--scenario", "free-motion", "--out", out,
+                        "--no-plots"] + args, capture_output=True, text=True)
+    check(r.returncode == 0, f"flexctl sim {args}: " + r.stderr)
+    if r.returncode == 0:
+        s = json.load(open(os.path.join(out, "summary.json")))
+        check(s["options"]["transport"] == expected, f"transport {expected} by {args}: {s['options']['transport']}")
+path = scenario_file("scenario: free-motion\n")
+out = tempfile.mkdtemp()
+r = subprocess.run([flexctl, "sim", "--scenario", path, "--out", out, "--no-plots"], capture_output=True, text=True)
+check(r.returncode == 0 and json.load(open(os.path.join(out, "summary.json")))["options"]["transport"] == "can",
+      "a scenario file without transport runs over the bus")
+r = subprocess.run([flexctl, "sim", "--scenario", "impact", "--out", tempfile.mkdtemp(), "--transport", "ethercat"],
+                   capture_output=True, text=True)
+check(r.returncode != 0 and "--transport" in r.stderr, "a bad --transport is refused: " + r.stderr)
+
 for text, key in (("scenario: impact\ntransport: ethercat\n", "'transport' must be direct or can"),
                   ("scenario: impact\nbus_loss_probability: 2\n", "'bus_loss_probability' must be in [0, 1]")):
     bad = scenario_file(text)

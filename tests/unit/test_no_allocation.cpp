@@ -9,6 +9,7 @@
 #include <new>
 
 #include "flex/control/impedance_controller.hpp"
+#include "flex/node/node_core.hpp"
 #include "flex/robot/controller_setup.hpp"
 
 namespace {
@@ -127,4 +128,42 @@ TEST_CASE("a plant step allocates nothing", "[alloc]") {
   const long before = g_allocations.load();
   for (int k = 0; k < 1000; ++k) plant.step(1.0 / 3000);
   CHECK(g_allocations.load() - before == 0);
+}
+
+TEST_CASE("the node's bus cycle (NodeCore: decode the states, supervise, the law, encode) allocates nothing", "[alloc]") {
+  FLEX_REQUIRE_COUNTING();
+  const auto robot = flex::robot::load_robot();
+  const auto params = flex::robot::impedance_params(robot);
+  flex::control::ControllerData data(robot.model);
+  const flex::model::VectorJ theta = flex::robot::equilibrium(robot.config);
+  for (const bool fd : {true, false}) {
+    flex::node::NodeCore core(flex::node::NodeCoreOptions{robot.model.n, fd});
+    flex::node::NodeCore::Output out;
+    flex::control::compute(robot.model, params, data, theta, flex::model::VectorJ::Zero(robot.model.n));
+    core.start_running(theta, data.u, out);
+    // Every joint's state, as the boards send it, each cycle with the next counter.
+    flex::protocol::CanFrame states[2 * flex::protocol::kMaxJoints];
+    const long before = g_allocations.load();
+    for (int k = 0; k < 1000; ++k) {
+      int count = 0;
+      for (int j = 1; j <= robot.model.n; ++j) {
+        flex::protocol::StateMsg m;
+        m.theta = flex::protocol::ThetaWire::from_double(theta[j - 1] + 1e-4 * std::sin(0.01 * k));
+        m.state = flex::protocol::JointState::kEnabled;
+        m.counter = static_cast<std::uint8_t>(k);
+        if (fd) {
+          states[count++] = flex::protocol::encode_state(m, j);
+        } else {
+          states[count++] = flex::protocol::encode_state_a(m, j);
+          states[count++] = flex::protocol::encode_state_b(m, j);
+        }
+      }
+      out.count = 0;
+      core.cycle(robot.model, params, data, states, count, out);
+    }
+    CHECK(g_allocations.load() - before == 0);
+    CHECK(core.stats().states_received == 7u * 1000u);
+    CHECK(core.counts().total_rejected() == 0);
+    CHECK_FALSE(core.stats().stopped);
+  }
 }

@@ -12,6 +12,7 @@ namespace flex::cli {
 namespace {
 
 struct SimSetup {
+  SimSetup() { options.can_bus = true; }  // over the simulated CAN bus unless `transport: direct`
   std::string scenario;
   std::string config;
   closedloop::ClosedLoopOptions options;
@@ -88,7 +89,7 @@ void write_plots(const std::string& out_dir) {
 void add_sim_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("sim", "Closed-loop simulation of a scenario: trace.csv, summary.json, plots");
   struct Options {
-    std::string scenario, out, config;
+    std::string scenario, out, config, transport;
     bool no_plots = false;
   };
   auto o = std::make_shared<Options>();
@@ -98,6 +99,10 @@ void add_sim_command(CLI::App& app, Action& action) {
   cmd->add_option("--out", o->out, "output folder (created)")->required();
   cmd->add_option("--config", o->config, "ROBOT.yaml (default: the project's lwr7, or the scenario file's)");
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
+  cmd->add_option("--transport", o->transport,
+                  "can (default: node and boards over the simulated CAN bus, the joint-board application) or direct "
+                  "(in process, the torque loops only); overrides the scenario file's")
+      ->check(CLI::IsMember({"can", "direct"}));
   cmd->callback([o, &action] {
     action = [o] {
       SimSetup setup;
@@ -109,6 +114,7 @@ void add_sim_command(CLI::App& app, Action& action) {
         setup.scenario = o->scenario;
       }
       if (!o->config.empty()) setup.config = o->config;
+      if (!o->transport.empty()) setup.options.can_bus = o->transport == "can";
       const robot::Robot robot = robot::load_robot(setup.config);
       setup.options.bus.fd = robot.config.bus.format == "fd";
       setup.options.bus.nominal_bitrate_bps = robot.config.bus.nominal_bitrate_bps;
