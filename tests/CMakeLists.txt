@@ -61,3 +61,5 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
   set_tests_properties("socketcan: node and virtual-robot over vcan, lockstep, 10 s of robot time"
                        PROPERTIES LABELS socketcan RUN_SERIAL TRUE TIMEOUT 600)
 endif()
+add_test(NAME "cli: flexctl node and virtual-robot errors" COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:flexctl>)
+set_tests_properties("cli: flexctl node and virtual-robot errors" PROPERTIES LABELS unit)

@@ -28,7 +28,7 @@ void install_signal_handlers() {
 struct RunOptions {
   std::string iface, config;
   double duration_s = 10.0;
-  bool lockstep = false, no_realtime = false, ideal_sensors = false;
+  bool lockstep = false, no_realtime = false, realtime = false, ideal_sensors = false;
   int priority = 80;
   std::uint64_t seed = 1;
 };
@@ -124,6 +124,7 @@ int run_virtual_robot_command(const RunOptions& o) {
   run.duration_s = o.duration_s;
   run.lockstep = o.lockstep;
   run.realtime = realtime_request(o);
+  run.realtime.sched_fifo = run.realtime.lock_memory = o.realtime && !o.no_realtime;
   run.stop = &g_stop;
   const closedloop::VirtualRobotSummary s = closedloop::run_virtual_robot(robot, loop, port, fd, run);
   if (!o.lockstep) print_notices("virtual-robot", s.realtime);
@@ -174,6 +175,9 @@ void add_node_commands(CLI::App& app, Action& action) {
   auto v = std::make_shared<RunOptions>();
   auto* r = app.add_subcommand("virtual-robot", "The simulated plant and its 7 joint boards behind a real CAN interface");
   add_common(r, *v);
+  r->add_flag("--realtime", v->realtime,
+              "wall clock: run the simulation under SCHED_FIFO with mlockall too (off by default: a simulator that "
+              "cannot keep its 3 kHz tick would spin at real-time priority and starve the kernel's packet processing)");
   r->add_flag("--lockstep", v->lockstep, "advance one node cycle of robot time per command frame received (deterministic)");
   r->add_flag("--ideal-sensors", v->ideal_sensors, "ideal encoders and torque sensors instead of the config's models");
   r->add_option("--seed", v->seed, "sensor noise seed (default 1)");
