@@ -39,3 +39,8 @@ target_link_libraries(bench_node_timing PRIVATE flex_closedloop flex_node nlohma
 flex_warnings(bench_node_timing)
 add_test(NAME bench_node_timing COMMAND bench_node_timing 10)
 set_tests_properties(bench_node_timing PROPERTIES LABELS bench RUN_SERIAL TRUE)
+
+# bench_m4_budget: the joint-board image's flash, RAM, stack and instructions per tick (JSON).
+find_program(FLEX_PYTHON3_BENCH NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+add_test(NAME bench_m4_budget COMMAND ${FLEX_PYTHON3_BENCH} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE})
+set_tests_properties(bench_m4_budget PROPERTIES LABELS bench)

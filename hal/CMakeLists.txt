@@ -16,3 +16,39 @@ if(FLEX_BUILD_HOST)
     flex_warnings(flex_hal_socketcan)
   endif()
 endif()
+
+# The MPS2 AN386 board (Cortex-M4F; QEMU -M mps2-an386): start-up, semihosting, SysTick, and the
+# joint-board image with its .bin and .hex, in the m4 cross build.
+if(CMAKE_CROSSCOMPILING)
+  add_library(flex_hal_mps2 STATIC mps2_an386/src/startup.cpp mps2_an386/src/semihosting.cpp mps2_an386/src/board.cpp)
+  target_include_directories(flex_hal_mps2 PUBLIC mps2_an386/include)
+  target_link_libraries(flex_hal_mps2 PUBLIC flex_hal)
+  flex_embedded(flex_hal_mps2)
+
+  set(FLEX_MPS2_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld)
+  add_executable(joint-board-mps2.elf mps2_an386/src/joint_board_main.cpp)
+  target_link_libraries(joint-board-mps2.elf PRIVATE flex_firmware flex_hal_mps2)
+  flex_embedded(joint-board-mps2.elf)
+  # -fstack-usage: per-function stack frames, for the budget's static estimate beside the painted stack.
+  target_compile_options(joint-board-mps2.elf PRIVATE -fstack-usage)
+  target_link_options(joint-board-mps2.elf PRIVATE -T${FLEX_MPS2_LD} -nostartfiles --specs=nano.specs
+                      -Wl,--gc-sections -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.map)
+  set_target_properties(joint-board-mps2.elf PROPERTIES LINK_DEPENDS ${FLEX_MPS2_LD})
+  add_custom_command(TARGET joint-board-mps2.elf POST_BUILD
+    COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:joint-board-mps2.elf> ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.bin
+    COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:joint-board-mps2.elf> ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.hex
+    COMMAND ${CMAKE_SIZE} $<TARGET_FILE:joint-board-mps2.elf>
+    BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.bin ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.hex
+    VERBATIM)
+
+  # Boot the image in QEMU (its default mode: the instruction and stack budget, a JSON line).
+  add_custom_target(run-qemu
+    COMMAND qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none
+            -semihosting-config enable=on,target=native -icount shift=0 -kernel $<TARGET_FILE:joint-board-mps2.elf>
+    DEPENDS joint-board-mps2.elf USES_TERMINAL VERBATIM)
+  # Load the image onto a real board through OpenOCD (CMSIS-DAP over SWD; see mps2_an386/openocd.cfg).
+  add_custom_target(flash
+    COMMAND openocd -f ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/openocd.cfg
+            -c "flex_load $<TARGET_FILE:joint-board-mps2.elf>"
+    DEPENDS joint-board-mps2.elf USES_TERMINAL VERBATIM)
+endif()

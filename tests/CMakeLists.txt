@@ -63,3 +63,22 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
 endif()
 add_test(NAME "cli: flexctl node and virtual-robot errors" COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl node and virtual-robot errors" PROPERTIES LABELS unit)
+
+# Bit-exactness of the joint-board image (m4 preset) against the host build of the same source:
+# a vector recorded from the simulator (enable, watchdog expiry, faults, corrupted frames) runs
+# through both; every output byte must agree. Needs the m4 build (tools/run builds it first).
+add_executable(joint_vector firmware/joint_vector.cpp)
+target_link_libraries(joint_vector PRIVATE flex_closedloop flex_firmware)
+flex_warnings(joint_vector)
+set(FLEX_M4_IMAGE "${PROJECT_SOURCE_DIR}/build/m4/hal/joint-board-mps2.elf" CACHE FILEPATH
+    "the joint-board image of the m4 preset, for the bit-exact test")
+add_test(NAME "firmware: joint-board image under QEMU bit-exact with the host build"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/bit_exact.py
+                 --joint-vector $<TARGET_FILE:joint_vector> --image ${FLEX_M4_IMAGE}
+                 --work ${CMAKE_CURRENT_BINARY_DIR}/bit-exact)
+set_tests_properties("firmware: joint-board image under QEMU bit-exact with the host build" PROPERTIES LABELS firmware)
+# The image's budgets (flash, static RAM, painted stack, instructions per tick under QEMU -icount)
+# and no heap or exception support linked.
+add_test(NAME "firmware: joint-board image within its budgets, no heap or exceptions linked"
+         COMMAND ${FLEX_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE} --check)
+set_tests_properties("firmware: joint-board image within its budgets, no heap or exceptions linked" PROPERTIES LABELS firmware)

@@ -154,6 +154,14 @@ void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out)
 
 JointOutputs JointApp::tick(const protocol::CanFrame* received, int count, const JointInputs& in) {
   JointOutputs out;
+  tick(received, count, in, out);
+  return out;
+}
+
+void JointApp::tick(const protocol::CanFrame* received, int count, const JointInputs& in, JointOutputs& out) {
+  out.motor_torque_Nm = TorqueQ::zero();
+  out.brake = true;
+  out.frame_count = 0;  // the frames beyond the count are stale: not cleared (the tick's budget)
   ++now_;
   for (int i = 0; i < count; ++i) {
     const auto m = inbox_.receive(received[i]);
@@ -224,7 +232,6 @@ JointOutputs JointApp::tick(const protocol::CanFrame* received, int count, const
     h.counter = heartbeat_counter_++;
     emit(protocol::encode_joint_heartbeat(h, config_.joint), out);
   }
-  return out;
 }
 
 }  // namespace flex::fw

@@ -163,6 +163,7 @@ void ClosedLoop::start_boards() {
     fw::JointInputs in;
     in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
     in.tau_Nm = fw::TorqueQ::from_double(tau_rest[j]);
+    if (board_tap_) board_tap_(j + 1, in, start.frames, start.count);
     apps_[static_cast<std::size_t>(j)].tick(start.frames, start.count, in);
     if (apps_[static_cast<std::size_t>(j)].state() != protocol::JointState::kEnabled) {
       throw std::runtime_error("closed loop over CAN: a board did not enable at start-up");
@@ -225,6 +226,7 @@ void ClosedLoop::board_tick(double t_s, Source&& source, Sink&& sink) {
     in.tau_Nm = fw::TorqueQ::from_double(tau);
     const protocol::CanFrame* frames = nullptr;
     const int count = source(j, frames);
+    if (board_tap_) board_tap_(j + 1, in, frames, count);
     const fw::JointOutputs out = apps_[js].tick(frames, count, in);
     tau_m_[j] = out.motor_torque_Nm.to_double();
     u_applied_[j] = apps_[js].command_Nm().to_double();

@@ -69,6 +69,9 @@ class JointApp {
   JointApp() = default;
 
   JointOutputs tick(const protocol::CanFrame* received, int count, const JointInputs& in);
+  // The same into the caller's outputs, which the board keeps in static storage: the frames past
+  // out.frame_count are left as they were (not cleared every tick).
+  void tick(const protocol::CanFrame* received, int count, const JointInputs& in, JointOutputs& out);
 
   protocol::JointState state() const { return state_; }
   protocol::FaultCode fault() const { return fault_; }

@@ -32,6 +32,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <vector>
 
@@ -123,6 +124,10 @@ class ClosedLoop {
   // max; returns how many). ticks_per_cycle() ticks make one node cycle.
   int external_tick(const protocol::CanFrame* rx, int count, protocol::CanFrame* tx, int max);
   int ticks_per_cycle() const { return ticks_per_cycle_; }
+  // can_bus mode: called for every board tick with the board's inputs and the frames it got
+  // before it runs (recording bit-exact vectors for the firmware tests); empty: none.
+  using BoardTap = std::function<void(int joint, const fw::JointInputs& in, const protocol::CanFrame* frames, int count)>;
+  void set_board_tap(BoardTap tap) { board_tap_ = std::move(tap); }
   double tick_s() const { return tick_s_; }
 
  private:
@@ -154,6 +159,7 @@ class ClosedLoop {
   std::vector<bool> joint_silent_, brake_request_;
   std::vector<double> brake_since_s_;
   std::uint64_t external_ticks_ = 0;
+  BoardTap board_tap_;
 };
 
 }  // namespace flex::closedloop

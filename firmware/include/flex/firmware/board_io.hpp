@@ -1,0 +1,142 @@
+// The joint board's run over recorded inputs, the same code on the host and on the M4: the
+// bit-exact test feeds both the same files and compares what they write.
+//
+// Files (little-endian), each a byte stream:
+//   config   "FJB1", then the JointAppConfig (kConfigBytes; doubles as IEEE-754 bits)
+//   sensors  per tick: theta, theta_dot, tau raw (3 x i32)
+//   can_rx   per tick: u8 frame count, then that many frame records (flex/protocol/frame_record.hpp)
+//   motor    per tick (written): i32 motor torque raw, u8 brake, u8 state, u8 fault, u8 0
+//   can_tx   per tick (written): u8 frame count, then the frame records the board sent
+// A Source has `int read(std::uint8_t* out, int n)` (bytes read), a Sink `bool write(const
+// std::uint8_t*, int n)`; on the M4 they are semihosting files, on the host stdio files.
+#pragma once
+
+#include <cstdint>
+
+#include "flex/firmware/joint_app.hpp"
+#include "flex/protocol/frame_record.hpp"
+
+namespace flex::fw::board_io {
+
+inline constexpr std::uint8_t kConfigMagic[4] = {'F', 'J', 'B', '1'};
+inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * 8 + 5 * 4 + 4 + 4 * 4;
+inline constexpr int kMaxFramesPerTick = 8;
+inline constexpr int kSensorBytes = 12;
+inline constexpr int kMotorBytes = 8;
+
+int encode_config(const JointAppConfig& c, std::uint8_t* out);  // -> kConfigBytes
+bool decode_config(const std::uint8_t* in, JointAppConfig& c);    // false: not a config record
+
+enum class RunStatus : std::uint8_t { kOk, kBadConfig, kRefusedConfig, kBadFrame, kTooManyFrames, kTruncated, kWriteFailed };
+
+inline std::int32_t get_i32(const std::uint8_t* p) {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+                                   (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24));
+}
+inline void put_i32(std::int32_t v, std::uint8_t* p) {
+  const auto u = static_cast<std::uint32_t>(v);
+  for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>((u >> (8 * i)) & 0xFFu);
+}
+
+// One tick's frames from a can_rx stream. -1: end of stream; -2: a bad record; -3: too many.
+template <typename Source>
+int read_frames(Source& src, protocol::CanFrame* frames, int max) {
+  std::uint8_t count = 0;
+  if (src.read(&count, 1) != 1) return -1;
+  if (count > max) return -3;
+  for (int i = 0; i < count; ++i) {
+    std::uint8_t header[protocol::kFrameRecordHeaderBytes];
+    if (src.read(header, protocol::kFrameRecordHeaderBytes) != protocol::kFrameRecordHeaderBytes ||
+        !protocol::decode_frame_record_header(header, frames[i]) || src.read(frames[i].data, frames[i].len) != frames[i].len) {
+      return -2;
+    }
+  }
+  return count;
+}
+
+template <typename Sink>
+bool write_frames(Sink& sink, const protocol::CanFrame* frames, int count) {
+  const auto n = static_cast<std::uint8_t>(count);
+  if (!sink.write(&n, 1)) return false;
+  for (int i = 0; i < count; ++i) {
+    std::uint8_t record[protocol::kMaxFrameRecordBytes];
+    if (!sink.write(record, protocol::encode_frame_record(frames[i], record))) return false;
+  }
+  return true;
+}
+
+// A CAN port (hal::CanPort, plus end_tick) on two byte streams: receive() hands out the next
+// tick's group of can_rx, send() collects the board's frames, end_tick() writes them as one
+// can_tx group. On the M4 the streams are semihosting files (the board has no CAN controller
+// in QEMU), on the host stdio files.
+template <typename Source, typename Sink>
+class FileCanPort {
+ public:
+  FileCanPort(Source& rx, Sink& tx) : rx_(rx), tx_(tx) {}
+  int receive(protocol::CanFrame* out, int max) {
+    const int n = read_frames(rx_, out, max < kMaxFramesPerTick ? max : kMaxFramesPerTick);
+    if (n >= 0) return n;
+    status_ = n == -1 ? RunStatus::kTruncated : n == -2 ? RunStatus::kBadFrame : RunStatus::kTooManyFrames;
+    return 0;
+  }
+  bool send(const protocol::CanFrame& f) {
+    if (pending_count_ >= kMaxFramesPerTick) return false;
+    pending_[pending_count_++] = f;
+    return true;
+  }
+  bool end_tick() {
+    const bool ok = write_frames(tx_, pending_, pending_count_);
+    pending_count_ = 0;
+    if (!ok) status_ = RunStatus::kWriteFailed;
+    return ok;
+  }
+  RunStatus status() const { return status_; }
+
+ private:
+  Source& rx_;
+  Sink& tx_;
+  protocol::CanFrame pending_[kMaxFramesPerTick];
+  int pending_count_ = 0;
+  RunStatus status_ = RunStatus::kOk;
+};
+
+// Runs the board over the streams until the sensors end; wait() is called before every tick (on
+// the M4 it waits for the tick interrupt). ticks_run counts the ticks.
+template <typename Config, typename Sensors, typename Port, typename Motor, typename Wait>
+RunStatus run(Config& config, Sensors& sensors, Port& port, Motor& motor, Wait&& wait, JointApp& app,
+              std::uint32_t& ticks_run) {
+  ticks_run = 0;
+  std::uint8_t record[kConfigBytes];
+  JointAppConfig c;
+  if (config.read(record, kConfigBytes) != kConfigBytes || !decode_config(record, c)) return RunStatus::kBadConfig;
+  if (!JointApp::create(c, app)) return RunStatus::kRefusedConfig;
+  for (;;) {
+    std::uint8_t s[kSensorBytes];
+    const int got = sensors.read(s, kSensorBytes);
+    if (got == 0) return RunStatus::kOk;
+    if (got != kSensorBytes) return RunStatus::kTruncated;
+    JointInputs in;
+    in.theta = protocol::ThetaWire::from_raw(get_i32(s));
+    in.theta_dot = protocol::ThetaDotWire::from_raw(get_i32(s + 4));
+    in.tau_Nm = TorqueQ::from_raw(get_i32(s + 8));
+    static protocol::CanFrame frames[kMaxFramesPerTick];  // static: the board's stack budget
+    const int count = port.receive(frames, kMaxFramesPerTick);
+    if (port.status() != RunStatus::kOk) return port.status();
+    wait();
+    static JointOutputs out;  // static: the board's stack budget
+    app.tick(frames, count, in, out);
+    std::uint8_t m[kMotorBytes] = {};
+    put_i32(out.motor_torque_Nm.raw(), m);
+    m[4] = out.brake ? 1 : 0;
+    m[5] = static_cast<std::uint8_t>(app.state());
+    m[6] = static_cast<std::uint8_t>(app.fault());
+    if (!motor.write(m, kMotorBytes)) return RunStatus::kWriteFailed;
+    for (int i = 0; i < out.frame_count; ++i) {
+      if (!port.send(out.frames[i])) return RunStatus::kTooManyFrames;
+    }
+    if (!port.end_tick()) return RunStatus::kWriteFailed;
+    ++ticks_run;
+  }
+}
+
+}  // namespace flex::fw::board_io

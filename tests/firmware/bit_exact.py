@@ -1,0 +1,96 @@
+#!/usr/bin/env python3
+"""The joint-board image under QEMU (mps2-an386, semihosting) against the host build of the same
+source, bit for bit: joint_vector records a board's inputs from the simulated robot over CAN,
+the host build and the image each run them, and every output (motor torque, brake, state and
+fault per tick; every frame the board sent) must be equal. A mismatch names the first tick and
+field that differ. Each joint of the robot is a separate vector (different parameters)."""
+import argparse
+import json
+import os
+import struct
+import subprocess
+import sys
+
+
+def ticks(motor, can_tx):
+    """Per tick: (tau_m raw, brake, state, fault), [frames as (id, len, flags, data)]."""
+    out = []
+    pos = 0
+    for k in range(len(motor) // 8):
+        tau, brake, state, fault, _ = struct.unpack_from("<iBBBB", motor, 8 * k)
+        n = can_tx[pos]
+        pos += 1
+        frames = []
+        for _ in range(n):
+            fid, length, flags = struct.unpack_from("<HBB", can_tx, pos)
+            frames.append((fid, length, flags, can_tx[pos + 4:pos + 4 + length].hex()))
+            pos += 4 + length
+        out.append(((tau, brake, state, fault), frames))
+    return out, pos == len(can_tx)
+
+
+def first_difference(a, b):
+    names = ("tau_m_raw", "brake", "state", "fault")
+    for k, ((ma, fa), (mb, fb)) in enumerate(zip(a, b)):
+        for name, x, y in zip(names, ma, mb):
+            if x != y:
+                return f"tick {k}: {name} host {x} image {y}"
+        if fa != fb:
+            return f"tick {k}: frames host {fa} image {fb}"
+    if len(a) != len(b):
+        return f"tick count host {len(a)} image {len(b)}"
+    return None
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--joint-vector", required=True)
+    ap.add_argument("--image", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("--joints", default="1,2,3,4,5,6,7")
+    a = ap.parse_args()
+    if not os.path.exists(a.image):
+        print(f"FAIL: no joint-board image at {a.image}: build the m4 preset first (tools/run build)")
+        return 1
+    failures, report = [], []
+    for joint in [int(j) for j in a.joints.split(",")]:
+        d = os.path.join(a.work, f"joint{joint}")
+        os.makedirs(d, exist_ok=True)
+        rec = subprocess.run([a.joint_vector, "record", d, str(joint)], capture_output=True, text=True)
+        if rec.returncode != 0:
+            failures.append(f"joint {joint}: record failed: {rec.stderr}")
+            continue
+        recorded = json.loads(rec.stdout)
+        host = subprocess.run([a.joint_vector, "replay", d, "host_"], capture_output=True, text=True)
+        image = subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none",
+                                "-semihosting-config", "enable=on,target=native", "-kernel", a.image,
+                                "-append", f"replay {d} {d}/m4_"], capture_output=True, text=True, timeout=600)
+        if host.returncode != 0 or image.returncode != 0:
+            failures.append(f"joint {joint}: host rc {host.returncode} {host.stdout}{host.stderr} / image rc "
+                            f"{image.returncode} {image.stdout}{image.stderr}")
+            continue
+        lines = [l for l in (image.stdout + image.stderr).splitlines() if l.startswith("{")]
+        image_summary = json.loads(lines[-1]) if lines else {}
+        h, h_ok = ticks(open(f"{d}/host_motor.bin", "rb").read(), open(f"{d}/host_can_tx.bin", "rb").read())
+        m, m_ok = ticks(open(f"{d}/m4_motor.bin", "rb").read(), open(f"{d}/m4_can_tx.bin", "rb").read())
+        diff = first_difference(h, m)
+        states = sorted({t[0][2] for t in h})
+        faults = sorted({t[0][3] for t in h})
+        frames_out = sum(len(t[1]) for t in h)
+        entry = {"joint": joint, "ticks": len(h), "frames_out": frames_out, "states_seen": states, "faults_seen": faults,
+                 "frames_rejected_in_sim": recorded["frames_rejected"], "bit_exact": diff is None and h_ok and m_ok,
+                 "image_stack_used_bytes": image_summary.get("stack_used_bytes")}
+        report.append(entry)
+        if diff is not None or not (h_ok and m_ok):
+            failures.append(f"joint {joint}: first difference: {diff or 'a truncated can_tx stream'}")
+        # The vector must exercise what the issue names: enable, a watchdog expiry, a fault, rejects.
+        if len(h) < 3000 or not {2, 3, 4}.issubset(set(states)) or not {1, 7}.issubset(set(faults)) or recorded["frames_rejected"] == 0:
+            failures.append(f"joint {joint}: the vector does not cover enable, safe stop, fault, rejects: {entry}")
+    print(json.dumps({"vectors": report}))
+    for f in failures:
+        print("FAIL: " + f)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""The joint-board image's budgets as JSON: flash and static RAM (arm-none-eabi-size), the stack
+(painted at reset and measured at the end of a run under QEMU, beside the largest frames of
+-fstack-usage), and instructions per torque-loop tick on the M4.
+
+Instructions are counted exactly: QEMU runs the image with `-icount shift=0`, so every guest
+instruction advances virtual time by 1 ns, and SysTick, clocked at the AN386's 25 MHz, counts one
+step per 40 instructions. The image measures 3000 ticks back to back between two SysTick reads
+and calibrates the ratio on a loop of known length (subs + bne, 200000 instructions).
+
+  m4_budget.py --image joint-board-mps2.elf [--check]
+--check also fails (exit 1) if a goal is missed (flash 32 KiB, static RAM 8 KiB, stack 2 KiB,
+300 instructions per tick) or the image links malloc, free, operator new or delete, or
+exception support."""
+import argparse
+import glob
+import json
+import os
+import re
+import subprocess
+import sys
+
+FORBIDDEN = {
+    "malloc": "malloc", "free": "free", "calloc": "calloc", "realloc": "realloc", "_malloc_r": "malloc",
+    "_free_r": "free", "_Znwj": "operator new", "_Znaj": "operator new[]", "_ZdlPv": "operator delete",
+    "_ZdaPv": "operator delete[]", "_ZdlPvj": "operator delete (sized)", "__cxa_throw": "exceptions",
+    "__cxa_allocate_exception": "exceptions", "__cxa_begin_catch": "exceptions", "__gxx_personality_v0": "exceptions",
+    "_Unwind_Resume": "exceptions", "__cxa_pure_virtual": "pure virtual call handler",
+}
+GOALS = {"flash_bytes": 32 * 1024, "ram_static_bytes": 8 * 1024, "stack_used_bytes": 2 * 1024,
+         "instructions_per_tick": 300}
+
+
+def run(cmd, **kw):
+    return subprocess.run(cmd, capture_output=True, text=True, check=True, **kw).stdout
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--image", required=True)
+    ap.add_argument("--check", action="store_true")
+    a = ap.parse_args()
+    if not os.path.exists(a.image):
+        print(json.dumps({"error": f"no image at {a.image}: build the m4 preset (tools/run build)"}))
+        return 1
+    text, data, bss = map(int, run(["arm-none-eabi-size", a.image]).splitlines()[1].split()[:3])
+    symbols = {}
+    for line in run(["arm-none-eabi-nm", a.image]).splitlines():
+        parts = line.split()  # [address] type name
+        if len(parts) == 3:
+            symbols[parts[2]] = parts[0]
+        elif len(parts) == 2:
+            symbols[parts[1]] = None  # undefined: referenced, not defined
+    stack_reserved = int(symbols["__stack_top"], 16) - int(symbols["__stack_bottom"], 16)
+    linked = sorted({what for name, what in FORBIDDEN.items() if name in symbols})
+    p = subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none",
+                        "-semihosting-config", "enable=on,target=native", "-icount", "shift=0", "-kernel", a.image,
+                        "-append", "budget"], capture_output=True, text=True, timeout=120)
+    lines = [l for l in (p.stdout + p.stderr).splitlines() if l.startswith("{")]
+    if p.returncode != 0 or not lines:
+        print(json.dumps({"error": f"the image's budget run failed (rc {p.returncode}): {p.stdout}{p.stderr}"}))
+        return 1
+    b = json.loads(lines[-1])
+    per_count = b["spin_instructions"] / b["spin_counts"]
+    frames = []
+    for su in glob.glob(os.path.join(os.path.dirname(a.image), "**", "*.su"), recursive=True):
+        for line in open(su):
+            m = re.match(r"(.*)\t(\d+)\t(\S+)", line.strip())
+            if m:
+                frames.append({"function": m.group(1).split(":", 3)[-1][:160], "bytes": int(m.group(2)), "kind": m.group(3)})
+    frames.sort(key=lambda f: -f["bytes"])
+    result = {
+        "image": os.path.basename(a.image),
+        "flash_bytes": text + data,
+        "ram_static_bytes": data + bss - stack_reserved,
+        "stack_reserved_bytes": stack_reserved,
+        "stack_used_bytes": b["stack_used_bytes"],
+        "stack_method": "painted at reset (0x5AA5C33C), deepest overwritten word after the budget run",
+        "largest_stack_frames": frames[:5],
+        "instructions_per_count": per_count,
+        "instructions_per_tick": b["loop_counts"] * per_count / b["loop_ticks"],
+        "instructions_per_tick_definition": "JointApp::tick enabled, no frame in or out: tau' filter, eq. (17), "
+                                             "torque and rate limits, watchdog, over-speed check, state machine",
+        "instructions_per_tick_with_protocol": b["cycle_counts"] * per_count / b["cycle_ticks"],
+        "with_protocol_definition": "mean over 3000 ticks at a 1 kHz node: a command frame decoded (CRC-32) and a "
+                                    "state frame encoded (CRC-16) every third tick",
+        "instruction_method": "QEMU -icount shift=0 (1 instruction per ns of virtual time); SysTick at 25 MHz, "
+                              "calibrated on a loop of 200000 instructions",
+        "forbidden_symbols_linked": linked,
+        "goals": GOALS,
+    }
+    missed = [k for k, limit in GOALS.items() if result[k] > limit]
+    result["goals_missed"] = missed
+    print(json.dumps(result, indent=1))
+    if a.check and (missed or linked):
+        print(f"FAIL: goals missed {missed}, forbidden symbols {linked}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
