@@ -24,6 +24,11 @@ add_subdirectory(common)
 add_subdirectory(firmware)
 add_subdirectory(hal)
 
+if(CMAKE_CROSSCOMPILING AND FLEX_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/target)  # common/ checks on the M4 under QEMU
+endif()
+
 if(FLEX_BUILD_HOST)
   add_subdirectory(host)
   add_subdirectory(tools)

@@ -25,7 +25,7 @@ if(CMAKE_CROSSCOMPILING)
   target_link_libraries(flex_hal_mps2 PUBLIC flex_hal)
   flex_embedded(flex_hal_mps2)
 
-  set(FLEX_MPS2_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld)
+  set(FLEX_MPS2_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld CACHE INTERNAL "the MPS2 AN386 linker script")
   add_executable(joint-board-mps2.elf mps2_an386/src/joint_board_main.cpp)
   target_link_libraries(joint-board-mps2.elf PRIVATE flex_firmware flex_hal_mps2)
   flex_embedded(joint-board-mps2.elf)

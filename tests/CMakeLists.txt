@@ -82,3 +82,4 @@ set_tests_properties("firmware: joint-board image under QEMU bit-exact with the 
 add_test(NAME "firmware: joint-board image within its budgets, no heap or exceptions linked"
          COMMAND ${FLEX_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE} --check)
 set_tests_properties("firmware: joint-board image within its budgets, no heap or exceptions linked" PROPERTIES LABELS firmware)
+add_subdirectory(target)  # the target checks of common/, on the host

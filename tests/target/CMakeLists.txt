@@ -1,0 +1,17 @@
+# Unit checks of common/ that run on the target: built for the host (label unit) and, in the m4
+# cross build, as an image run under QEMU by ctest (CMAKE_CROSSCOMPILING_EMULATOR; label firmware).
+if(CMAKE_CROSSCOMPILING)
+  add_executable(test_common_target.elf common_checks.cpp m4_main.cpp)
+  target_link_libraries(test_common_target.elf PRIVATE flex_common flex_hal_mps2)
+  flex_embedded(test_common_target.elf)
+  target_link_options(test_common_target.elf PRIVATE -T${FLEX_MPS2_LD} -nostartfiles --specs=nano.specs -Wl,--gc-sections)
+  set_target_properties(test_common_target.elf PROPERTIES LINK_DEPENDS ${FLEX_MPS2_LD})
+  add_test(NAME "firmware: common/ checks on the Cortex-M4 (QEMU mps2-an386)" COMMAND test_common_target.elf)
+  set_tests_properties("firmware: common/ checks on the Cortex-M4 (QEMU mps2-an386)" PROPERTIES LABELS firmware TIMEOUT 60)
+else()
+  add_executable(test_common_target_host common_checks.cpp host_main.cpp)
+  target_link_libraries(test_common_target_host PRIVATE flex_common)
+  flex_embedded(test_common_target_host)
+  add_test(NAME "unit: common/ target checks on the host" COMMAND test_common_target_host)
+  set_tests_properties("unit: common/ target checks on the host" PROPERTIES LABELS unit)
+endif()
