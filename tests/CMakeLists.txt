@@ -83,3 +83,8 @@ add_test(NAME "firmware: joint-board image within its budgets, no heap or except
          COMMAND ${FLEX_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE} --check)
 set_tests_properties("firmware: joint-board image within its budgets, no heap or exceptions linked" PROPERTIES LABELS firmware)
 add_subdirectory(target)  # the target checks of common/, on the host
+# The flash path for a real board: OpenOCD parses the board configuration (no probe needed).
+add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"
+         COMMAND openocd -f ${PROJECT_SOURCE_DIR}/hal/mps2_an386/openocd.cfg -c "echo flex-config-parsed; shutdown")
+set_tests_properties("firmware: OpenOCD accepts the MPS2 AN386 board configuration" PROPERTIES LABELS firmware
+                     PASS_REGULAR_EXPRESSION "flex-config-parsed")
