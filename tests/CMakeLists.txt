@@ -88,3 +88,4 @@ add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"
          COMMAND openocd -f ${PROJECT_SOURCE_DIR}/hal/mps2_an386/openocd.cfg -c "echo flex-config-parsed; shutdown")
 set_tests_properties("firmware: OpenOCD accepts the MPS2 AN386 board configuration" PROPERTIES LABELS firmware
                      PASS_REGULAR_EXPRESSION "flex-config-parsed")
+flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)

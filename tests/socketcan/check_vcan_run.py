@@ -37,6 +37,7 @@ def main():
     ap.add_argument("--duration", type=float, required=True)
     ap.add_argument("--tolerance-m", type=float, default=1e-3)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--flexctl", help="also replay the trace into the node's and every board's code (bit-exact)")
     a = ap.parse_args()
 
     failures = []
@@ -86,8 +87,18 @@ def main():
     expect(node.get("max_tip_error_m", 1) <= a.tolerance_m, f"node's tip error {node.get('max_tip_error_m')} m > {a.tolerance_m} m")
     expect(all(b["state"] != 4 and b["fault"] == 0 for b in robot.get("boards", [])), "a board ended in fault")
 
+    replays = {}
+    if a.flexctl:
+        import subprocess
+        for into in (["node"], *[["joint", str(j)] for j in range(1, JOINTS + 1)]):
+            p = subprocess.run([a.flexctl, "replay", a.trace, "--into", *into], capture_output=True, text=True)
+            r = json.loads(p.stdout) if p.stdout.strip() else {"error": p.stderr}
+            replays[" ".join(into)] = {k: r.get(k) for k in ("bit_exact", "cycles", "steps", "frames_compared", "first_mismatch")}
+            expect(p.returncode == 0 and r.get("bit_exact") is True, f"replay --into {' '.join(into)}: {r}")
+
     result = {
         "passed": not failures,
+        "replays": replays,
         "failures": failures,
         "trace_frames": len(frames),
         "trace_commands": len(commands),

@@ -66,7 +66,7 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     cp "$SHM/node.json" "$SHM/node.err" "$SHM/robot.json" "$SHM/robot.err" "$OUT/"
     gzip -c "$SHM/trace.log" > "$OUT/trace.log.gz"
     /usr/bin/python3 "$FLEX_CHECK" --trace "$SHM/trace.log" --node "$OUT/node.json" --robot "$OUT/robot.json" \
-      --duration "$FLEX_DURATION" --out "$OUT/result.json" > "$OUT/check.txt" 2>&1
+      --duration "$FLEX_DURATION" --flexctl "$FLEX_CTL" --out "$OUT/result.json" > "$OUT/check.txt" 2>&1
     echo $? > "$OUT/check.rc"
   }
   run || echo 99 > "$OUT/check.rc"

@@ -16,5 +16,6 @@ void add_design_command(CLI::App& app, Action& action);
 void add_sim_command(CLI::App& app, Action& action);
 void add_bus_commands(CLI::App& app, Action& action);  // dbc, bus-budget
 void add_node_commands(CLI::App& app, Action& action);  // node, virtual-robot
+void add_trace_commands(CLI::App& app, Action& action);  // record, decode, replay
 
 }  // namespace flex::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   flex::cli::add_sim_command(app, action);
   flex::cli::add_bus_commands(app, action);
   flex::cli::add_node_commands(app, action);
+  flex::cli::add_trace_commands(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -69,8 +69,6 @@ void Pacer::start() {
   first_ = true;
 }
 
-namespace {
-
 void sleep_until(double t_s) {
   timespec ts;
   ts.tv_sec = static_cast<time_t>(std::floor(t_s));
@@ -82,8 +80,6 @@ void sleep_until(double t_s) {
   while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
 }
-
-}  // namespace
 
 double Pacer::wait() {
   bool missed = false;

@@ -101,6 +101,18 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
     }
     if (core.phase() == NodePhase::kStarting && monotonic_now_s() - started_at_s > options.start_timeout_s) break;
   }
+  if (options.lockstep && core.phase() != NodePhase::kStarting) {
+    // The last cycle's states, before the session ends: a lockstep trace then holds every step
+    // whole (the states are not used any more).
+    int count = port.receive(rx, kMaxRx);
+    const double until = monotonic_now_s() + options.lockstep_timeout_s;
+    while (count < kMaxRx && count_state_frames(rx, count, core_options.fd, core_options.joints) < core_options.joints) {
+      const double left = until - monotonic_now_s();
+      if (left <= 0.0 || !port.wait_readable(left)) break;
+      count += port.receive(rx + count, kMaxRx - count);
+    }
+    s.frames_received += static_cast<std::uint64_t>(count);
+  }
   core.finish(out);
   send_all();
   const NodeStats& st = core.stats();

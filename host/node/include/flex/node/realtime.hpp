@@ -25,6 +25,8 @@ struct RealtimeResult {
 RealtimeResult enter_realtime(const RealtimeRequest& request);
 
 double monotonic_now_s();
+// Sleeps until t_s on CLOCK_MONOTONIC (absolute: no drift over a schedule).
+void sleep_until(double t_s);
 
 // Wake-up lateness samples (s), preallocated: add() never allocates; beyond the capacity only
 // the count, max and misses go on.

@@ -1,0 +1,32 @@
+// A trace decoded by the protocol (flex/protocol): every frame checked as the boards and the node
+// check it (length, CRC, padding, ranges), and its signals in SI units. The wide CSV has t_s (the
+// trace's timestamps) and then one column per signal of every frame instance, named
+// <frame>[_<joint or group>].<signal> (e.g. state_3.theta, command.u_5, command_part_2.u_b); each
+// row is one accepted frame with its own signals filled, the others empty.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "flex/trace/candump_log.hpp"
+
+namespace flex::trace {
+
+struct DecodeSummary {
+  std::uint64_t frames = 0, accepted = 0, rejected = 0, unknown = 0, not_protocol = 0;  // not_protocol: RTR, error, 29-bit
+  std::map<std::uint32_t, std::uint64_t> unknown_ids;  // identifier -> frames
+  std::map<std::string, std::uint64_t> rejected_by_reason;
+  std::map<std::string, std::uint64_t> accepted_by_frame;
+  std::size_t columns = 0;
+};
+
+// The CSV's column names after t_s, in order.
+std::vector<std::string> signal_columns(int joints = 7);
+
+// Decodes frames; writes the CSV to csv if given. Never throws on frame content.
+DecodeSummary decode_trace(const std::vector<TraceFrame>& frames, std::ostream* csv, int joints = 7);
+
+}  // namespace flex::trace

@@ -1,0 +1,34 @@
+// Replay into the node: the joint frames a trace recorded go, cycle by cycle, into the host build
+// of the central node (NodeCore and the impedance law, the code `flexctl node` runs), and what it
+// computes is compared byte for byte with the node frames the trace recorded. For a trace of
+// `flexctl node` against `flexctl virtual-robot --lockstep` the match is bit-exact.
+//
+// Cycles: the node reads every frame that arrived before it sends anything, so the frames of
+// cycle k are the joint frames logged after the node's first frame of cycle k - 1 and before its
+// first frame of cycle k. The node's frames of a cycle are then the next ones it logged.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "flex/robot/robot.hpp"
+#include "flex/trace/candump_log.hpp"
+
+namespace flex::trace {
+
+struct NodeReplayResult {
+  bool bit_exact = false;
+  std::uint64_t cycles = 0, frames_compared = 0;
+  std::string first_mismatch;  // empty if none: the frame (index in the trace), its id, the first signal that differs
+};
+
+// A node frame (node -> joints): control, command, node heartbeat, parameter write.
+bool is_node_frame(std::uint32_t id);
+
+NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd);
+
+// The first signal that differs between two frames of the same identifier, as "name: a vs b".
+std::string first_signal_difference(const protocol::CanFrame& recorded, const protocol::CanFrame& computed);
+
+}  // namespace flex::trace

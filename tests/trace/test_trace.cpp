@@ -1,0 +1,186 @@
+// CAN traces (flex/trace): the candump -L format read and written, malformed lines reported with
+// their line numbers, decoding by the protocol, and replay into the node's and a board's code
+// over a trace made in process by the same pair as `flexctl node` / `flexctl virtual-robot
+// --lockstep` (bit-exact; a changed bit is named).
+#include <catch2/catch.hpp>
+#include <sstream>
+
+#include "flex/closedloop/closed_loop.hpp"
+#include "flex/closedloop/virtual_robot.hpp"
+#include "flex/node/node_core.hpp"
+#include "flex/protocol/messages.hpp"
+#include "flex/robot/controller_setup.hpp"
+#include "flex/trace/candump_log.hpp"
+#include "flex/trace/decode.hpp"
+#include "flex/trace/joint_replay.hpp"
+#include "flex/trace/node_replay.hpp"
+
+using namespace flex;
+
+namespace {
+
+const robot::Robot& lwr7() {
+  static const auto r = robot::load_robot();
+  return r;
+}
+
+// A lockstep session as the kernel would order it: each node cycle's frames, then the robot's
+// step, 1 ms apart.
+std::vector<trace::TraceFrame> lockstep_trace(int cycles) {
+  const auto params = robot::impedance_params(lwr7());
+  control::ControllerData controller(lwr7().model);
+  node::NodeCoreOptions no;
+  no.joints = 7;
+  no.pace_when_stopped = true;
+  node::NodeCore core(no);
+  closedloop::ClosedLoopOptions o;
+  o.can_bus = true;
+  o.external_node = true;
+  closedloop::ClosedLoop loop(lwr7(), params, o);
+  std::vector<trace::TraceFrame> log;
+  std::vector<protocol::CanFrame> back;
+  std::int64_t t = 1700000000LL * 1000000000LL;
+  const auto add = [&](const protocol::CanFrame& f) { log.push_back(trace::from_frame(f, t += 10000, "vcan0")); };
+  // As run_virtual_robot in lockstep: the node's frames are pending until a command completes,
+  // then the robot steps with them in its first tick (frames after the command wait).
+  std::vector<protocol::CanFrame> pending;
+  const auto step = [&](const node::NodeCore::Output& out) {
+    for (int i = 0; i < out.count; ++i) {
+      add(out.frames[i]);
+      pending.push_back(out.frames[i]);
+      if (!closedloop::completes_command(out.frames[i], true, 7)) continue;
+      protocol::CanFrame tx[64];
+      for (int k = 0; k < loop.ticks_per_cycle(); ++k) {
+        const int n = k == 0 ? loop.external_tick(pending.data(), static_cast<int>(pending.size()), tx, 64)
+                             : loop.external_tick(nullptr, 0, tx, 64);
+        for (int m = 0; m < n; ++m) {
+          add(tx[m]);
+          back.push_back(tx[m]);
+        }
+      }
+      pending.clear();
+    }
+  };
+  for (int c = 0; c < cycles; ++c) {
+    node::NodeCore::Output out;
+    core.cycle(lwr7().model, params, controller, back.data(), static_cast<int>(back.size()), out);
+    back.clear();
+    step(out);
+  }
+  node::NodeCore::Output end;
+  core.finish(end);
+  step(end);
+  return log;
+}
+
+}  // namespace
+
+TEST_CASE("candump -L lines: classic, FD, remote, 29-bit and error frames round trip", "[trace]") {
+  for (const std::string line : {"(1700000000.123456) can0 123#DEADBEEF", "(1700000000.000001) vcan0 020##1" "00112233445566778899AABBCCDDEEFF00112233",
+                                 "(1.500000) can1 7FF#", "(2.000000) can0 12345678#01", "(3.000000) can0 123#R", "(3.000000) can0 123#R4",
+                                 "(4.000000) can0 20000080#0000000000000000", "(5.123456789) can0 101##3AA"}) {
+    INFO(line);
+    const auto f = trace::parse_line(line, "x.log", 1);
+    CHECK(trace::format_line(f) == line);
+  }
+  const auto fd = trace::parse_line("(1.000000) can0 020##5AABB", "x.log", 1);  // FDF set (newer kernels)
+  CHECK(fd.frame.fd);
+  CHECK(fd.frame.brs);
+  CHECK(fd.frame.len == 2);
+  CHECK(trace::format_line(fd) == "(1.000000) can0 020##1AABB");
+  const auto dots = trace::parse_line("(1.000000) can0 123#DE.AD.BE.EF R", "x.log", 1);  // python-can's direction token
+  CHECK(dots.frame.len == 4);
+  CHECK(dots.frame.data[3] == 0xEF);
+}
+
+TEST_CASE("a malformed line is an error naming the file and line; lenient reading skips and counts", "[trace]") {
+  for (const std::string bad : {"(1.0) can0", "1.000000 can0 123#00", "(1.000000) can0 12#00", "(1.000000) can0 800#00",
+                                "(1.000000) can0 123#0", "(1.000000) can0 123#GG", "(1.000000) can0 123#000000000000000000",
+                                "(1.000000) can0 123##1" "00112233445566778899", "(1.000000) can0 123##9AA", "(x.000000) can0 123#00"}) {
+    std::istringstream in("(1.000000) can0 123#00\n\n" + bad + "\n(2.000000) can0 124#01\n");
+    INFO(bad);
+    try {
+      trace::read_log(in, "t.log");
+      FAIL("no error");
+    } catch (const trace::TraceError& e) {
+      CHECK(e.line() == 3);
+      CHECK(std::string(e.what()).rfind("t.log:3: ", 0) == 0);
+    }
+    std::istringstream again("(1.000000) can0 123#00\n\n" + bad + "\n(2.000000) can0 124#01\n");
+    const auto r = trace::read_log(again, "t.log", true);
+    CHECK(r.frames.size() == 2);
+    CHECK(r.skipped == 1);
+    CHECK(r.skipped_lines == std::vector<int>{3});
+  }
+}
+
+TEST_CASE("decoding: accepted frames' signals in SI units, unknown identifiers and rejected frames counted", "[trace]") {
+  protocol::CommandMsg cmd;
+  cmd.counter = 9;
+  for (int j = 0; j < 7; ++j) cmd.u[j] = protocol::TorqueWire::from_double(1.5 * (j + 1));
+  protocol::CanFrame good = protocol::encode_command(cmd), bad = good, unknown;
+  bad.data[4] ^= 1;
+  unknown.id = 0x3AB;
+  unknown.len = 2;
+  std::vector<trace::TraceFrame> frames = {trace::from_frame(good, 1000000000, "can0"), trace::from_frame(bad, 2000000000, "can0"),
+                                           trace::from_frame(unknown, 3000000000, "can0"), trace::from_frame(unknown, 4000000000, "can0")};
+  std::ostringstream csv;
+  const auto s = trace::decode_trace(frames, &csv);
+  CHECK(s.frames == 4);
+  CHECK(s.accepted == 1);
+  CHECK(s.rejected == 1);
+  CHECK(s.rejected_by_reason.begin()->first.find("CRC") != std::string::npos);
+  CHECK(s.unknown == 2);
+  CHECK(s.unknown_ids.at(0x3AB) == 2);
+  std::istringstream rows(csv.str());
+  std::string header, row;
+  std::getline(rows, header);
+  std::getline(rows, row);
+  CHECK(header.rfind("t_s,control.target,", 0) == 0);
+  CHECK(header.find(",command.u_7,") != std::string::npos);
+  CHECK(header.find(",state_7.theta,") != std::string::npos);
+  CHECK(row.rfind("1.000000000,", 0) == 0);
+  CHECK(row.find(",9,1,1.5,3,4.5,6,7.5,9,10.5,") != std::string::npos);  // counter, mode, u_1 ... u_7 in Nm
+  CHECK(!std::getline(rows, row));  // rejected and unknown frames have no row
+}
+
+TEST_CASE("replay into the node and into each board: bit-exact on a lockstep trace; a changed bit is named", "[trace]") {
+  auto log = lockstep_trace(300);
+  const auto node = trace::replay_into_node(lwr7(), log, true);
+  INFO(node.first_mismatch);
+  CHECK(node.bit_exact);
+  CHECK(node.cycles == 300);
+  for (int j = 1; j <= 7; ++j) {
+    const auto joint = trace::replay_into_joint(lwr7(), log, true, j);
+    INFO("joint " << j << ": " << joint.first_mismatch);
+    CHECK(joint.bit_exact);
+    CHECK(joint.frames_compared >= 300);
+  }
+  // A node command with one bit of u_4 changed (and its CRC left): the replay names it.
+  for (std::size_t i = log.size() / 2; i < log.size(); ++i) {
+    if (log[i].id == protocol::kCommandLayout.base_id) {
+      log[i].frame.data[2 + 2 * 3] ^= 0x04;  // u_4's low byte (after counter and mode)
+      const auto r = trace::replay_into_node(lwr7(), log, true);
+      CHECK_FALSE(r.bit_exact);
+      CHECK(r.first_mismatch.find("frame " + std::to_string(i)) != std::string::npos);
+      CHECK(r.first_mismatch.find("u_4") != std::string::npos);
+      break;
+    }
+  }
+  // A state of joint 5 with its counter changed: the board's replay finds the step and names the
+  // first signal that differs (the changed frame fails its CRC, so its sensor values are not
+  // taken: the first signal that moved since the last good state, here tau, differs).
+  auto log2 = lockstep_trace(50);
+  for (auto& f : log2) {
+    if (f.id == protocol::frame_id(protocol::kStateLayout, 5) && f.frame.data[9] == 30) {
+      f.frame.data[9] = 31;
+      break;
+    }
+  }
+  const auto r5 = trace::replay_into_joint(lwr7(), log2, true, 5);
+  INFO(r5.first_mismatch);
+  CHECK_FALSE(r5.bit_exact);
+  CHECK(r5.first_mismatch.find("joint 5 frame 1: ") != std::string::npos);
+  CHECK(r5.first_mismatch.find("recorded raw") != std::string::npos);
+  CHECK(r5.first_mismatch.find("step 31 ") != std::string::npos);
+}

@@ -1,0 +1,243 @@
+// flexctl record / decode / replay: CAN traces in the candump -L format (flex/trace).
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "flex/hal/socketcan/socketcan_port.hpp"
+#include "flex/io/atomic_file.hpp"
+#include "flex/node/realtime.hpp"
+#include "flex/robot/robot.hpp"
+#include "flex/trace/candump_log.hpp"
+#include "flex/trace/decode.hpp"
+#include "flex/trace/joint_replay.hpp"
+#include "flex/trace/node_replay.hpp"
+
+namespace flex::cli {
+
+namespace {
+
+volatile std::sig_atomic_t g_trace_stop = 0;
+extern "C" void on_trace_signal(int) { g_trace_stop = 1; }
+
+// An FD-capable port where the interface allows it (it then receives classic frames as well).
+std::unique_ptr<hal::socketcan::SocketCanPort> open_port(const std::string& iface) {
+  try {
+    return std::make_unique<hal::socketcan::SocketCanPort>(iface, hal::socketcan::PortOptions{true, 4 << 20});
+  } catch (const std::runtime_error& e) {
+    if (std::string(e.what()).find("not CAN FD capable") == std::string::npos) throw;
+    return std::make_unique<hal::socketcan::SocketCanPort>(iface, hal::socketcan::PortOptions{false, 4 << 20});
+  }
+}
+
+std::int64_t realtime_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+int record(const std::string& iface, const std::string& out_path, double duration_s) {
+  auto port = open_port(iface);
+  io::AtomicFile out(out_path);
+  std::signal(SIGINT, on_trace_signal);
+  std::signal(SIGTERM, on_trace_signal);
+  const double end = node::monotonic_now_s() + duration_s;
+  std::uint64_t frames = 0;
+  hal::socketcan::TimedFrame rx[64];
+  while (g_trace_stop == 0 && node::monotonic_now_s() < end) {
+    if (!port->wait_readable(std::min(0.1, end - node::monotonic_now_s()))) continue;
+    const int n = port->receive_timed(rx, 64);
+    for (int i = 0; i < n; ++i) {
+      // The kernel's receive time (microseconds); the clock now if it gave none.
+      const std::int64_t t_ns = rx[i].timestamp_s > 0.0 ? static_cast<std::int64_t>(std::llround(rx[i].timestamp_s * 1e6)) * 1000
+                                                         : realtime_ns();
+      out.stream() << trace::format_line(trace::from_frame(rx[i].frame, t_ns, iface)) << "\n";
+    }
+    frames += static_cast<std::uint64_t>(n);
+  }
+  out.commit();
+  const auto& st = port->status();
+  std::cout << nlohmann::json{{"file", out_path}, {"iface", iface}, {"frames", frames}, {"error_frames", st.error_frames},
+                              {"bus_off_events", st.bus_off_events}, {"fd", port->fd()}}.dump()
+            << std::endl;
+  return 0;
+}
+
+int decode(const std::string& path, const std::string& csv_path, bool lenient) {
+  const trace::ReadResult log = trace::read_log_file(path, lenient);
+  trace::DecodeSummary s;
+  if (csv_path.empty()) {
+    s = trace::decode_trace(log.frames, nullptr);
+  } else {
+    io::AtomicFile csv(csv_path);
+    s = trace::decode_trace(log.frames, &csv.stream());
+    csv.commit();
+  }
+  nlohmann::json unknown = nlohmann::json::array();
+  for (const auto& [id, count] : s.unknown_ids) {
+    char hex[12];
+    std::snprintf(hex, sizeof hex, "%03X", id);
+    unknown.push_back({{"id", hex}, {"frames", count}});
+  }
+  nlohmann::json j = {{"file", path},
+                      {"frames", s.frames},
+                      {"accepted", s.accepted},
+                      {"rejected", s.rejected},
+                      {"rejected_by_reason", s.rejected_by_reason},
+                      {"unknown", s.unknown},
+                      {"unknown_ids", unknown},
+                      {"not_protocol", s.not_protocol},
+                      {"accepted_by_frame", s.accepted_by_frame},
+                      {"skipped_lines", log.skipped},
+                      {"skipped_line_numbers", log.skipped_lines}};
+  if (!csv_path.empty()) {
+    j["csv"] = csv_path;
+    j["columns"] = s.columns;
+  }
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
+struct ReplayOptions {
+  std::string file, iface, config;
+  double speed = 1.0;
+  bool loop = false;
+  std::vector<std::string> maps, into;
+};
+
+int replay_onto_bus(const ReplayOptions& o) {
+  const trace::ReadResult log = trace::read_log_file(o.file);
+  if (log.frames.empty()) throw std::runtime_error("the trace " + o.file + " holds no frame");
+  std::map<std::string, std::string> map;
+  for (const auto& m : o.maps) {
+    const auto eq = m.find('=');
+    if (eq == std::string::npos || eq == 0 || eq + 1 == m.size()) throw std::runtime_error("--map takes FROM=TO, not '" + m + "'");
+    map[m.substr(0, eq)] = m.substr(eq + 1);
+  }
+  std::map<std::string, std::unique_ptr<hal::socketcan::SocketCanPort>> ports;
+  const auto target = [&](const std::string& from) {
+    const auto it = map.find(from);
+    return it != map.end() ? it->second : o.iface;
+  };
+  for (const auto& f : log.frames) {
+    const std::string to = target(f.iface);
+    if (to.empty()) throw std::runtime_error("no interface for '" + f.iface + "': give --iface or --map " + f.iface + "=IF");
+    if (!ports.count(to)) ports[to] = open_port(to);
+  }
+  std::signal(SIGINT, on_trace_signal);
+  std::signal(SIGTERM, on_trace_signal);
+  const std::int64_t first = log.frames.front().t_ns, last = log.frames.back().t_ns;
+  // A loop starts one mean frame gap after the previous one ended.
+  const double span_s = 1e-9 * static_cast<double>(last - first);
+  const double gap_s = log.frames.size() > 1 ? span_s / static_cast<double>(log.frames.size() - 1) : 0.0;
+  const double start = node::monotonic_now_s() + 0.01;
+  std::uint64_t sent = 0, failed = 0, skipped = 0, late = 0, loops = 0;
+  double max_late_s = 0.0;
+  for (double offset = 0.0; g_trace_stop == 0; offset += (span_s + gap_s) / o.speed) {
+    for (const auto& f : log.frames) {
+      if (g_trace_stop != 0) break;
+      if (f.remote || f.error || f.extended) {  // the protocol's ports send 11-bit data frames only
+        ++skipped;
+        continue;
+      }
+      const double due = start + offset + 1e-9 * static_cast<double>(f.t_ns - first) / o.speed;  // absolute: no drift
+      node::sleep_until(due);
+      const double lateness = node::monotonic_now_s() - due;
+      max_late_s = std::max(max_late_s, lateness);
+      if (lateness > 1e-3) ++late;
+      auto& port = *ports[target(f.iface)];
+      bool ok = port.send(f.frame);
+      for (int retry = 0; !ok && retry < 100; ++retry) {  // the kernel's queue is full: wait for it
+        port.wait_readable(0.0);
+        node::sleep_until(node::monotonic_now_s() + 1e-4);
+        ok = port.send(f.frame);
+      }
+      ok ? ++sent : ++failed;
+    }
+    ++loops;
+    if (!o.loop) break;
+  }
+  std::cout << nlohmann::json{{"file", o.file}, {"frames_sent", sent}, {"send_failures", failed}, {"skipped", skipped},
+                              {"loops", loops}, {"late_frames", late}, {"max_lateness_s", max_late_s}, {"speed", o.speed}}.dump()
+            << std::endl;
+  return failed == 0 ? 0 : 1;
+}
+
+int replay_into(const ReplayOptions& o) {
+  const robot::Robot robot = robot::load_robot(o.config);
+  const bool fd = robot.config.bus.format == "fd";
+  const trace::ReadResult log = trace::read_log_file(o.file);
+  nlohmann::json j = {{"file", o.file}, {"into", o.into[0]}};
+  bool exact = false;
+  if (o.into[0] == "node") {
+    if (o.into.size() != 1) throw std::runtime_error("--into node takes no joint number");
+    const auto r = trace::replay_into_node(robot, log.frames, fd);
+    exact = r.bit_exact;
+    j.update({{"bit_exact", r.bit_exact}, {"cycles", r.cycles}, {"frames_compared", r.frames_compared}});
+    j["first_mismatch"] = r.first_mismatch.empty() ? nlohmann::json() : nlohmann::json(r.first_mismatch);
+  } else if (o.into[0] == "joint") {
+    if (o.into.size() != 2) throw std::runtime_error("--into joint takes the joint number: --into joint N");
+    const int joint = std::stoi(o.into[1]);
+    const auto r = trace::replay_into_joint(robot, log.frames, fd, joint);
+    exact = r.bit_exact;
+    j.update({{"joint", joint}, {"bit_exact", r.bit_exact}, {"steps", r.steps}, {"frames_compared", r.frames_compared}});
+    j["first_mismatch"] = r.first_mismatch.empty() ? nlohmann::json() : nlohmann::json(r.first_mismatch);
+  } else {
+    throw std::runtime_error("--into takes node or joint N, not '" + o.into[0] + "'");
+  }
+  std::cout << j.dump() << std::endl;
+  if (exact) std::cerr << "flexctl replay: bit-exact: every recomputed frame equals the trace's\n";
+  return exact ? 0 : 1;
+}
+
+}  // namespace
+
+void add_trace_commands(CLI::App& app, Action& action) {
+  struct RecordOptions {
+    std::string iface, out;
+    double duration_s = 0.0;
+  };
+  auto r = std::make_shared<RecordOptions>();
+  auto* rec = app.add_subcommand("record", "Record a CAN interface to a candump -L log (canplayer and python-can read it)");
+  rec->add_option("--iface", r->iface, "CAN interface (SocketCAN)")->required();
+  rec->add_option("--out", r->out, "FILE.log to write")->required();
+  rec->add_option("--duration", r->duration_s, "seconds (default: until SIGINT)")->check(CLI::PositiveNumber);
+  rec->callback([r, &action] {
+    action = [r] { return record(r->iface, r->out, r->duration_s > 0.0 ? r->duration_s : 1e12); };
+  });
+
+  struct DecodeOptions {
+    std::string file, csv;
+    bool lenient = false;
+  };
+  auto d = std::make_shared<DecodeOptions>();
+  auto* dec = app.add_subcommand("decode", "Decode a candump -L log by the protocol: a summary, and the signals as a wide CSV");
+  dec->add_option("file", d->file, "FILE.log")->required();
+  dec->add_option("--csv", d->csv, "OUT.csv: t_s, then every signal by name");
+  dec->add_flag("--lenient", d->lenient, "skip and count malformed lines instead of stopping at the first");
+  dec->callback([d, &action] { action = [d] { return decode(d->file, d->csv, d->lenient); }; });
+
+  auto p = std::make_shared<ReplayOptions>();
+  auto* rep = app.add_subcommand("replay", "Replay a candump -L log onto a CAN interface, or into the node's or a board's code");
+  rep->add_option("file", p->file, "FILE.log")->required();
+  rep->add_option("--iface", p->iface, "send onto this interface (on the log's timing, absolute schedule)");
+  rep->add_option("--speed", p->speed, "time scale: 2 plays twice as fast (default 1)")->check(CLI::PositiveNumber);
+  rep->add_flag("--loop", p->loop, "repeat until SIGINT");
+  rep->add_option("--map", p->maps, "FROM=TO: frames logged on FROM go to TO (repeatable)");
+  rep->add_option("--into", p->into, "node, or joint N: recompute with the host build and compare bit for bit")->expected(1, 2);
+  rep->add_option("--config", p->config, "ROBOT.yaml for --into (default: the project's lwr7)");
+  rep->callback([p, &action] {
+    action = [p] {
+      if (!p->into.empty()) {
+        if (!p->iface.empty() || !p->maps.empty() || p->loop) throw std::runtime_error("--into replays into code: no --iface, --map or --loop");
+        return replay_into(*p);
+      }
+      if (p->iface.empty() && p->maps.empty()) throw std::runtime_error("give --iface IF (or --map FROM=TO), or --into node|joint N");
+      return replay_onto_bus(*p);
+    };
+  });
+}
+
+}  // namespace flex::cli
