@@ -55,10 +55,10 @@ flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop
 # Linux where this kernel has no vcan (tests/socketcan/vcan_robot.sh). Function, not timing.
 # Not under the sanitizers: ASan's shadow memory does not fit a small UML guest.
 if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
-  add_test(NAME "socketcan: node and virtual-robot over vcan, lockstep, 10 s of robot time"
+  add_test(NAME "socketcan: node and virtual-robot over vcan (lockstep, 10 s), trace record, replay and interop"
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/socketcan/vcan_robot.sh $<TARGET_FILE:flexctl>
                    ${CMAKE_CURRENT_BINARY_DIR}/vcan-run 10)
-  set_tests_properties("socketcan: node and virtual-robot over vcan, lockstep, 10 s of robot time"
+  set_tests_properties("socketcan: node and virtual-robot over vcan (lockstep, 10 s), trace record, replay and interop"
                        PROPERTIES LABELS socketcan RUN_SERIAL TRUE TIMEOUT 600)
 endif()
 add_test(NAME "cli: flexctl node and virtual-robot errors" COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:flexctl>)

@@ -40,6 +40,8 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     # A large receive buffer: candump must not drop frames when the guest is busy.
     candump -L -r 16777216 "$IFACE" > "$SHM/trace.log" &
     DUMP=$!
+    "$FLEX_CTL" record --iface "$IFACE" --out "$SHM/recorded.log" > "$SHM/record.json" 2> "$SHM/record.err" &
+    RECORD=$!
     sleep 0.3
     CFG=""
     [ -n "${FLEX_CONFIG:-}" ] && CFG="--config $FLEX_CONFIG"
@@ -61,13 +63,19 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
       last=$size
       sleep 0.5
     done
-    kill -INT $DUMP 2>/dev/null || true
+    kill -INT $DUMP $RECORD 2>/dev/null || true
     wait $DUMP 2>/dev/null || true
+    wait $RECORD 2>/dev/null || true
     cp "$SHM/node.json" "$SHM/node.err" "$SHM/robot.json" "$SHM/robot.err" "$OUT/"
     gzip -c "$SHM/trace.log" > "$OUT/trace.log.gz"
     /usr/bin/python3 "$FLEX_CHECK" --trace "$SHM/trace.log" --node "$OUT/node.json" --robot "$OUT/robot.json" \
       --duration "$FLEX_DURATION" --flexctl "$FLEX_CTL" --out "$OUT/result.json" > "$OUT/check.txt" 2>&1
-    echo $? > "$OUT/check.rc"
+    rc=$?
+    # The trace tools against the same kernel: record vs candump, python-can, canplayer, replay.
+    /usr/bin/python3 "$FLEX_TRACE_CHECK" --flexctl "$FLEX_CTL" --iface "$IFACE" --recorded "$SHM/recorded.log" \
+      --candump "$SHM/trace.log" --work "$SHM" --out "$OUT/trace_tools.json" > "$OUT/trace_tools.txt" 2>&1 || rc=1
+    cat "$OUT/trace_tools.txt" >> "$OUT/check.txt"
+    echo $rc > "$OUT/check.rc"
   }
   run || echo 99 > "$OUT/check.rc"
   if [ "$$" = 1 ]; then
@@ -89,7 +97,8 @@ CONFIG=${4:-}
 HERE=$(dirname "$(readlink -f "$0")")
 SELF="$HERE/vcan_robot.sh"
 rm -f "$OUT/check.rc" "$OUT/result.json"
-export FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py"
+export FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" \
+  FLEX_TRACE_CHECK="$HERE/check_trace_tools.py"
 
 if [ "$(id -u)" = 0 ] && ip link add dev flexvcanprobe type vcan 2>/dev/null; then
   ip link del flexvcanprobe
@@ -101,7 +110,8 @@ else
   # Unknown key=value kernel parameters reach init as its environment.
   timeout $((120 + 3 * ${DURATION%.*})) linux mem=768M root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$SELF" FLEX_VCAN_GUEST=1 FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" \
-    FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" con0=fd:0,fd:1 con=null \
+    FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" \
+    con0=fd:0,fd:1 con=null \
     < /dev/null > "$OUT/uml-console.log" 2>&1 || true
 fi
 
