@@ -49,12 +49,26 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   }
   TorqueLoopCoefficients c;
   if (!design_torque_loop(config.params, c).ok()) return false;
-  JointApp a;
-  a.config_ = config;
-  a.params_ = config.params;
-  a.loop_ = TorqueLoop(c);
-  a.inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap);
-  app = a;
+  // In place, member by member: a JointApp holds the scope's buffer (3 KiB), too large for a
+  // temporary on the board's 2 KiB stack budget. Every member is set (the buffer's content is
+  // unused until a capture writes it).
+  app.config_ = config;
+  app.params_ = config.params;
+  app.staged_ = TorqueLoopParams{};
+  app.staging_ = false;
+  app.loop_ = TorqueLoop(c);
+  app.inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap);
+  app.state_ = protocol::JointState::kBoot;
+  app.fault_ = protocol::FaultCode::kNone;
+  app.now_ = app.watchdog_deadline_ = app.safe_stop_since_ = 0;
+  app.u_received_ = app.u_applied_ = TorqueQ::zero();
+  app.have_command_ = app.bumpless_ = app.hold_from_tau_ = false;
+  app.state_counter_ = app.emergency_counter_ = app.ack_counter_ = app.heartbeat_counter_ = 0;
+  app.scope_phase_ = protocol::ScopePhase::kIdle;
+  app.scope_trigger_ = protocol::ScopeTrigger::kNow;
+  app.scope_start_ = TauDotState{};
+  app.scope_ticks_ = app.scope_count_ = app.upload_index_ = 0;
+  app.scope_status_counter_ = app.scope_data_counter_ = 0;
   return true;
 }
 
@@ -110,6 +124,69 @@ void JointApp::handle_param(const protocol::ParamWriteMsg& p, JointOutputs& out)
   emit(protocol::encode_param_ack({p.param, p.op, static_cast<std::uint8_t>(status), ack_counter_++}, config_.joint), out);
 }
 
+void JointApp::emit_scope_status(protocol::ScopePhase phase, JointOutputs& out) {
+  protocol::ScopeStatusMsg st;
+  st.phase = phase;
+  st.captured = scope_count_;
+  st.counter = scope_status_counter_++;
+  st.previous_tau_raw = scope_start_.previous_tau.raw();
+  st.tau_dot_raw = scope_start_.tau_dot.raw();
+  st.has_previous = scope_start_.has_previous;
+  emit(protocol::encode_scope_status(st, config_.joint), out);
+}
+
+void JointApp::handle_scope(const protocol::ScopeRequestMsg& r, JointOutputs& out) {
+  using protocol::ScopePhase;
+  switch (r.op) {
+    case protocol::ScopeOp::kArm:
+      scope_phase_ = ScopePhase::kArmed;
+      scope_trigger_ = r.trigger;
+      scope_ticks_ = r.ticks;
+      scope_count_ = 0;
+      scope_start_ = {};
+      emit_scope_status(scope_phase_, out);
+      break;
+    case protocol::ScopeOp::kUpload:
+      if ((scope_phase_ == ScopePhase::kComplete || scope_phase_ == ScopePhase::kUploading) && state_ == JointState::kEnabled) {
+        emit_scope_status(ScopePhase::kRefusedEnabled, out);
+      } else if (scope_phase_ == ScopePhase::kComplete || scope_phase_ == ScopePhase::kUploading) {
+        scope_phase_ = ScopePhase::kUploading;
+        upload_index_ = 0;
+        emit_scope_status(ScopePhase::kComplete, out);  // the header of the upload: count and start state
+      } else {
+        emit_scope_status(scope_phase_, out);  // nothing to upload yet
+      }
+      break;
+    case protocol::ScopeOp::kAbort:
+      scope_phase_ = ScopePhase::kIdle;
+      scope_count_ = 0;
+      emit_scope_status(scope_phase_, out);
+      break;
+  }
+}
+
+TorqueQ JointApp::loop_step(TorqueQ u, TorqueQ tau, bool entering, JointOutputs& out) {
+  using protocol::ScopePhase;
+  using protocol::ScopeTrigger;
+  // entering: the first tick of enabled (after an enable) or of safe stop.
+  const bool triggered = scope_trigger_ == ScopeTrigger::kNow ||
+                         (entering && scope_trigger_ == ScopeTrigger::kEnable && state_ == JointState::kEnabled) ||
+                         (entering && scope_trigger_ == ScopeTrigger::kSafeStop && state_ == JointState::kSafeStop);
+  if (scope_phase_ == ScopePhase::kArmed && triggered) {
+    scope_phase_ = ScopePhase::kCapturing;
+    scope_start_ = loop_.estimator_state();
+  }
+  const TorqueQ tau_m = loop_.step(u, tau).tau_m_Nm;
+  if (scope_phase_ == ScopePhase::kCapturing) {
+    scope_[scope_count_++] = {tau.raw(), u.raw(), tau_m.raw()};
+    if (scope_count_ >= scope_ticks_) {
+      scope_phase_ = ScopePhase::kComplete;
+      emit_scope_status(scope_phase_, out);
+    }
+  }
+  return tau_m;
+}
+
 void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out) {
   using Kind = protocol::JointInbox::Kind;
   switch (m.kind) {
@@ -147,6 +224,9 @@ void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out)
     case Kind::kParamWrite:
       handle_param(m.param, out);
       break;
+    case Kind::kScopeRequest:
+      handle_scope(m.scope, out);
+      break;
     case Kind::kNone:
       break;
   }
@@ -183,21 +263,23 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
     case JointState::kEnabled: {
       if (bumpless_) {  // from the torque the brake was holding, not from zero: no jolt at enable
         u_applied_ = clamp(in.tau_Nm, -config_.torque_limit_Nm, config_.torque_limit_Nm);
-        bumpless_ = false;
       }
+      const bool entering = bumpless_;
+      bumpless_ = false;
       u_applied_ = limited_command(have_command_ ? u_received_ : TorqueQ::zero());
-      out.motor_torque_Nm = loop_.step(u_applied_, in.tau_Nm).tau_m_Nm;
+      out.motor_torque_Nm = loop_step(u_applied_, in.tau_Nm, entering, out);
       out.brake = false;
       break;
     }
     case JointState::kSafeStop: {
+      const bool entering = hold_from_tau_;
       if (hold_from_tau_) {
         u_applied_ = clamp(in.tau_Nm, -config_.torque_limit_Nm, config_.torque_limit_Nm);
         hold_from_tau_ = false;
       }
       // The last u with local damping on the motor, through the torque loop, while the brake engages.
       const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(config_.safe_stop_damping_Nms_per_rad, in.theta_dot);
-      out.motor_torque_Nm = loop_.step(u_applied_ - damping, in.tau_Nm).tau_m_Nm;
+      out.motor_torque_Nm = loop_step(u_applied_ - damping, in.tau_Nm, entering, out);
       out.brake = true;
       break;
     }
@@ -205,7 +287,23 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
       out.motor_torque_Nm = TorqueQ::zero();
       out.brake = true;
       loop_.reset();
+      if (scope_phase_ == protocol::ScopePhase::kCapturing) {  // the loop stopped: the capture ends here
+        scope_phase_ = protocol::ScopePhase::kComplete;
+        emit_scope_status(scope_phase_, out);
+      }
       break;
+  }
+  if (scope_phase_ == protocol::ScopePhase::kUploading && state_ != JointState::kEnabled) {
+    protocol::ScopeDataMsg d;
+    d.index = upload_index_;
+    d.counter = scope_data_counter_++;
+    for (int r = 0; r < protocol::kScopeRecordsPerFrame; ++r) {
+      const int k = upload_index_ + r;
+      if (k < scope_count_) d.records[r] = scope_[k];
+    }
+    emit(protocol::encode_scope_data(d, config_.joint), out);
+    upload_index_ = static_cast<std::uint16_t>(upload_index_ + protocol::kScopeRecordsPerFrame);
+    if (upload_index_ >= scope_count_) scope_phase_ = protocol::ScopePhase::kComplete;
   }
 
   if (state_ != JointState::kBoot && now_ % config_.state_period_ticks == config_.state_phase_ticks % config_.state_period_ticks) {

@@ -25,7 +25,7 @@ def frames_of(path):
 
 def capture(iface, out, action):
     """candump -L while action() runs; returns the captured log's frames."""
-    dump = subprocess.Popen(["candump", "-L", "-r", "16777216", iface], stdout=open(out, "w"))
+    dump = subprocess.Popen(["candump", "-L", "-r", "134217728", iface], stdout=open(out, "w"))
     time.sleep(0.3)
     action()
     last = -1

@@ -36,9 +36,9 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     ip link add dev "$IFACE" type vcan 2>/dev/null || true
     ip link set "$IFACE" mtu 72
     ip link set up "$IFACE"
-    sysctl -qw net.core.rmem_max=33554432 2>/dev/null || true
+    sysctl -qw net.core.rmem_max=268435456 2>/dev/null || true
     # A large receive buffer: candump must not drop frames when the guest is busy.
-    candump -L -r 16777216 "$IFACE" > "$SHM/trace.log" &
+    candump -L -r 134217728 "$IFACE" > "$SHM/trace.log" &
     DUMP=$!
     "$FLEX_CTL" record --iface "$IFACE" --out "$SHM/recorded.log" > "$SHM/record.json" 2> "$SHM/record.err" &
     RECORD=$!
@@ -108,7 +108,7 @@ else
   command -v linux >/dev/null || { echo "vcan_robot: no vcan here and no User-Mode Linux (Debian user-mode-linux)"; exit 1; }
   echo "vcan_robot: booting User-Mode Linux"
   # Unknown key=value kernel parameters reach init as its environment.
-  timeout $((120 + 3 * ${DURATION%.*})) linux mem=768M root=/dev/root rootfstype=hostfs rootflags=/ rw \
+  timeout $((120 + 3 * ${DURATION%.*})) linux mem=1536M root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$SELF" FLEX_VCAN_GUEST=1 FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" \
     FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" \
     con0=fd:0,fd:1 con=null \

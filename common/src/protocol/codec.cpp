@@ -94,6 +94,27 @@ CanFrame encode_param_ack(const ParamAckMsg& m, int joint) {
   return encode(kParamAckLayout, joint, raw);
 }
 
+CanFrame encode_scope_request(const ScopeRequestMsg& m, int joint) {
+  const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.op), m.ticks, static_cast<std::int32_t>(m.trigger), m.counter};
+  return encode(kScopeRequestLayout, joint, raw);
+}
+
+CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint) {
+  const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.phase), m.captured, m.counter, m.previous_tau_raw,
+                                         m.tau_dot_raw, m.has_previous ? 1 : 0};
+  return encode(kScopeStatusLayout, joint, raw);
+}
+
+CanFrame encode_scope_data(const ScopeDataMsg& m, int joint) {
+  std::int32_t raw[kMaxSignals] = {m.index, m.counter};
+  for (int r = 0; r < kScopeRecordsPerFrame; ++r) {
+    raw[scope_data::kRecord0 + 3 * r] = m.records[r].tau_raw;
+    raw[scope_data::kRecord0 + 3 * r + 1] = m.records[r].u_raw;
+    raw[scope_data::kRecord0 + 3 * r + 2] = m.records[r].tau_m_raw;
+  }
+  return encode(kScopeDataLayout, joint, raw);
+}
+
 CanFrame encode_node_heartbeat(const HeartbeatMsg& m) {
   const std::int32_t raw[kMaxSignals] = {m.version_major, m.version_minor, static_cast<std::int32_t>(m.state), m.counter};
   return encode(kNodeHeartbeatLayout, 0, raw);
@@ -203,6 +224,37 @@ DecodeStatus decode_param_ack(const CanFrame& f, int joint, ParamAckMsg& m) {
   return s;
 }
 
+DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kScopeRequestLayout, joint, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m = {static_cast<ScopeOp>(raw[scope_request::kOp]), static_cast<std::uint16_t>(raw[scope_request::kTicks]),
+       static_cast<ScopeTrigger>(raw[scope_request::kTrigger]), u8of(raw[scope_request::kCounter])};
+  return s;
+}
+
+DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kScopeStatusLayout, joint, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m = {static_cast<ScopePhase>(raw[scope_status::kPhase]), static_cast<std::uint16_t>(raw[scope_status::kCaptured]),
+       u8of(raw[scope_status::kCounter]), raw[scope_status::kPreviousTau], raw[scope_status::kTauDot],
+       raw[scope_status::kHasPrevious] == 1};
+  return s;
+}
+
+DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kScopeDataLayout, joint, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m.index = static_cast<std::uint16_t>(raw[scope_data::kIndex]);
+  m.counter = u8of(raw[scope_data::kCounter]);
+  for (int r = 0; r < kScopeRecordsPerFrame; ++r) {
+    m.records[r] = {raw[scope_data::kRecord0 + 3 * r], raw[scope_data::kRecord0 + 3 * r + 1], raw[scope_data::kRecord0 + 3 * r + 2]};
+  }
+  return s;
+}
+
 DecodeStatus decode_node_heartbeat(const CanFrame& f, HeartbeatMsg& m) {
   std::int32_t raw[kMaxSignals];
   const DecodeStatus s = decode_raw(kNodeHeartbeatLayout, 0, f, raw);
@@ -241,13 +293,14 @@ DecodeStatus AliveCounter::check(std::uint32_t counter) {
 
 JointInbox::JointInbox(int joint, bool classic, int max_gap)
     : joint_(joint), classic_(classic), command_(classic ? 4 : 8, max_gap), control_(8, max_gap),
-      param_(8, max_gap), heartbeat_(8, max_gap) {}
+      param_(8, max_gap), heartbeat_(8, max_gap), scope_(8, max_gap) {}
 
 void JointInbox::reset_counters() {
   command_.reset();
   control_.reset();
   param_.reset();
   heartbeat_.reset();
+  scope_.reset();
 }
 
 JointInbox::Message JointInbox::receive(const CanFrame& f) {
@@ -282,6 +335,11 @@ JointInbox::Message JointInbox::receive(const CanFrame& f) {
     alive = &heartbeat_;
     counter = m.heartbeat.counter;
     m.kind = Kind::kNodeHeartbeat;
+  } else if (!classic_ && f.id == frame_id(kScopeRequestLayout, joint_)) {
+    s = decode_scope_request(f, joint_, m.scope);
+    alive = &scope_;
+    counter = m.scope.counter;
+    m.kind = Kind::kScopeRequest;
   } else {
     return {};  // not addressed to this board
   }
@@ -292,8 +350,10 @@ JointInbox::Message JointInbox::receive(const CanFrame& f) {
 }
 
 NodeInbox::NodeInbox(int joints, bool classic, int max_gap) : joints_(joints), classic_(classic) {
+  // Scope uploads may be cut (a retry starts over): their counters tolerate any gap.
   for (auto& st : streams_) st = Stream{AliveCounter(8, max_gap), AliveCounter(8, max_gap), AliveCounter(8, max_gap),
-                                        AliveCounter(8, max_gap), AliveCounter(8, max_gap), StateMsg{}, false};
+                                        AliveCounter(8, max_gap), AliveCounter(8, max_gap), AliveCounter(8, 255),
+                                        AliveCounter(8, 255), StateMsg{}, false};
 }
 
 void NodeInbox::reset_counters() {
@@ -303,6 +363,8 @@ void NodeInbox::reset_counters() {
     st.emergency.reset();
     st.ack.reset();
     st.heartbeat.reset();
+    st.scope_status.reset();
+    st.scope_data.reset();
     st.have_a = false;
   }
 }
@@ -356,6 +418,14 @@ NodeInbox::Message NodeInbox::receive(const CanFrame& f) {
     s = decode_joint_heartbeat(f, joint, m.heartbeat);
     if (s == DecodeStatus::kOk) s = st.heartbeat.check(m.heartbeat.counter);
     m.kind = Kind::kJointHeartbeat;
+  } else if (l == &kScopeStatusLayout) {
+    s = decode_scope_status(f, joint, m.scope_status);
+    if (s == DecodeStatus::kOk) s = st.scope_status.check(m.scope_status.counter);
+    m.kind = Kind::kScopeStatus;
+  } else if (l == &kScopeDataLayout) {
+    s = decode_scope_data(f, joint, m.scope_data);
+    if (s == DecodeStatus::kOk) s = st.scope_data.check(m.scope_data.counter);
+    m.kind = Kind::kScopeData;
   } else {
     s = DecodeStatus::kWrongLength;  // the other bus's variant of a state frame
   }

@@ -41,6 +41,7 @@ Budget bus_budget(const BusConfig& bus, int joints, double cycle_rate_hz) {
   b.cycle_rate_hz = cycle_rate_hz;
   const protocol::Layout* largest_sporadic = nullptr;
   for (const protocol::Layout* l : protocol::kAllLayouts) {
+    if (l->timing == protocol::Timing::kOffline) continue;  // never sent while a board is enabled (scope uploads)
     if (l->timing == protocol::Timing::kSporadic) {
       if (largest_sporadic == nullptr || l->length > largest_sporadic->length) largest_sporadic = l;
       continue;

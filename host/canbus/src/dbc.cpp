@@ -86,7 +86,9 @@ std::string protocol_dbc(int joints) {
       const char* crc_name = l->crc == protocol::CrcKind::kCrc32P4     ? "CRC-32P4"
                              : l->crc == protocol::CrcKind::kCrc16Ccitt ? "CRC-16/CCITT-FALSE"
                                                                         : "CRC-8/SAE-J1850";
-      comments << "CM_ BO_ " << id << " \"" << (l->timing == protocol::Timing::kCyclic ? "cyclic" : "sporadic")
+      comments << "CM_ BO_ " << id << " \"" << (l->timing == protocol::Timing::kCyclic     ? "cyclic"
+                                                 : l->timing == protocol::Timing::kSporadic ? "sporadic"
+                                                                                            : "offline (only while the board is not enabled)")
                << "; e2e_crc: " << crc_name << " over the identifier (2 bytes, little-endian) and every other byte\";\n";
     }
   }

@@ -50,6 +50,27 @@ struct ParamAckMsg {
   std::uint8_t status = 0;  // AckStatus
   std::uint8_t counter = 0;
 };
+struct ScopeRequestMsg {
+  ScopeOp op = ScopeOp::kArm;
+  std::uint16_t ticks = 1;  // to capture (arm), 1 ... kScopeCapacity
+  ScopeTrigger trigger = ScopeTrigger::kNow;
+  std::uint8_t counter = 0;
+};
+struct ScopeStatusMsg {
+  ScopePhase phase = ScopePhase::kIdle;
+  std::uint16_t captured = 0;
+  std::uint8_t counter = 0;
+  std::int32_t previous_tau_raw = 0, tau_dot_raw = 0;  // the tau' estimator when the capture started
+  bool has_previous = false;
+};
+struct ScopeRecord {
+  std::int32_t tau_raw = 0, u_raw = 0, tau_m_raw = 0;  // TorqueQ (Q10.21) raw: the torque loop's inputs and output
+};
+struct ScopeDataMsg {
+  std::uint16_t index = 0;  // of records[0] in the capture
+  std::uint8_t counter = 0;
+  ScopeRecord records[kScopeRecordsPerFrame];
+};
 struct HeartbeatMsg {
   std::uint8_t version_major = kVersionMajor, version_minor = kVersionMinor;
   JointState state = JointState::kBoot;  // the node's heartbeat uses kReady / kEnabled for its own state
@@ -69,6 +90,9 @@ CanFrame encode_param_write(const ParamWriteMsg& m, int joint);
 CanFrame encode_param_ack(const ParamAckMsg& m, int joint);
 CanFrame encode_node_heartbeat(const HeartbeatMsg& m);
 CanFrame encode_joint_heartbeat(const HeartbeatMsg& m, int joint);
+CanFrame encode_scope_request(const ScopeRequestMsg& m, int joint);
+CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint);
+CanFrame encode_scope_data(const ScopeDataMsg& m, int joint);
 
 // Decoders: kOk and m filled, or a rejection and m untouched. No counter check here.
 DecodeStatus decode_command(const CanFrame& f, CommandMsg& m);
@@ -82,6 +106,9 @@ DecodeStatus decode_param_write(const CanFrame& f, int joint, ParamWriteMsg& m);
 DecodeStatus decode_param_ack(const CanFrame& f, int joint, ParamAckMsg& m);
 DecodeStatus decode_node_heartbeat(const CanFrame& f, HeartbeatMsg& m);
 DecodeStatus decode_joint_heartbeat(const CanFrame& f, int joint, HeartbeatMsg& m);
+DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg& m);
+DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m);
+DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m);
 
 // The alive counter of one stream: a repeated counter is rejected (and changes nothing); a jump
 // of more than max_gap (frames lost in between) is rejected and re-synchronizes on it, so that
@@ -121,13 +148,14 @@ struct FrameCounts {
 // counted: on a bus every board sees every frame).
 class JointInbox {
  public:
-  enum class Kind : std::uint8_t { kNone, kCommand, kControl, kParamWrite, kNodeHeartbeat };
+  enum class Kind : std::uint8_t { kNone, kCommand, kControl, kParamWrite, kNodeHeartbeat, kScopeRequest };
   struct Message {
     Kind kind = Kind::kNone;
     CommandMsg command;  // u of this joint in command.u[joint - 1]
     ControlMsg control;
     ParamWriteMsg param;
     HeartbeatMsg heartbeat;
+    ScopeRequestMsg scope;
   };
   // max_gap: how many lost frames in a row a stream tolerates before the counter check rejects.
   JointInbox(int joint, bool classic, int max_gap = 2);
@@ -139,7 +167,7 @@ class JointInbox {
  private:
   int joint_;
   bool classic_;
-  AliveCounter command_, control_, param_, heartbeat_;
+  AliveCounter command_, control_, param_, heartbeat_, scope_;
   FrameCounts counts_;
 };
 
@@ -147,7 +175,7 @@ class JointInbox {
 // emergencies, parameter acks, heartbeats.
 class NodeInbox {
  public:
-  enum class Kind : std::uint8_t { kNone, kState, kEmergency, kParamAck, kJointHeartbeat };
+  enum class Kind : std::uint8_t { kNone, kState, kEmergency, kParamAck, kJointHeartbeat, kScopeStatus, kScopeData };
   struct Message {
     Kind kind = Kind::kNone;
     int joint = 0;
@@ -155,6 +183,8 @@ class NodeInbox {
     EmergencyMsg emergency;
     ParamAckMsg ack;
     HeartbeatMsg heartbeat;
+    ScopeStatusMsg scope_status;
+    ScopeDataMsg scope_data;
   };
   NodeInbox(int joints, bool classic, int max_gap = 2);
   // A classic state is reported once both halves of the same counter arrived.
@@ -164,7 +194,7 @@ class NodeInbox {
 
  private:
   struct Stream {
-    AliveCounter state, state_b, emergency, ack, heartbeat;
+    AliveCounter state, state_b, emergency, ack, heartbeat, scope_status, scope_data;
     StateMsg half;  // classic: the A half waiting for its B
     bool have_a = false;
   };

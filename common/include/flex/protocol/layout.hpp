@@ -25,10 +25,12 @@ struct Signal {
   bool is_float = false;  // IEEE-754 binary32 bits (the DBC's SIG_VALTYPE_ 1), raw range unchecked
 };
 
-inline constexpr int kMaxSignals = 12;
+inline constexpr int kMaxSignals = 16;
 
 enum class Direction : std::uint8_t { kNodeToJoint, kJointToNode };
-enum class Timing : std::uint8_t { kCyclic, kSporadic };  // every node cycle, or on events
+// Every node cycle; on events; or only while the sending board is not enabled (scope uploads:
+// outside the cyclic schedule's worst case).
+enum class Timing : std::uint8_t { kCyclic, kSporadic, kOffline };
 
 struct Layout {
   const char* name;

@@ -9,8 +9,11 @@
 //   0x100 + j    state        joint j -> node  theta, theta', tau, state, fault, counter (FD, 12 bytes)
 //   0x110 + j    state A      joint j -> node  classic CAN: theta, theta', counter
 //   0x120 + j    state B      joint j -> node  classic CAN: tau, state, fault, counter
+//   0x5A0 + j    scope status joint j -> node  capture phase, ticks captured, the estimator at its start (FD)
+//   0x5C0 + j    scope data   joint j -> node  4 captured ticks: tau, u, tau_m raw (FD, 64 bytes)
 //   0x580 + j    param ack    joint j -> node  staged / applied / refused, with the reason
 //   0x600 + j    param write  node -> joint j  stage one value, commit the staged set, or abort
+//   0x640 + j    scope request node -> joint j arm a capture (ticks, trigger), upload it, or abort
 //   0x700        heartbeat    node -> joints   protocol version, node state, counter
 //   0x700 + j    heartbeat    joint j -> node  protocol version, state, fault, counter
 // Joints are numbered 1 ... kMaxJoints.
@@ -43,6 +46,14 @@ enum class AckStatus : std::uint8_t {
   kStaged = 0, kApplied = 1, kAborted = 2, kUnknownParam = 3, kNotWhileEnabled = 4, kNothingStaged = 5,
   kInvalidBase = 16  // + the ParamStatus code of the rejected set (flex/common/joint_params.hpp)
 };
+// The scope: a capture of the torque loop's ticks on a trigger, uploaded while the board is not
+// enabled (flex/firmware/joint_app.hpp).
+inline constexpr int kScopeCapacity = 256;  // ticks a board holds (85 ms at 3 kHz; 3 KiB of RAM)
+inline constexpr int kScopeRecordsPerFrame = 4;
+enum class ScopeOp : std::uint8_t { kArm = 1, kUpload = 2, kAbort = 3 };
+enum class ScopeTrigger : std::uint8_t { kNow = 0, kEnable = 1, kSafeStop = 2 };
+// Capture phase; kRefusedEnabled: an upload asked for while enabled (retry once disabled).
+enum class ScopePhase : std::uint8_t { kIdle = 0, kArmed = 1, kCapturing = 2, kComplete = 3, kUploading = 4, kRefusedEnabled = 5 };
 // Why a joint faulted (5 bits; latched until a reset).
 enum class FaultCode : std::uint8_t {
   kNone = 0, kCommandTimeout = 1, kVersionMismatch = 2, kTorqueSensor = 3, kEncoder = 4, kOverSpeed = 5,
@@ -58,6 +69,9 @@ namespace state_b { enum : std::uint8_t { kTau, kState, kFault, kCounter }; }
 namespace control { enum : std::uint8_t { kTarget, kCommand, kCounter }; }
 namespace emergency { enum : std::uint8_t { kFault, kState, kCounter }; }
 namespace param_write { enum : std::uint8_t { kParam, kOp, kValue, kCounter }; }
+namespace scope_request { enum : std::uint8_t { kOp, kTicks, kTrigger, kCounter }; }
+namespace scope_status { enum : std::uint8_t { kPhase, kCaptured, kCounter, kPreviousTau, kTauDot, kHasPrevious }; }
+namespace scope_data { enum : std::uint8_t { kIndex, kCounter, kRecord0 }; }  // then tau, u, tau_m per record
 namespace param_ack { enum : std::uint8_t { kParam, kOp, kStatus, kCounter }; }
 namespace node_heartbeat { enum : std::uint8_t { kMajor, kMinor, kNodeState, kCounter }; }
 namespace joint_heartbeat { enum : std::uint8_t { kMajor, kMinor, kState, kFault, kCounter }; }
@@ -136,8 +150,36 @@ inline constexpr Layout kJointHeartbeatLayout{
      {"fault", 19, 5, false, 0, 0, 9, ""}, u8("counter", 24)}};
 
 // Every layout, for the DBC test, the budget and the receivers.
+inline constexpr Layout kScopeRequestLayout{
+    "scope_request", 0x640, true, false, 8, Direction::kNodeToJoint, Timing::kSporadic, CrcKind::kCrc16Ccitt, 5,
+    scope_request::kCounter, 4,
+    {u8("op", 0, 1, 3), {"ticks", 8, 16, false, 0, 1, kScopeCapacity, "tick"}, u8("trigger", 24, 0, 2), u8("counter", 32)}};
+
+inline constexpr Layout kScopeStatusLayout{
+    "scope_status", 0x5A0, true, true, 16, Direction::kJointToNode, Timing::kOffline, CrcKind::kCrc16Ccitt, 13,
+    scope_status::kCounter, 6,
+    {u8("phase", 0, 0, 5), {"captured", 8, 16, false, 0, 0, kScopeCapacity, "tick"}, u8("counter", 24),
+     {"previous_tau", 32, 32, true, 21, detail::kI32Min, detail::kI32Max, "Nm"},
+     {"tau_dot", 64, 32, true, 14, detail::kI32Min, detail::kI32Max, "Nm/s"}, u8("has_previous", 96, 0, 1)}};
+
+namespace detail {
+constexpr Signal i32q(const char* n, std::uint16_t bit, std::int8_t frac, const char* unit) {
+  return {n, bit, 32, true, frac, kI32Min, kI32Max, unit};
+}
+}  // namespace detail
+
+inline constexpr Layout kScopeDataLayout{
+    "scope_data", 0x5C0, true, true, 64, Direction::kJointToNode, Timing::kOffline, CrcKind::kCrc32P4, 51,
+    scope_data::kCounter, 14,
+    {{"index", 0, 16, false, 0, 0, kScopeCapacity - 1, "tick"}, u8("counter", 16),
+     detail::i32q("tau_0", 24, 21, "Nm"), detail::i32q("u_0", 56, 21, "Nm"), detail::i32q("tau_m_0", 88, 21, "Nm"),
+     detail::i32q("tau_1", 120, 21, "Nm"), detail::i32q("u_1", 152, 21, "Nm"), detail::i32q("tau_m_1", 184, 21, "Nm"),
+     detail::i32q("tau_2", 216, 21, "Nm"), detail::i32q("u_2", 248, 21, "Nm"), detail::i32q("tau_m_2", 280, 21, "Nm"),
+     detail::i32q("tau_3", 312, 21, "Nm"), detail::i32q("u_3", 344, 21, "Nm"), detail::i32q("tau_m_3", 376, 21, "Nm")}};
+
 inline constexpr const Layout* kAllLayouts[] = {&kControlLayout,  &kEmergencyLayout, &kCommandLayout,   &kCommandPartLayout,   &kStateLayout,         &kStateALayout,
-                                                &kStateBLayout,   &kParamAckLayout,  &kParamWriteLayout, &kNodeHeartbeatLayout, &kJointHeartbeatLayout};
+                                                &kStateBLayout,   &kParamAckLayout,  &kParamWriteLayout, &kNodeHeartbeatLayout, &kJointHeartbeatLayout,
+                                                &kScopeRequestLayout, &kScopeStatusLayout, &kScopeDataLayout};
 inline constexpr int kLayoutCount = static_cast<int>(sizeof(kAllLayouts) / sizeof(kAllLayouts[0]));
 
 // How many instances (identifiers) a layout has: per joint, the classic command's 3 groups, or 1.

@@ -20,6 +20,15 @@
 //   fault     motor off, brake on; commands ignored; only a reset (control frame) -> ready
 // A stop control frame (the node lost a joint or its law failed) is a safe stop from ready or
 // enabled, fault kNodeRequest.
+//
+// Scope (CAN FD only): a scope request arms a capture of K ticks (K <= protocol::kScopeCapacity)
+// that starts now, at the next enable, or at the next safe stop; each captured tick records the
+// torque loop's inputs (tau, the u it tracked) and output (tau_m) as raw fixed point, and the
+// tau' estimator's state at the start is kept, so that the capture can be recomputed bit for bit
+// (flexctl replay-scope). The capture ends early when the loop stops. An upload request is
+// answered with the status and then one data frame (4 ticks) per tick, only while the board is
+// not enabled (refused with kRefusedEnabled otherwise: scope frames stay outside the cyclic
+// schedule's bus budget).
 #pragma once
 
 #include <cstdint>
@@ -58,7 +67,7 @@ struct JointInputs {
 struct JointOutputs {
   TorqueQ motor_torque_Nm{};
   bool brake = true;
-  protocol::CanFrame frames[4];
+  protocol::CanFrame frames[6];  // a tick's state, heartbeat, emergency, ack and scope frames
   int frame_count = 0;
 };
 
@@ -79,6 +88,8 @@ class JointApp {
   std::uint32_t now_ticks() const { return now_; }
   const TorqueLoopParams& params() const { return params_; }
   TorqueQ command_Nm() const { return u_applied_; }  // the u the torque loop tracks (or holds)
+  protocol::ScopePhase scope_phase() const { return scope_phase_; }
+  int scope_captured() const { return scope_count_; }
 
  private:
   void handle(const protocol::JointInbox::Message& m, JointOutputs& out);
@@ -86,6 +97,10 @@ class JointApp {
   void enter_safe_stop(protocol::FaultCode why, JointOutputs& out);
   void emit(const protocol::CanFrame& f, JointOutputs& out);
   TorqueQ limited_command(TorqueQ u);
+  void handle_scope(const protocol::ScopeRequestMsg& r, JointOutputs& out);
+  void emit_scope_status(protocol::ScopePhase phase, JointOutputs& out);
+  // The torque loop's step with the scope around it: trigger, record.
+  TorqueQ loop_step(TorqueQ u, TorqueQ tau, bool entering, JointOutputs& out);
 
   JointAppConfig config_{};
   TorqueLoopParams params_{}, staged_{};
@@ -98,6 +113,13 @@ class JointApp {
   TorqueQ u_received_{}, u_applied_{};
   bool have_command_ = false, bumpless_ = false, hold_from_tau_ = false;
   std::uint8_t state_counter_ = 0, emergency_counter_ = 0, ack_counter_ = 0, heartbeat_counter_ = 0;
+  // Scope.
+  protocol::ScopeRecord scope_[protocol::kScopeCapacity] = {};
+  protocol::ScopePhase scope_phase_ = protocol::ScopePhase::kIdle;
+  protocol::ScopeTrigger scope_trigger_ = protocol::ScopeTrigger::kNow;
+  TauDotState scope_start_{};
+  std::uint16_t scope_ticks_ = 0, scope_count_ = 0, upload_index_ = 0;
+  std::uint8_t scope_status_counter_ = 0, scope_data_counter_ = 0;
 };
 
 }  // namespace flex::fw

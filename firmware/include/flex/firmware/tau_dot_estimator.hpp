@@ -29,6 +29,13 @@ TauDotDesign design_tau_dot(double rate_hz, double cutoff_hz);
 // Quantizes design_tau_dot for the fixed-point estimator.
 TauDotCoefficients quantize(const TauDotDesign& design);
 
+// The estimator's memory: what a replay needs to continue exactly where a capture started.
+struct TauDotState {
+  TorqueQ previous_tau{};
+  TorqueRateQ tau_dot{};
+  bool has_previous = false;
+};
+
 class TauDotEstimator {
  public:
   TauDotEstimator() = default;
@@ -45,6 +52,12 @@ class TauDotEstimator {
   TorqueRateQ update(TorqueQ tau_Nm);
 
   TorqueRateQ value() const { return tau_dot_; }
+  TauDotState state() const { return {previous_tau_, tau_dot_, has_previous_}; }
+  void restore(const TauDotState& s) {
+    previous_tau_ = s.previous_tau;
+    tau_dot_ = s.tau_dot;
+    has_previous_ = s.has_previous;
+  }
 
  private:
   TauDotCoefficients c_{};

@@ -40,6 +40,8 @@ class TorqueLoop {
     estimator_.set_coefficients(c.tau_dot);
   }
   void reset() { estimator_.reset(); }
+  TauDotState estimator_state() const { return estimator_.state(); }
+  void restore_estimator(const TauDotState& s) { estimator_.restore(s); }
 
   // One tick: measured joint torque tau and the node's command u in, motor torque out.
   TorqueLoopOutput step(TorqueQ u_Nm, TorqueQ tau_Nm);
