@@ -70,7 +70,9 @@ target_link_libraries(flex_canbus PUBLIC flex_common)
 flex_warnings(flex_canbus)
 
 # CAN traces: candump -L logs, decoding by the protocol, replay into the node.
-add_library(flex_trace STATIC trace/src/candump_log.cpp trace/src/decode.cpp trace/src/node_replay.cpp trace/src/joint_replay.cpp)
+add_library(flex_trace STATIC trace/src/candump_log.cpp trace/src/decode.cpp trace/src/node_replay.cpp trace/src/joint_replay.cpp
+                       trace/src/scope.cpp)
 target_include_directories(flex_trace PUBLIC trace/include)
-target_link_libraries(flex_trace PUBLIC flex_common flex_robot PRIVATE flex_node flex_closedloop)
+target_link_libraries(flex_trace PUBLIC flex_common flex_robot PRIVATE flex_node flex_closedloop flex_firmware flex_io
+                                                       nlohmann_json::nlohmann_json)
 flex_warnings(flex_trace)

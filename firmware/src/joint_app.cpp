@@ -175,6 +175,7 @@ TorqueQ JointApp::loop_step(TorqueQ u, TorqueQ tau, bool entering, JointOutputs&
   if (scope_phase_ == ScopePhase::kArmed && triggered) {
     scope_phase_ = ScopePhase::kCapturing;
     scope_start_ = loop_.estimator_state();
+    emit_scope_status(scope_phase_, out);
   }
   const TorqueQ tau_m = loop_.step(u, tau).tau_m_Nm;
   if (scope_phase_ == ScopePhase::kCapturing) {

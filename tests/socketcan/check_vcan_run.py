@@ -8,6 +8,7 @@ least DURATION seconds of robot time.
 """
 import argparse
 import json
+import os
 import re
 import sys
 
@@ -38,6 +39,9 @@ def main():
     ap.add_argument("--tolerance-m", type=float, default=1e-3)
     ap.add_argument("--out", required=True)
     ap.add_argument("--flexctl", help="also replay the trace into the node's and every board's code (bit-exact)")
+    ap.add_argument("--scope", help="flexctl scope's summary line (its frames are on the bus too)")
+    ap.add_argument("--scope-capture", help="the capture: recomputed by flexctl replay-scope, bit for bit")
+    ap.add_argument("--config", help="ROBOT.yaml (default: the project's lwr7), for the scope's JOINT.yaml")
     a = ap.parse_args()
 
     failures = []
@@ -70,7 +74,12 @@ def main():
     expect(not irregular, f"{len(irregular)} cycles without exactly one state per joint (first: {irregular[:5]})")
     expect(all(f[2] for f in frames if f[1] == COMMAND_ID or STATE_BASE < f[1] <= STATE_BASE + JOINTS),
            "a command or state frame that is not CAN FD")
-    sent = node.get("frames_sent", 0) + robot.get("frames_sent", 0)
+    scope = {}
+    if a.scope:
+        text = open(a.scope).read().strip()
+        scope = json.loads(text.splitlines()[-1]) if text else {}
+        expect(bool(scope), "flexctl scope wrote no summary (see scope.err)")
+    sent = node.get("frames_sent", 0) + robot.get("frames_sent", 0) + scope.get("frames_sent", 0)
     expect(len(frames) == sent, f"the trace holds {len(frames)} frames, node and robot sent {sent}")
     expect(len(commands) == robot.get("commands_received"),
            f"the trace holds {len(commands)} commands, the robot received {robot.get('commands_received')}")
@@ -96,8 +105,29 @@ def main():
             replays[" ".join(into)] = {k: r.get(k) for k in ("bit_exact", "cycles", "steps", "frames_compared", "first_mismatch")}
             expect(p.returncode == 0 and r.get("bit_exact") is True, f"replay --into {' '.join(into)}: {r}")
 
+    scope_replay = {}
+    if a.scope_capture and a.flexctl and scope:
+        import subprocess
+        import tempfile
+        import yaml
+        here = os.path.dirname(os.path.abspath(__file__))
+        config = a.config or os.path.join(here, "..", "..", "config", "robots", "lwr7", "robot.yaml")
+        cfg = yaml.safe_load(open(config))
+        j = cfg["joints"][scope["joint"] - 1]
+        keys = ("motor_inertia_kgm2", "desired_motor_inertia_kgm2", "stiffness_Nm_per_rad", "damping_Nms_per_rad",
+                "torque_derivative_gain_Nms_per_rad", "tau_dot_cutoff_hz", "motor_torque_limit_Nm")
+        joint_yaml = os.path.join(tempfile.mkdtemp(), "joint.yaml")
+        with open(joint_yaml, "w") as f:
+            f.write("joint:\n  rate_hz: %r\n" % cfg["robot"]["joint_rate_hz"] + "".join("  %s: %r\n" % (k, j[k]) for k in keys))
+        p = subprocess.run([a.flexctl, "replay-scope", a.scope_capture, "--params", joint_yaml], capture_output=True, text=True)
+        scope_replay = json.loads(p.stdout) if p.stdout.strip() else {"error": p.stderr}
+        expect(p.returncode == 0 and scope_replay.get("bit_exact") is True and scope_replay.get("ticks") == 256,
+               f"replay-scope of the capture: {scope_replay}")
+
     result = {
         "passed": not failures,
+        "scope": scope,
+        "scope_replay": scope_replay,
         "replays": replays,
         "failures": failures,
         "trace_frames": len(frames),

@@ -46,14 +46,21 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     CFG=""
     [ -n "${FLEX_CONFIG:-}" ] && CFG="--config $FLEX_CONFIG"
     # The robot runs a little longer than the node, so the node's session end (disable) ends it.
-    "$FLEX_CTL" virtual-robot --iface "$IFACE" --lockstep --duration "$(awk "BEGIN{print $FLEX_DURATION + 1}")" $CFG \
+    "$FLEX_CTL" virtual-robot --iface "$IFACE" --lockstep --linger 2 --duration "$(awk "BEGIN{print $FLEX_DURATION + 1}")" $CFG \
       > "$SHM/robot.json" 2> "$SHM/robot.err" &
     ROBOT=$!
     sleep 0.5
+    # The scope of joint 2: armed for the enable, captured while the robot holds its pose, uploaded
+    # once the node's session has ended (the robot lingers on the wall clock for it).
+    "$FLEX_CTL" scope --iface "$IFACE" --joint 2 --ticks 256 --trigger enable --out "$SHM/scope.json" --timeout 120 \
+      > "$SHM/scope_run.json" 2> "$SHM/scope.err" &
+    SCOPE=$!
+    sleep 0.3
     # The node's wall-clock duration: the robot's time plus the start-up cycles.
     "$FLEX_CTL" node --iface "$IFACE" --lockstep --duration "$(awk "BEGIN{print $FLEX_DURATION + 0.05}")" $CFG \
       > "$SHM/node.json" 2> "$SHM/node.err" || echo "node exit $?" >> "$SHM/node.err"
     wait $ROBOT || echo "robot exit $?" >> "$SHM/robot.err"
+    wait $SCOPE || echo "scope exit $?" >> "$SHM/scope.err"
     # candump may lag behind on a slow guest (its socket buffer is large): wait until the trace
     # stops growing, then end it with SIGINT (it flushes and exits cleanly).
     last=-1
@@ -66,10 +73,12 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     kill -INT $DUMP $RECORD 2>/dev/null || true
     wait $DUMP 2>/dev/null || true
     wait $RECORD 2>/dev/null || true
-    cp "$SHM/node.json" "$SHM/node.err" "$SHM/robot.json" "$SHM/robot.err" "$OUT/"
+    cp "$SHM/node.json" "$SHM/node.err" "$SHM/robot.json" "$SHM/robot.err" "$SHM/scope_run.json" "$SHM/scope.err" "$OUT/"
+    cp "$SHM/scope.json" "$OUT/" 2>/dev/null || true
     gzip -c "$SHM/trace.log" > "$OUT/trace.log.gz"
     /usr/bin/python3 "$FLEX_CHECK" --trace "$SHM/trace.log" --node "$OUT/node.json" --robot "$OUT/robot.json" \
-      --duration "$FLEX_DURATION" --flexctl "$FLEX_CTL" --out "$OUT/result.json" > "$OUT/check.txt" 2>&1
+      --duration "$FLEX_DURATION" --flexctl "$FLEX_CTL" --scope "$SHM/scope_run.json" --scope-capture "$SHM/scope.json" \
+      --out "$OUT/result.json" > "$OUT/check.txt" 2>&1
     rc=$?
     # The trace tools against the same kernel: record vs candump, python-can, canplayer, replay.
     /usr/bin/python3 "$FLEX_TRACE_CHECK" --flexctl "$FLEX_CTL" --iface "$IFACE" --recorded "$SHM/recorded.log" \

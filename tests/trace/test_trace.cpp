@@ -3,6 +3,8 @@
 // over a trace made in process by the same pair as `flexctl node` / `flexctl virtual-robot
 // --lockstep` (bit-exact; a changed bit is named).
 #include <catch2/catch.hpp>
+#include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "flex/closedloop/closed_loop.hpp"
@@ -14,6 +16,7 @@
 #include "flex/trace/decode.hpp"
 #include "flex/trace/joint_replay.hpp"
 #include "flex/trace/node_replay.hpp"
+#include "flex/trace/scope.hpp"
 
 using namespace flex;
 
@@ -183,4 +186,109 @@ TEST_CASE("replay into the node and into each board: bit-exact on a lockstep tra
   CHECK(r5.first_mismatch.find("joint 5 frame 1: ") != std::string::npos);
   CHECK(r5.first_mismatch.find("recorded raw") != std::string::npos);
   CHECK(r5.first_mismatch.find("step 31 ") != std::string::npos);
+}
+
+namespace {
+
+struct Board {
+  Board() : config(closedloop::board_config(lwr7(), 1, robot::impedance_params(lwr7()), options())) {
+    REQUIRE(fw::JointApp::create(config, app));
+  }
+  static closedloop::ClosedLoopOptions options() {
+    closedloop::ClosedLoopOptions o;
+    o.can_bus = true;
+    return o;
+  }
+  // One tick with frames in; the board's frames go through the node's inbox to the assembler.
+  void tick(std::vector<protocol::CanFrame> in, double tau_Nm) {
+    fw::JointInputs inputs;
+    inputs.tau_Nm = fw::TorqueQ::from_double(tau_Nm);
+    const auto out = app.tick(in.data(), static_cast<int>(in.size()), inputs);
+    for (int i = 0; i < out.frame_count; ++i) {
+      const auto m = inbox.receive(out.frames[i]);
+      if (m.kind == protocol::NodeInbox::Kind::kScopeStatus) last_status = m.scope_status;
+      assembler.feed(m);
+    }
+  }
+  protocol::CanFrame request(protocol::ScopeOp op, int ticks = 1, protocol::ScopeTrigger t = protocol::ScopeTrigger::kNow) {
+    return protocol::encode_scope_request({op, static_cast<std::uint16_t>(ticks), t, counter++}, 2);
+  }
+  protocol::CanFrame command(double u) {
+    protocol::CommandMsg c;
+    c.counter = command_counter++;
+    for (auto& v : c.u) v = protocol::TorqueWire::from_double(u);
+    return protocol::encode_command(c);
+  }
+  fw::JointAppConfig config;
+  fw::JointApp app;
+  protocol::NodeInbox inbox{7, false};
+  trace::ScopeAssembler assembler{2};
+  protocol::ScopeStatusMsg last_status;
+  std::uint8_t counter = 0, command_counter = 0;
+};
+
+}  // namespace
+
+TEST_CASE("scope: a capture while enabled, uploaded once disabled, recomputed bit for bit by replay-scope", "[scope]") {
+  Board b;
+  protocol::HeartbeatMsg hb;
+  b.tick({protocol::encode_node_heartbeat(hb), b.command(10.0), protocol::encode_control({0, protocol::ControlCommand::kEnable, 0})}, 9.0);
+  REQUIRE(b.app.state() == protocol::JointState::kEnabled);
+  for (int k = 0; k < 20; ++k) b.tick({b.command(10.0)}, 9.0 + 0.2 * k);  // tau moving: tau' is not 0 at the start
+  b.tick({b.request(protocol::ScopeOp::kArm, 101)}, 13.0);
+  CHECK(b.last_status.phase == protocol::ScopePhase::kCapturing);  // armed, and triggered (now) in the same tick
+  for (int k = 0; k < 150; ++k) b.tick(k % 3 == 0 ? std::vector<protocol::CanFrame>{b.command(10.0 + 0.1 * k)} : std::vector<protocol::CanFrame>{},
+                                       9.0 + 0.05 * k);
+  CHECK(b.last_status.phase == protocol::ScopePhase::kComplete);
+  CHECK(b.last_status.captured == 101);
+  b.tick({b.command(12.0), b.request(protocol::ScopeOp::kUpload)}, 10.0);
+  CHECK(b.last_status.phase == protocol::ScopePhase::kRefusedEnabled);  // not while enabled: the cyclic budget
+  b.tick({protocol::encode_control({0, protocol::ControlCommand::kDisable, 1})}, 10.0);
+  b.tick({b.request(protocol::ScopeOp::kUpload)}, 10.0);
+  for (int k = 0; k < 30 && !b.assembler.complete(); ++k) b.tick({}, 10.0);
+  REQUIRE(b.assembler.complete());
+  CHECK(b.inbox.counts().total_rejected() == 0);
+  trace::ScopeCapture c = b.assembler.capture();
+  CHECK(c.records.size() == 101);
+  const std::string path = (std::filesystem::temp_directory_path() / "flex_test_scope.json").string();
+  trace::write_scope_file(path, c);
+  const auto back = trace::read_scope_file(path);
+  CHECK(back.records.size() == 101);
+  const auto r = trace::replay_scope(back, b.config.params);
+  INFO(r.first_mismatch);
+  CHECK(r.bit_exact);
+  CHECK(r.ticks == 101);
+  // The estimator's start state matters: without it the first ticks differ.
+  auto cold = back;
+  cold.header.has_previous = false;
+  cold.header.tau_dot_raw = 0;
+  CHECK_FALSE(trace::replay_scope(cold, b.config.params).bit_exact);
+  // A changed record is named by its tick.
+  auto bad = back;
+  bad.records[57].tau_m_raw += 1;
+  const auto rb = trace::replay_scope(bad, b.config.params);
+  CHECK_FALSE(rb.bit_exact);
+  CHECK(rb.first_mismatch.rfind("tick 57:", 0) == 0);
+}
+
+TEST_CASE("scope: a capture armed for the safe stop starts there; a bad file is a clear error", "[scope]") {
+  Board b;
+  protocol::HeartbeatMsg hb;
+  b.tick({protocol::encode_node_heartbeat(hb), b.command(5.0), protocol::encode_control({0, protocol::ControlCommand::kEnable, 0})}, 5.0);
+  b.tick({b.request(protocol::ScopeOp::kArm, 40, protocol::ScopeTrigger::kSafeStop)}, 5.0);
+  for (int k = 0; k < 10; ++k) b.tick({b.command(5.0)}, 5.0);
+  CHECK(b.last_status.phase == protocol::ScopePhase::kArmed);
+  b.tick({protocol::encode_control({0, protocol::ControlCommand::kStop, 1})}, 5.0);
+  for (int k = 0; k < 100; ++k) b.tick({}, 5.0 - 0.01 * k);
+  CHECK(b.app.state() == protocol::JointState::kFault);
+  CHECK(b.last_status.phase == protocol::ScopePhase::kComplete);
+  CHECK(b.last_status.captured == 40);
+  b.tick({b.request(protocol::ScopeOp::kUpload)}, 4.0);
+  for (int k = 0; k < 20 && !b.assembler.complete(); ++k) b.tick({}, 4.0);
+  REQUIRE(b.assembler.complete());
+  CHECK(trace::replay_scope(b.assembler.capture(), b.config.params).bit_exact);
+
+  const std::string path = (std::filesystem::temp_directory_path() / "flex_test_scope_bad.json").string();
+  std::ofstream(path) << "{\"format\": \"flexjoint-scope-1\", \"joint\": 2, \"estimator\": {}, \"records\": []}";
+  CHECK_THROWS_WITH(trace::read_scope_file(path), Catch::Contains(path) && Catch::Contains("previous_tau_raw"));
 }

@@ -31,6 +31,7 @@ struct RunOptions {
   bool lockstep = false, no_realtime = false, realtime = false, ideal_sensors = false;
   int priority = 80;
   std::uint64_t seed = 1;
+  double linger_s = 0.0;
 };
 
 void add_common(CLI::App* c, RunOptions& o) {
@@ -123,6 +124,7 @@ int run_virtual_robot_command(const RunOptions& o) {
   closedloop::VirtualRobotOptions run;
   run.duration_s = o.duration_s;
   run.lockstep = o.lockstep;
+  run.linger_s = o.linger_s;
   run.realtime = realtime_request(o);
   run.realtime.sched_fifo = run.realtime.lock_memory = o.realtime && !o.no_realtime;
   run.stop = &g_stop;
@@ -181,6 +183,8 @@ void add_node_commands(CLI::App& app, Action& action) {
   r->add_flag("--lockstep", v->lockstep, "advance one node cycle of robot time per command frame received (deterministic)");
   r->add_flag("--ideal-sensors", v->ideal_sensors, "ideal encoders and torque sensors instead of the config's models");
   r->add_option("--seed", v->seed, "sensor noise seed (default 1)");
+  r->add_option("--linger", v->linger_s, "seconds to keep ticking on the wall clock after the node disabled the boards (scope uploads)")
+      ->check(CLI::NonNegativeNumber);
   r->callback([v, &action] { action = [v] { return run_virtual_robot_command(*v); }; });
 }
 

@@ -16,6 +16,9 @@
 #include "flex/trace/decode.hpp"
 #include "flex/trace/joint_replay.hpp"
 #include "flex/trace/node_replay.hpp"
+#include "flex/trace/scope.hpp"
+#include "flex/io/joint_params_yaml.hpp"
+#include "flex/protocol/messages.hpp"
 
 namespace flex::cli {
 
@@ -192,9 +195,116 @@ int replay_into(const ReplayOptions& o) {
   return exact ? 0 : 1;
 }
 
+struct ScopeOptions {
+  std::string iface, out, trigger = "now";
+  int joint = 1, ticks = protocol::kScopeCapacity;
+  double timeout_s = 30.0;
+};
+
+int scope(const ScopeOptions& o) {
+  const std::map<std::string, protocol::ScopeTrigger> triggers = {
+      {"now", protocol::ScopeTrigger::kNow}, {"enable", protocol::ScopeTrigger::kEnable}, {"safe-stop", protocol::ScopeTrigger::kSafeStop}};
+  if (!triggers.count(o.trigger)) throw std::runtime_error("--trigger takes now, enable or safe-stop, not '" + o.trigger + "'");
+  auto port = open_port(o.iface);
+  if (!port->fd()) throw std::runtime_error("the scope needs CAN FD (its frames are FD frames); " + o.iface + " is classic");
+  std::signal(SIGINT, on_trace_signal);
+  std::signal(SIGTERM, on_trace_signal);
+  protocol::NodeInbox inbox(protocol::kMaxJoints, false);
+  trace::ScopeAssembler assembler(o.joint);
+  std::uint8_t counter = 0;
+  const auto send = [&](protocol::ScopeOp op) {
+    const protocol::ScopeRequestMsg r{op, static_cast<std::uint16_t>(o.ticks), triggers.at(o.trigger), counter++};
+    if (!port->send(protocol::encode_scope_request(r, o.joint))) throw std::runtime_error("cannot send on " + o.iface);
+  };
+  // An abort first: it resynchronizes the board's counter of scope requests (a new session).
+  send(protocol::ScopeOp::kAbort);
+  send(protocol::ScopeOp::kArm);
+  const double end = node::monotonic_now_s() + o.timeout_s;
+  protocol::ScopePhase phase = protocol::ScopePhase::kIdle;
+  bool uploading = false;
+  int upload_requests = 0;
+  double last_request = 0.0;
+  protocol::CanFrame rx[64];
+  while (!assembler.complete()) {
+    if (g_trace_stop != 0) throw std::runtime_error("interrupted");
+    const double now = node::monotonic_now_s();
+    if (now > end) {
+      throw std::runtime_error("no complete capture from joint " + std::to_string(o.joint) + " within " + std::to_string(o.timeout_s) +
+                               " s (last phase " + std::to_string(static_cast<int>(phase)) +
+                               "; a capture needs the joint's torque loop running, its upload the joint not enabled)");
+    }
+    // Ask for the upload once captured, again when refused (enabled) or stalled.
+    if (phase == protocol::ScopePhase::kComplete && !uploading) {
+      send(protocol::ScopeOp::kUpload);
+      uploading = true;
+      ++upload_requests;
+      last_request = now;
+    } else if (uploading && now - last_request > 0.25) {
+      send(protocol::ScopeOp::kUpload);
+      ++upload_requests;
+      last_request = now;
+    }
+    if (!port->wait_readable(0.05)) continue;
+    const int n = port->receive(rx, 64);
+    for (int i = 0; i < n; ++i) {
+      const auto m = inbox.receive(rx[i]);
+      if (m.joint != o.joint) continue;
+      if (m.kind == protocol::NodeInbox::Kind::kScopeStatus) {
+        if (m.scope_status.phase == protocol::ScopePhase::kRefusedEnabled) {
+          if (upload_requests == 1) std::cerr << "flexctl scope: captured; the upload waits until joint " << o.joint << " is not enabled\n";
+        } else if (m.scope_status.phase != phase) {
+          phase = m.scope_status.phase;
+        }
+      }
+      if (m.kind == protocol::NodeInbox::Kind::kScopeData) last_request = node::monotonic_now_s();  // progressing
+      assembler.feed(m);
+    }
+  }
+  trace::ScopeCapture c = assembler.capture();
+  c.trigger = o.trigger;
+  trace::write_scope_file(o.out, c);
+  std::cout << nlohmann::json{{"file", o.out}, {"joint", o.joint}, {"ticks", c.records.size()}, {"trigger", o.trigger},
+                              {"upload_requests", upload_requests}, {"frames_sent", port->status().sent},
+                              {"frames_rejected", inbox.counts().total_rejected()}}.dump()
+            << std::endl;
+  return 0;
+}
+
+int replay_scope(const std::string& file, const std::string& params_path) {
+  const TorqueLoopParams params = io::load_joint_params(params_path);
+  const trace::ScopeCapture c = trace::read_scope_file(file);
+  const trace::ScopeReplayResult r = trace::replay_scope(c, params);
+  nlohmann::json j = {{"file", file}, {"params", params_path}, {"joint", c.joint}, {"ticks", c.records.size()},
+                      {"ticks_matched", r.ticks}, {"bit_exact", r.bit_exact}};
+  j["first_mismatch"] = r.first_mismatch.empty() ? nlohmann::json() : nlohmann::json(r.first_mismatch);
+  std::cout << j.dump() << std::endl;
+  if (r.bit_exact) std::cerr << "flexctl replay-scope: bit-exact: tau_m of every captured tick recomputed\n";
+  return r.bit_exact ? 0 : 1;
+}
+
 }  // namespace
 
 void add_trace_commands(CLI::App& app, Action& action) {
+  auto so = std::make_shared<ScopeOptions>();
+  auto* sc = app.add_subcommand("scope", "Capture K ticks of a joint board's torque loop on a trigger and fetch them over CAN FD");
+  sc->add_option("--iface", so->iface, "CAN interface (SocketCAN, CAN FD)")->required();
+  sc->add_option("--joint", so->joint, "joint 1 ... 7")->required()->check(CLI::Range(1, protocol::kMaxJoints));
+  sc->add_option("--ticks", so->ticks, "ticks to capture (default and at most " + std::to_string(protocol::kScopeCapacity) + ")")
+      ->check(CLI::Range(1, protocol::kScopeCapacity));
+  sc->add_option("--out", so->out, "FILE (JSON) to write")->required();
+  sc->add_option("--trigger", so->trigger, "now (default: the next tick the loop runs), enable, or safe-stop");
+  sc->add_option("--timeout", so->timeout_s, "seconds to wait for the capture and its upload (default 30)")->check(CLI::PositiveNumber);
+  sc->callback([so, &action] { action = [so] { return scope(*so); }; });
+
+  struct ReplayScopeOptions {
+    std::string file, params;
+  };
+  auto rs = std::make_shared<ReplayScopeOptions>();
+  auto* rsc = app.add_subcommand("replay-scope", "Recompute a scope capture's tau_m with the torque loop and compare bit for bit");
+  rsc->add_option("file", rs->file, "the capture (flexctl scope)")->required();
+  rsc->add_option("--params", rs->params, "JOINT.yaml: the joint's torque-loop parameters")->required();
+  rsc->callback([rs, &action] { action = [rs] { return replay_scope(rs->file, rs->params); }; });
+
   struct RecordOptions {
     std::string iface, out;
     double duration_s = 0.0;

@@ -20,6 +20,13 @@ int sender(std::uint32_t id) {
   return l != nullptr && l->direction == protocol::Direction::kJointToNode ? joint : 0;
 }
 
+// A frame for the boards, from the node or a tool (scope requests).
+bool to_joints(std::uint32_t id) {
+  int joint = 0;
+  const protocol::Layout* l = protocol::layout_for_id(id, joint);
+  return l != nullptr && l->direction == protocol::Direction::kNodeToJoint;
+}
+
 }  // namespace
 
 JointReplayResult replay_into_joint(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd, int joint) {
@@ -43,27 +50,34 @@ JointReplayResult replay_into_joint(const robot::Robot& robot, const std::vector
   const std::size_t n = frames.size();
   for (std::size_t i = 0; i < n; ++i) {
     const TraceFrame& f = frames[i];
-    if (!usable(f) || !is_node_frame(f.id)) continue;
+    if (!usable(f) || !to_joints(f.id)) continue;
     pending.push_back(f.frame);
     if (!closedloop::completes_command(f.frame, fd, robot.model.n)) continue;
     // One step. Its recorded frames from this joint: up to the next command.
     std::vector<protocol::CanFrame> recorded;
     std::size_t k = i + 1;
     for (; k < n; ++k) {
-      if (usable(frames[k]) && is_node_frame(frames[k].id) && closedloop::completes_command(frames[k].frame, fd, robot.model.n)) break;
+      if (usable(frames[k]) && to_joints(frames[k].id) && closedloop::completes_command(frames[k].frame, fd, robot.model.n)) break;
       if (usable(frames[k]) && sender(frames[k].id) == joint) recorded.push_back(frames[k].frame);
     }
-    for (const auto& rf : recorded) {  // this step's sensor values, from its state frame
+    // This step's sensor values, from its (first) state frame: a lingering robot's later states
+    // belong to no step.
+    bool have_state = false;
+    for (const auto& rf : recorded) {
       protocol::StateMsg s;
-      if ((fd && protocol::decode_state(rf, joint, s) == protocol::DecodeStatus::kOk) ||
-          (!fd && protocol::decode_state_a(rf, joint, s) == protocol::DecodeStatus::kOk)) {
+      if (fd && protocol::decode_state(rf, joint, s) == protocol::DecodeStatus::kOk) {
         in.theta = s.theta;
         in.theta_dot = s.theta_dot;
-      }
-      if ((fd && protocol::decode_state(rf, joint, s) == protocol::DecodeStatus::kOk) ||
-          (!fd && protocol::decode_state_b(rf, joint, s) == protocol::DecodeStatus::kOk)) {
         in.tau_Nm = fx::convert<fw::TorqueQ::kFracBits>(s.tau);
+        have_state = true;
+      } else if (!fd && protocol::decode_state_a(rf, joint, s) == protocol::DecodeStatus::kOk) {
+        in.theta = s.theta;
+        in.theta_dot = s.theta_dot;
+      } else if (!fd && protocol::decode_state_b(rf, joint, s) == protocol::DecodeStatus::kOk) {
+        in.tau_Nm = fx::convert<fw::TorqueQ::kFracBits>(s.tau);
+        have_state = true;
       }
+      if (have_state) break;
     }
     std::vector<protocol::CanFrame> computed;
     for (int t = 0; t < ticks; ++t) {
@@ -72,9 +86,11 @@ JointReplayResult replay_into_joint(const robot::Robot& robot, const std::vector
     }
     pending.clear();
     ++r.steps;
-    const bool last_step = k >= n;  // the recording may have ended inside it
+    // The last step: the recording may end inside it, or go on after the session (a virtual
+    // robot lingering on the wall clock): compared as far as both go.
+    const bool last_step = k >= n;
     for (std::size_t m = 0; m < std::max(recorded.size(), computed.size()); ++m) {
-      if (m >= recorded.size() && last_step) break;
+      if (last_step && (m >= recorded.size() || m >= computed.size())) break;
       char where[96];
       std::snprintf(where, sizeof where, "step %llu (command at frame %zu), joint %d frame %zu: ",
                     static_cast<unsigned long long>(r.steps), i, joint, m + 1);

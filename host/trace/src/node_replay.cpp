@@ -12,7 +12,8 @@ namespace flex::trace {
 bool is_node_frame(std::uint32_t id) {
   int joint = 0;
   const protocol::Layout* l = protocol::layout_for_id(id, joint);
-  return l != nullptr && l->direction == protocol::Direction::kNodeToJoint;
+  // Scope requests come from a tool on the bus (flexctl scope), never from the node.
+  return l != nullptr && l->direction == protocol::Direction::kNodeToJoint && l != &protocol::kScopeRequestLayout;
 }
 
 std::string first_signal_difference(const protocol::CanFrame& recorded, const protocol::CanFrame& computed) {

@@ -26,6 +26,9 @@ struct VirtualRobotOptions {
   double duration_s = 10.0;  // robot time
   bool lockstep = false;
   double idle_timeout_s = 5.0;
+  // After the node disabled the boards, keep ticking on the wall clock this long (the boards'
+  // scope uploads, which wait for a board that is not enabled).
+  double linger_s = 0.0;
   node::RealtimeRequest realtime{};  // wall-clock mode only
   const volatile std::sig_atomic_t* stop = nullptr;
 };
@@ -139,6 +142,17 @@ VirtualRobotSummary run_virtual_robot(const robot::Robot& robot, ClosedLoop& loo
       if (s.ticks % static_cast<std::uint64_t>(loop.ticks_per_cycle()) == 0) done = end_of_cycle();
     }
     s.deadline_misses = pacer.deadline_misses();
+  }
+  if (s.ended_by == "disabled" && options.linger_s > 0.0) {
+    node::Pacer pacer(loop.tick_s());
+    pacer.start();
+    const double until = node::monotonic_now_s() + options.linger_s;
+    while (node::monotonic_now_s() < until && !(options.stop != nullptr && *options.stop)) {
+      pacer.wait();
+      const int count = port.receive(rx, kMaxFrames);
+      s.frames_received += static_cast<std::uint64_t>(count);
+      tick(rx, count);
+    }
   }
   s.robot_time_s = loop.time_s();
   s.frames_sent = port.status().sent;

@@ -2,8 +2,9 @@
 // joint N's board (fw::JointApp with the configuration `flexctl virtual-robot` gives it), and the
 // frames it sends are compared byte for byte with what joint N sent in the trace. For a lockstep
 // trace (`flexctl virtual-robot --lockstep`) the steps are exact: each command frame starts one
-// node cycle of ticks_per_cycle ticks, the node frames logged since the previous command reach the
-// board in its first tick (frames after the command, in the next step). The board's sensor
+// node cycle of ticks_per_cycle ticks, the frames for the boards logged since the previous command
+// (the node's, and scope requests) reach the board in its first tick (frames after the command,
+// in the next step). The board's sensor
 // inputs are taken from its own state frame of the step (theta, theta', tau on the wire; all of
 // them exact there), held over the step's ticks. The motor torque is not on the bus: the scope
 // capture replays that.

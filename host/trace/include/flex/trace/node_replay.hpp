@@ -23,7 +23,8 @@ struct NodeReplayResult {
   std::string first_mismatch;  // empty if none: the frame (index in the trace), its id, the first signal that differs
 };
 
-// A node frame (node -> joints): control, command, node heartbeat, parameter write.
+// A frame the node sends: control, command, node heartbeat, parameter write (not scope
+// requests, which a tool sends).
 bool is_node_frame(std::uint32_t id);
 
 NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd);
