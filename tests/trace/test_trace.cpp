@@ -99,7 +99,8 @@ TEST_CASE("candump -L lines: classic, FD, remote, 29-bit and error frames round 
 TEST_CASE("a malformed line is an error naming the file and line; lenient reading skips and counts", "[trace]") {
   for (const std::string bad : {"(1.0) can0", "1.000000 can0 123#00", "(1.000000) can0 12#00", "(1.000000) can0 800#00",
                                 "(1.000000) can0 123#0", "(1.000000) can0 123#GG", "(1.000000) can0 123#000000000000000000",
-                                "(1.000000) can0 123##1" "00112233445566778899", "(1.000000) can0 123##9AA", "(x.000000) can0 123#00"}) {
+                                "(1.000000) can0 123##1" "00112233445566778899", "(1.000000) can0 123##9AA", "(x.000000) can0 123#00",
+                                "(99999999999.000000) can0 123#00"}) {  // seconds beyond int64 nanoseconds (found by fuzzing)
     std::istringstream in("(1.000000) can0 123#00\n\n" + bad + "\n(2.000000) can0 124#01\n");
     INFO(bad);
     try {

@@ -34,8 +34,10 @@ const ExtraKey kExtraKeys[] = {
 
 }  // namespace
 
-RobotConfig load_robot_config(const std::string& path) {
-  const YAML::Node root = load_yaml_text(read_text_file(path), path);
+RobotConfig load_robot_config(const std::string& path) { return parse_robot_config(read_text_file(path), path); }
+
+RobotConfig parse_robot_config(const std::string& text, const std::string& path) {
+  const YAML::Node root = load_yaml_text(text, path);
   if (!root.IsMap()) throw InputError(path, 1, "expected the top-level maps 'robot:' and 'joints:'");
   check_keys(root, path, "", {"robot", "joints", "controller", "bus"}, {"robot", "joints", "controller"});
   RobotConfig config;

@@ -14,7 +14,8 @@ int hex_value(char c) {
   return -1;
 }
 
-constexpr std::uint32_t kEffFlag = 0x80000000u, kRtrFlag = 0x40000000u, kErrFlag = 0x20000000u;
+// can-utils writes an error frame as an 8-digit identifier with CAN_ERR_FLAG set.
+constexpr std::uint32_t kErrFlag = 0x20000000u;
 
 std::int64_t parse_timestamp(const std::string& s, const std::string& file, int line) {
   if (s.size() < 3 || s.front() != '(' || s.back() != ')') throw TraceError(file, line, "timestamp must be (SECONDS.FRACTION)");
@@ -23,10 +24,13 @@ std::int64_t parse_timestamp(const std::string& s, const std::string& file, int 
   if (dot == std::string::npos || dot == 0 || dot + 1 == body.size()) {
     throw TraceError(file, line, "timestamp must be (SECONDS.FRACTION)");
   }
+  // Seconds up to 9e9 (year 2255): t_ns = sec * 1e9 + ns stays inside int64.
+  constexpr std::int64_t kMaxSeconds = 9000000000LL;
   std::int64_t sec = 0;
   for (std::size_t i = 0; i < dot; ++i) {
-    if (body[i] < '0' || body[i] > '9' || sec > 9000000000LL) throw TraceError(file, line, "bad timestamp seconds");
+    if (body[i] < '0' || body[i] > '9') throw TraceError(file, line, "bad timestamp seconds");
     sec = sec * 10 + (body[i] - '0');
+    if (sec > kMaxSeconds) throw TraceError(file, line, "timestamp seconds beyond 9e9");
   }
   std::int64_t ns = 0;
   int digits = 0;

@@ -68,6 +68,8 @@ struct RobotConfig {
 };
 
 RobotConfig load_robot_config(const std::string& path);
+// The same from the file's text; `path` names it in messages and resolves the URDF's path.
+RobotConfig parse_robot_config(const std::string& text, const std::string& path);
 
 // The project's default robot (config/robots/lwr7/robot.yaml in the source tree).
 std::string default_robot_config_path();
