@@ -60,7 +60,7 @@ add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/regis
                                   scenarios/src/human_interaction.cpp scenarios/src/impact.cpp
                                   scenarios/src/bus_faults.cpp)
 target_include_directories(flex_scenarios PUBLIC scenarios/include)
-target_link_libraries(flex_scenarios PUBLIC flex_closedloop nlohmann_json::nlohmann_json PRIVATE flex_io)
+target_link_libraries(flex_scenarios PUBLIC flex_closedloop nlohmann_json::nlohmann_json PRIVATE flex_io flex_trace)
 flex_warnings(flex_scenarios)
 
 # CAN bus tooling on the host: the DBC text, bus timing budgets.

@@ -69,6 +69,10 @@ def main():
             failures.append(f"joint {joint}: host rc {host.returncode} {host.stdout}{host.stderr} / image rc "
                             f"{image.returncode} {image.stdout}{image.stderr}")
             continue
+        missing = [f for f in (f"{d}/m4_motor.bin", f"{d}/m4_can_tx.bin") if not os.path.exists(f)]
+        if missing:
+            failures.append(f"joint {joint}: the image wrote no {missing}: {image.stdout}{image.stderr}")
+            continue
         lines = [l for l in (image.stdout + image.stderr).splitlines() if l.startswith("{")]
         image_summary = json.loads(lines[-1]) if lines else {}
         h, h_ok = ticks(open(f"{d}/host_motor.bin", "rb").read(), open(f"{d}/host_can_tx.bin", "rb").read())

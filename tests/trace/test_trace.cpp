@@ -3,6 +3,7 @@
 // over a trace made in process by the same pair as `flexctl node` / `flexctl virtual-robot
 // --lockstep` (bit-exact; a changed bit is named).
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -30,7 +31,7 @@ const robot::Robot& lwr7() {
 // A lockstep session as the kernel would order it: each node cycle's frames, then the robot's
 // step, 1 ms apart.
 std::vector<trace::TraceFrame> lockstep_trace(int cycles) {
-  const auto params = robot::impedance_params(lwr7());
+  const auto params = closedloop::node_params(lwr7());  // what flexctl node applies (and the replay)
   control::ControllerData controller(lwr7().model);
   node::NodeCoreOptions no;
   no.joints = 7;
@@ -160,33 +161,43 @@ TEST_CASE("replay into the node and into each board: bit-exact on a lockstep tra
     CHECK(joint.bit_exact);
     CHECK(joint.frames_compared >= 300);
   }
-  // A node command with one bit of u_4 changed (and its CRC left): the replay names it.
+  // A node command with u_4 one step off (a valid frame: its CRC recomputed): the replay names it.
+  // (A frame that fails its CRC was changed on the bus: skipped and counted, not a mismatch.)
   for (std::size_t i = log.size() / 2; i < log.size(); ++i) {
     if (log[i].id == protocol::kCommandLayout.base_id) {
-      log[i].frame.data[2 + 2 * 3] ^= 0x04;  // u_4's low byte (after counter and mode)
+      protocol::CommandMsg c;
+      REQUIRE(protocol::decode_command(log[i].frame, c) == protocol::DecodeStatus::kOk);
+      c.u[3] = protocol::TorqueWire::from_raw(c.u[3].raw() + 1);
+      log[i].frame = protocol::encode_command(c);
       const auto r = trace::replay_into_node(lwr7(), log, true);
       CHECK_FALSE(r.bit_exact);
       CHECK(r.first_mismatch.find("frame " + std::to_string(i)) != std::string::npos);
       CHECK(r.first_mismatch.find("u_4") != std::string::npos);
+      log[i].frame.data[5] ^= 0x10;  // now corrupted on the bus: skipped
+      const auto skipped = trace::replay_into_node(lwr7(), log, true);
+      CHECK(skipped.bit_exact);
+      CHECK(skipped.corrupted_skipped == 1);
       break;
     }
   }
-  // A state of joint 5 with its counter changed: the board's replay finds the step and names the
-  // first signal that differs (the changed frame fails its CRC, so its sensor values are not
-  // taken: the first signal that moved since the last good state, here tau, differs).
+  // A state of joint 5 with its counter changed (CRC recomputed): the board's replay names the
+  // tick and the signal.
   auto log2 = lockstep_trace(50);
   for (auto& f : log2) {
-    if (f.id == protocol::frame_id(protocol::kStateLayout, 5) && f.frame.data[9] == 30) {
-      f.frame.data[9] = 31;
+    protocol::StateMsg st;
+    if (f.id == protocol::frame_id(protocol::kStateLayout, 5) && protocol::decode_state(f.frame, 5, st) == protocol::DecodeStatus::kOk &&
+        st.counter == 30) {
+      st.counter = 31;
+      f.frame = protocol::encode_state(st, 5);
       break;
     }
   }
   const auto r5 = trace::replay_into_joint(lwr7(), log2, true, 5);
   INFO(r5.first_mismatch);
   CHECK_FALSE(r5.bit_exact);
-  CHECK(r5.first_mismatch.find("joint 5 frame 1: ") != std::string::npos);
-  CHECK(r5.first_mismatch.find("recorded raw") != std::string::npos);
-  CHECK(r5.first_mismatch.find("step 31 ") != std::string::npos);
+  CHECK(r5.first_mismatch.find("joint 5, id 105: trace frame ") != std::string::npos);
+  CHECK(r5.first_mismatch.find("counter: recorded raw 31, computed raw 30") != std::string::npos);
+  CHECK(r5.first_mismatch.find("tick 93,") != std::string::npos);  // the state of the 31st step
 }
 
 namespace {
@@ -292,4 +303,29 @@ TEST_CASE("scope: a capture armed for the safe stop starts there; a bad file is 
   const std::string path = (std::filesystem::temp_directory_path() / "flex_test_scope_bad.json").string();
   std::ofstream(path) << "{\"format\": \"flexjoint-scope-1\", \"joint\": 2, \"estimator\": {}, \"records\": []}";
   CHECK_THROWS_WITH(trace::read_scope_file(path), Catch::Contains(path) && Catch::Contains("previous_tau_raw"));
+}
+
+TEST_CASE("a trace of the simulator (interface sim0) replays into the node and every board bit for bit", "[trace]") {
+  std::vector<trace::TraceFrame> log;
+  closedloop::ClosedLoopOptions o;
+  o.can_bus = true;
+  o.bus.corruption_probability = 0.002;  // rejected frames are part of what the code must reproduce
+  o.bus_monitor = [&](const protocol::CanFrame& f, double t_s) {
+    log.push_back(trace::from_frame(f, std::llround(t_s * 1e9), trace::kSimInterface));
+  };
+  closedloop::ClosedLoop loop(lwr7(), closedloop::node_params(lwr7()), o);
+  for (int k = 0; k < 400; ++k) loop.cycle();
+  loop.set_joint_silent(6, true);  // the node stops every joint; the boards' safe stop follows
+  for (int k = 0; k < 100; ++k) loop.cycle();
+  REQUIRE(loop.node_stats().stopped);
+  const auto node = trace::replay_into_node(lwr7(), log, true);
+  INFO(node.first_mismatch);
+  CHECK(node.bit_exact);
+  CHECK(node.cycles >= 500);
+  for (int j = 1; j <= 7; ++j) {
+    if (j == 6) continue;  // silenced: its frames are not in the trace
+    const auto joint = trace::replay_into_joint(lwr7(), log, true, j);
+    INFO("joint " << j << ": " << joint.first_mismatch);
+    CHECK(joint.bit_exact);
+  }
 }

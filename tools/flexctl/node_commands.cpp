@@ -60,7 +60,7 @@ nlohmann::json realtime_json(const node::RealtimeResult& r) {
 
 int run_node_command(const RunOptions& o) {
   const robot::Robot robot = robot::load_robot(o.config);
-  const control::ImpedanceParams params = robot::impedance_params(robot);
+  const control::ImpedanceParams params = closedloop::node_params(robot);  // as the simulator applies it
   const bool fd = robot.config.bus.format == "fd";
   hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
   install_signal_handlers();

@@ -178,14 +178,16 @@ int replay_into(const ReplayOptions& o) {
     if (o.into.size() != 1) throw std::runtime_error("--into node takes no joint number");
     const auto r = trace::replay_into_node(robot, log.frames, fd);
     exact = r.bit_exact;
-    j.update({{"bit_exact", r.bit_exact}, {"cycles", r.cycles}, {"frames_compared", r.frames_compared}});
+    j.update({{"bit_exact", r.bit_exact}, {"cycles", r.cycles}, {"frames_compared", r.frames_compared},
+              {"corrupted_skipped", r.corrupted_skipped}});
     j["first_mismatch"] = r.first_mismatch.empty() ? nlohmann::json() : nlohmann::json(r.first_mismatch);
   } else if (o.into[0] == "joint") {
     if (o.into.size() != 2) throw std::runtime_error("--into joint takes the joint number: --into joint N");
     const int joint = std::stoi(o.into[1]);
     const auto r = trace::replay_into_joint(robot, log.frames, fd, joint);
     exact = r.bit_exact;
-    j.update({{"joint", joint}, {"bit_exact", r.bit_exact}, {"steps", r.steps}, {"frames_compared", r.frames_compared}});
+    j.update({{"joint", joint}, {"bit_exact", r.bit_exact}, {"steps", r.steps}, {"frames_compared", r.frames_compared},
+              {"corrupted_skipped", r.corrupted_skipped}});
     j["first_mismatch"] = r.first_mismatch.empty() ? nlohmann::json() : nlohmann::json(r.first_mismatch);
   } else {
     throw std::runtime_error("--into takes node or joint N, not '" + o.into[0] + "'");

@@ -21,7 +21,7 @@ namespace {
 
 // Text helpers without a C library.
 struct Text {
-  char buf[256];
+  char buf[384];  // a path of the vector files (the host's absolute paths), or a JSON line
   int n = 0;
   Text& operator<<(const char* s) {
     while (*s != '\0' && n < static_cast<int>(sizeof buf) - 1) buf[n++] = *s++;
@@ -44,7 +44,7 @@ struct Text {
 // The board's state and buffers live in static storage, sized at compile time (the stack stays
 // within its 2 KiB budget).
 fw::JointApp g_app;
-char g_cmdline[160];
+char g_cmdline[512];  // the semihosting command line: the image's path and the -append text
 Text g_text;
 SemihostingFile g_config, g_sensors, g_can_rx, g_motor, g_can_tx;
 fw::board_io::FileCanPort<SemihostingFile, SemihostingFile> g_port(g_can_rx, g_can_tx);
@@ -183,7 +183,11 @@ int budget() {
 int main() {
   char* words[4] = {};
   const int length = hal::mps2::semihost_cmdline(g_cmdline, sizeof g_cmdline);
-  const int count = length < 0 ? 0 : split(g_cmdline, words, 4);
+  if (length < 0) {  // no command line, or longer than the buffer: never guess a mode
+    hal::mps2::semihost_write0("{\"error\":\"the semihosting command line is missing or longer than 511 bytes\"}\n");
+    return 2;
+  }
+  const int count = split(g_cmdline, words, 4);
   if (count >= 2 && equal(words[1], "replay") && count == 4) return replay(words[2], words[3]);
   if (count <= 1 || equal(words[1], "budget")) return budget();
   hal::mps2::semihost_write0("usage: joint-board-mps2.elf replay IN_DIR OUT_PREFIX | budget\n");

@@ -84,6 +84,7 @@ void SimBus::run_until(double t_s) {
       frame.data[bit / 8] = static_cast<std::uint8_t>(frame.data[bit / 8] ^ (1u << (bit % 8)));
       ++stats_.corrupted;
     }
+    if (monitor_) monitor_(frame, end);  // what a listener on the bus (candump) would log, and when
     for (std::size_t si = 0; si < stations_.size(); ++si) {
       if (static_cast<int>(si) == winner_station) continue;
       Station& r = stations_[si];

@@ -73,6 +73,15 @@ design::LoopCorrection loop_correction_for(const robot::Robot& robot, const cont
                                  1.0 / robot.config.joint_rate_hz, pole);
 }
 
+control::ImpedanceParams node_params(const robot::Robot& robot) {
+  control::ImpedanceParams params = robot::impedance_params(robot);
+  ClosedLoopOptions options;
+  options.can_bus = true;
+  params.loop_correction = loop_correction_for(robot, params, options);
+  robot::check_condition18(robot, params);
+  return params;
+}
+
 void ClosedLoop::reset_at_rest(const model::VectorJ& theta) {
   const int n = robot_.model.n;
   model::Data data(robot_.model);
@@ -155,20 +164,48 @@ void ClosedLoop::start_boards() {
     }
     return;
   }
-  // Start-up, outside the clock: the node's heartbeat, its first command (u = gbar), enable.
-  node::NodeCore::Output start;
-  node_->start_running(theta_measured_, controller_.u, start);
-  const model::VectorJ tau_rest = plant_.joint_torque();  // the springs carry gravity: enable is bumpless
+  // Start-up, outside the clock, as on a real bus (the node's starting phase): the node's
+  // heartbeat and an idle command take the boards from boot to ready; in three ticks their first
+  // states fall due; the node computes u = gbar(theta) from them and sends it with enable; the
+  // boards enable on it (bumpless: the springs carry gravity). The plant does not move meanwhile.
+  bus_->set_monitor(options_.bus_monitor);
+  const auto log = [&](const protocol::CanFrame* frames, int count) {
+    if (options_.bus_monitor) {
+      for (int i = 0; i < count; ++i) options_.bus_monitor(frames[i], 0.0);
+    }
+  };
+  const model::VectorJ tau_rest = plant_.joint_torque();
+  fw::JointOutputs out;
+  const auto tick_boards = [&](const protocol::CanFrame* frames, int count, std::vector<protocol::CanFrame>* sent) {
+    for (int j = 0; j < n; ++j) {
+      fw::JointInputs in;
+      in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
+      in.tau_Nm = fw::TorqueQ::from_double(tau_rest[j]);
+      if (board_tap_) board_tap_(j + 1, in, frames, count);
+      apps_[static_cast<std::size_t>(j)].tick(frames, count, in, out);
+      log(out.frames, out.frame_count);
+      if (sent != nullptr) sent->insert(sent->end(), out.frames, out.frames + out.frame_count);
+    }
+  };
+  controller_ = control::ControllerData(robot_.model);
+  node::NodeCore::Output hello, start;
+  node_->cycle(robot_.model, params_, controller_, nullptr, 0, hello);
+  log(hello.frames, hello.count);
+  std::vector<protocol::CanFrame> states;
+  tick_boards(hello.frames, hello.count, &states);
+  for (int k = 1; k < ticks_per_cycle_; ++k) tick_boards(nullptr, 0, &states);
+  node_->cycle(robot_.model, params_, controller_, states.data(), static_cast<int>(states.size()), start);
+  if (node_->phase() != node::NodePhase::kRunning) throw std::runtime_error("closed loop over CAN: the node did not start");
+  log(start.frames, start.count);
+  std::vector<protocol::CanFrame> after;
+  tick_boards(start.frames, start.count, &after);
+  for (const auto& f : after) bus_->send(1, f, 0.0);  // anything the boards sent at enable goes on the bus
   for (int j = 0; j < n; ++j) {
-    fw::JointInputs in;
-    in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
-    in.tau_Nm = fw::TorqueQ::from_double(tau_rest[j]);
-    if (board_tap_) board_tap_(j + 1, in, start.frames, start.count);
-    apps_[static_cast<std::size_t>(j)].tick(start.frames, start.count, in);
     if (apps_[static_cast<std::size_t>(j)].state() != protocol::JointState::kEnabled) {
       throw std::runtime_error("closed loop over CAN: a board did not enable at start-up");
     }
   }
+  u_applied_ = controller_.u;
   for (int j = 0; j < n; ++j) plant_.set_brake(j, false);
 }
 

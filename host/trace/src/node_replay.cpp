@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "flex/closedloop/closed_loop.hpp"
 #include "flex/node/node_core.hpp"
 #include "flex/protocol/messages.hpp"
 #include "flex/robot/controller_setup.hpp"
@@ -14,6 +15,15 @@ bool is_node_frame(std::uint32_t id) {
   const protocol::Layout* l = protocol::layout_for_id(id, joint);
   // Scope requests come from a tool on the bus (flexctl scope), never from the node.
   return l != nullptr && l->direction == protocol::Direction::kNodeToJoint && l != &protocol::kScopeRequestLayout;
+}
+
+bool corrupted_on_bus(const protocol::CanFrame& f) {
+  int joint = 0;
+  const protocol::Layout* l = protocol::layout_for_id(f.id, joint);
+  if (l == nullptr) return false;
+  std::int32_t raw[protocol::kMaxSignals];
+  const protocol::DecodeStatus s = protocol::decode_raw(*l, joint, f, raw);
+  return s == protocol::DecodeStatus::kBadCrc || s == protocol::DecodeStatus::kBadPadding;
 }
 
 std::string first_signal_difference(const protocol::CanFrame& recorded, const protocol::CanFrame& computed) {
@@ -41,15 +51,110 @@ std::string first_signal_difference(const protocol::CanFrame& recorded, const pr
   return "the CRC or padding bytes";
 }
 
+namespace {
+
+bool usable_frame(const TraceFrame& f) { return !f.remote && !f.error && !f.extended; }
+
+// Compares a cycle's computed frames with the node frames the trace logged for it.
+bool compare_cycle(const node::NodeCore::Output& out, const std::vector<std::size_t>& logged, const std::vector<TraceFrame>& frames,
+                   NodeReplayResult& r) {
+  char where[96];
+  for (std::size_t m = 0; m < std::max<std::size_t>(logged.size(), static_cast<std::size_t>(out.count)); ++m) {
+    std::snprintf(where, sizeof where, "cycle %llu: ", static_cast<unsigned long long>(r.cycles));
+    if (m >= logged.size()) {
+      char id[16];
+      std::snprintf(id, sizeof id, "%03X", out.frames[m].id);
+      r.first_mismatch = std::string(where) + "the node computed a frame (id " + id + ") the trace does not have";
+      return false;
+    }
+    if (m >= static_cast<std::size_t>(out.count)) {
+      std::snprintf(where, sizeof where, "frame %zu (cycle %llu): ", logged[m], static_cast<unsigned long long>(r.cycles));
+      r.first_mismatch = std::string(where) + "the trace has a node frame the node did not compute";
+      return false;
+    }
+    const protocol::CanFrame& f = frames[logged[m]].frame;
+    const protocol::CanFrame& c = out.frames[m];
+    if (corrupted_on_bus(f)) {
+      ++r.corrupted_skipped;
+      continue;
+    }
+    ++r.frames_compared;
+    if (!(f.id == c.id && f.len == c.len && f.fd == c.fd && std::equal(f.data, f.data + f.len, c.data))) {
+      std::snprintf(where, sizeof where, "frame %zu (cycle %llu, id %03X): ", logged[m], static_cast<unsigned long long>(r.cycles), f.id);
+      r.first_mismatch = where + first_signal_difference(f, c);
+      return false;
+    }
+  }
+  return true;
+}
+
+// A trace of flexctl sim: the start-up at t = 0 (outside the clock: the node's first frames, the
+// boards' first states, the node's first command and enable), then a node cycle at every
+// t = k / node_rate on the frames delivered by then; its frames are those the trace logged after
+// t and by the next cycle, in arbitration order.
+NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<TraceFrame>& frames, const control::ImpedanceParams& params,
+                                  node::NodeCore& core) {
+  NodeReplayResult r;
+  control::ControllerData controller(robot.model);
+  const std::size_t n = frames.size();
+  std::size_t i = 0;
+  std::vector<protocol::CanFrame> rx;
+  std::vector<std::size_t> logged;
+  // The start-up: two node cycles at t = 0, split by the boards' states.
+  for (int startup = 0; startup < 2; ++startup) {
+    rx.clear();
+    logged.clear();
+    while (i < n && frames[i].t_ns == 0 && !(usable_frame(frames[i]) && is_node_frame(frames[i].id))) {
+      if (usable_frame(frames[i])) rx.push_back(frames[i].frame);
+      ++i;
+    }
+    while (i < n && frames[i].t_ns == 0 && usable_frame(frames[i]) && is_node_frame(frames[i].id)) logged.push_back(i++);
+    node::NodeCore::Output out;
+    core.cycle(robot.model, params, controller, rx.data(), static_cast<int>(rx.size()), out);
+    ++r.cycles;
+    if (!compare_cycle(out, logged, frames, r)) return r;
+  }
+  while (i < n && frames[i].t_ns == 0) ++i;  // anything else of the start-up
+  const double period_s = params.period_s;
+  for (std::uint64_t k = 0; i < n; ++k) {
+    const auto now_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(k) * period_s * 1e9));
+    const auto next_ns = static_cast<std::int64_t>(std::llround(static_cast<double>(k + 1) * period_s * 1e9));
+    rx.clear();
+    logged.clear();
+    // The joint frames delivered by now (the node frames among them belong to earlier cycles).
+    while (i < n && frames[i].t_ns <= now_ns) {
+      if (usable_frame(frames[i]) && !is_node_frame(frames[i].id)) rx.push_back(frames[i].frame);
+      ++i;
+    }
+    node::NodeCore::Output out;
+    core.cycle(robot.model, params, controller, rx.data(), static_cast<int>(rx.size()), out);
+    ++r.cycles;
+    std::stable_sort(out.frames, out.frames + out.count, [](const protocol::CanFrame& a, const protocol::CanFrame& b) { return a.id < b.id; });
+    for (std::size_t j = i; j < n && frames[j].t_ns <= next_ns; ++j) {
+      if (usable_frame(frames[j]) && is_node_frame(frames[j].id)) logged.push_back(j);
+    }
+    if (i >= n && logged.empty()) break;  // the trace ended
+    if (!compare_cycle(out, logged, frames, r)) return r;
+  }
+  r.bit_exact = r.frames_compared > 0;
+  return r;
+}
+
+}  // namespace
+
 NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd) {
   NodeReplayResult r;
-  const control::ImpedanceParams params = robot::impedance_params(robot);
+  const control::ImpedanceParams params = closedloop::node_params(robot);
   control::ControllerData controller(robot.model);
   node::NodeCoreOptions options;
   options.joints = robot.model.n;
   options.fd = fd;
-  options.pace_when_stopped = true;  // as flexctl node runs it
+  // flexctl node paces a lockstep robot while stopped; the simulator's node does not (its traces
+  // are logged on the interface sim0).
+  const bool simulated = !frames.empty() && frames.front().iface == kSimInterface;
+  options.pace_when_stopped = !simulated;
   node::NodeCore core(options);
+  if (simulated) return replay_simulated(robot, frames, params, core);
   std::vector<protocol::CanFrame> rx, carry;
   std::size_t i = 0;
   const std::size_t n = frames.size();
@@ -88,6 +193,10 @@ NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<T
         continue;
       }
       const protocol::CanFrame& c = out.frames[matched++];
+      if (corrupted_on_bus(f.frame)) {
+        ++r.corrupted_skipped;
+        continue;
+      }
       ++r.frames_compared;
       const bool same = f.frame.id == c.id && f.frame.len == c.len && f.frame.fd == c.fd &&
                         std::equal(f.frame.data, f.frame.data + f.frame.len, c.data);

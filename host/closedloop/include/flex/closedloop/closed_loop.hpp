@@ -63,10 +63,18 @@ struct ClosedLoopOptions {
   double brake_engage_s = 0.02;  // a spring-applied holding brake's engage time (estimate)
   // The node is outside (a real interface): frames through external_tick (see above).
   bool external_node = false;
+  // can_bus mode: every frame on the simulated bus with its time (the start-up's at 0), as a
+  // listener would log it (flexctl sim writes can.log from it).
+  hal::sim::SimBus::Monitor bus_monitor;
 };
 
 // What the node saw on the bus (can_bus mode).
 using NodeBusStats = node::NodeStats;
+
+// The node's controller as the closed loop over CAN applies it (the default options: one cycle
+// of transport, the boards' velocity filter): the config's design with the damping's delay
+// correction, condition (18) checked. flexctl node and the trace replays use it too.
+control::ImpedanceParams node_params(const robot::Robot& robot);
 
 // The joint-board application's configuration of joint index j (0-based) in this loop: its
 // torque loop, limits from the config and the params, state frame timing, watchdog (three node

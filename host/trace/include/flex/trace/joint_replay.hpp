@@ -22,6 +22,7 @@ namespace flex::trace {
 struct JointReplayResult {
   bool bit_exact = false;
   std::uint64_t steps = 0, frames_compared = 0;
+  std::uint64_t corrupted_skipped = 0;  // recorded frames changed on the bus (failing their CRC)
   std::string first_mismatch;
 };
 

@@ -17,9 +17,13 @@
 
 namespace flex::trace {
 
+// The interface name of the traces flexctl sim writes (DIR/can.log): the simulated bus.
+inline constexpr const char* kSimInterface = "sim0";
+
 struct NodeReplayResult {
   bool bit_exact = false;
   std::uint64_t cycles = 0, frames_compared = 0;
+  std::uint64_t corrupted_skipped = 0;  // recorded frames that fail their end-to-end check: changed on the bus
   std::string first_mismatch;  // empty if none: the frame (index in the trace), its id, the first signal that differs
 };
 
@@ -28,6 +32,10 @@ struct NodeReplayResult {
 bool is_node_frame(std::uint32_t id);
 
 NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd);
+
+// A frame that fails its end-to-end check (CRC, padding): what the trace holds is not what was
+// sent, so it cannot be compared with a recomputation.
+bool corrupted_on_bus(const protocol::CanFrame& f);
 
 // The first signal that differs between two frames of the same identifier, as "name: a vs b".
 std::string first_signal_difference(const protocol::CanFrame& recorded, const protocol::CanFrame& computed);

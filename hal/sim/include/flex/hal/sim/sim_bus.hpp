@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "flex/protocol/can_frame.hpp"
@@ -44,6 +45,10 @@ class SimBus {
   int receive(int station, double t_s, protocol::CanFrame* out, int max);
 
   double wire_time_s(const protocol::CanFrame& f) const;
+  // Called with every frame that reaches the stations (as they receive it) and the end of its
+  // transmission: a bus listener's log. Empty: none.
+  using Monitor = std::function<void(const protocol::CanFrame& frame, double end_s)>;
+  void set_monitor(Monitor m) { monitor_ = std::move(m); }
   const SimBusStats& stats() const { return stats_; }
   const SimBusConfig& config() const { return config_; }
 
@@ -69,6 +74,7 @@ class SimBus {
   double free_at_s_ = 0.0;  // the bus is idle from here
   std::uint64_t rng_;
   SimBusStats stats_;
+  Monitor monitor_;
 };
 
 // One station's CanPort view of the bus (hal::CanPort), at the time its owner sets.
