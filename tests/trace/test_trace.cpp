@@ -30,16 +30,18 @@ const robot::Robot& lwr7() {
 
 // A lockstep session as the kernel would order it: each node cycle's frames, then the robot's
 // step, 1 ms apart.
-std::vector<trace::TraceFrame> lockstep_trace(int cycles) {
+std::vector<trace::TraceFrame> lockstep_trace(int cycles, bool fd = true) {
   const auto params = closedloop::node_params(lwr7());  // what flexctl node applies (and the replay)
   control::ControllerData controller(lwr7().model);
   node::NodeCoreOptions no;
   no.joints = 7;
+  no.fd = fd;
   no.pace_when_stopped = true;
   node::NodeCore core(no);
   closedloop::ClosedLoopOptions o;
   o.can_bus = true;
   o.external_node = true;
+  o.bus.fd = fd;
   closedloop::ClosedLoop loop(lwr7(), params, o);
   std::vector<trace::TraceFrame> log;
   std::vector<protocol::CanFrame> back;
@@ -52,7 +54,7 @@ std::vector<trace::TraceFrame> lockstep_trace(int cycles) {
     for (int i = 0; i < out.count; ++i) {
       add(out.frames[i]);
       pending.push_back(out.frames[i]);
-      if (!closedloop::completes_command(out.frames[i], true, 7)) continue;
+      if (!closedloop::completes_command(out.frames[i], fd, 7)) continue;
       protocol::CanFrame tx[64];
       for (int k = 0; k < loop.ticks_per_cycle(); ++k) {
         const int n = k == 0 ? loop.external_tick(pending.data(), static_cast<int>(pending.size()), tx, 64)
@@ -327,5 +329,18 @@ TEST_CASE("a trace of the simulator (interface sim0) replays into the node and e
     const auto joint = trace::replay_into_joint(lwr7(), log, true, j);
     INFO("joint " << j << ": " << joint.first_mismatch);
     CHECK(joint.bit_exact);
+  }
+}
+
+TEST_CASE("replay of a classic CAN lockstep trace (command parts, state halves) is bit-exact", "[trace]") {
+  const auto log = lockstep_trace(200, false);
+  const auto node = trace::replay_into_node(lwr7(), log, false);
+  INFO(node.first_mismatch);
+  CHECK(node.bit_exact);
+  for (int j = 1; j <= 7; ++j) {
+    const auto joint = trace::replay_into_joint(lwr7(), log, false, j);
+    INFO("joint " << j << ": " << joint.first_mismatch);
+    CHECK(joint.bit_exact);
+    CHECK(joint.frames_compared >= 400);  // state A and B halves
   }
 }
