@@ -150,3 +150,19 @@ TEST_CASE("joint-space impedance (9): (25) realizes the link-side joint stiffnes
   CHECK(worst_rise <= 1e-6 * 1.0);
   CHECK((loop.plant().state().theta - theta0).cwiseAbs().maxCoeff() < 1e-3);
 }
+
+TEST_CASE("faults: every injected fault ends in its expected outcome; the table has name, expected, measured, passed",
+          "[scenario]") {
+  const auto s = run("faults");
+  INFO(s.dump(1));
+  REQUIRE(s["scenarios"].is_array());
+  CHECK(s["scenarios"].size() >= 11);
+  for (const auto& e : s["scenarios"]) {
+    CHECK(e.contains("name"));
+    CHECK(e.contains("expected"));
+    CHECK(e.contains("measured"));
+    CHECK(e["passed"].get<bool>());
+  }
+  CHECK(s["all_passed"].get<bool>());
+  CHECK(s["stable_up_to_delay_cycles"].get<int>() >= 1);  // the design's own delay at least
+}

@@ -40,6 +40,14 @@ bool SimBus::send(int station, const protocol::CanFrame& f, double t_s) {
   return true;
 }
 
+void SimBus::set_fault_probabilities(double loss, double corruption) {
+  if (!(loss >= 0.0 && loss <= 1.0) || !(corruption >= 0.0 && corruption <= 1.0)) {
+    throw std::invalid_argument("sim bus: loss and corruption probabilities must be in [0, 1]");
+  }
+  config_.loss_probability = loss;
+  config_.corruption_probability = corruption;
+}
+
 void SimBus::run_until(double t_s) {
   for (;;) {
     // The bus falls idle at free_at_s_ (or later, when the first frame is ready): every frame

@@ -17,6 +17,7 @@ ScenarioResult human_interaction(const robot::Robot&, const closedloop::ClosedLo
 ScenarioResult impact(const robot::Robot&, const closedloop::ClosedLoopOptions&);
 ScenarioResult node_silent(const robot::Robot&, const closedloop::ClosedLoopOptions&);
 ScenarioResult joint_silent(const robot::Robot&, const closedloop::ClosedLoopOptions&);
+ScenarioResult faults(const robot::Robot&, const closedloop::ClosedLoopOptions&);
 
 const std::vector<ScenarioInfo>& registry() {
   static const std::vector<ScenarioInfo> list{
@@ -27,6 +28,7 @@ const std::vector<ScenarioInfo>& registry() {
       {"damping-modes", "released along each decoupled direction of (37), xi = 0.7 and 1.0", damping_modes},
       {"node-silent", "over CAN: the node goes silent while the arm holds its pose; the boards stop it", node_silent},
       {"joint-silent", "over CAN: a joint stops reporting; the node stops every joint within 3 cycles", joint_silent},
+      {"faults", "the fault-injection table: silent node and joint, corrupted bursts, frame loss, transport delay", faults},
   };
   return list;
 }

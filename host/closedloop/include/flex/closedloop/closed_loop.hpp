@@ -121,6 +121,7 @@ class ClosedLoop {
   // can_bus mode: the boards, the bus, what the node saw; fault injection for tests.
   const fw::JointApp& board(int joint) const { return apps_.at(static_cast<std::size_t>(joint - 1)); }
   const hal::sim::SimBus& bus() const { return *bus_; }
+  hal::sim::SimBus& bus() { return *bus_; }  // fault injection (loss and corruption bursts)
   const NodeBusStats& node_stats() const { return node_->stats(); }
   const protocol::FrameCounts& node_counts() const { return node_->counts(); }
   void set_node_silent(bool silent) { node_->set_silent(silent); }   // the node sends nothing

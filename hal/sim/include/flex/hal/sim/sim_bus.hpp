@@ -50,6 +50,9 @@ class SimBus {
   using Monitor = std::function<void(const protocol::CanFrame& frame, double end_s)>;
   void set_monitor(Monitor m) { monitor_ = std::move(m); }
   const SimBusStats& stats() const { return stats_; }
+  // Changes loss and corruption from now on (fault injection: bursts); throws
+  // std::invalid_argument outside [0, 1].
+  void set_fault_probabilities(double loss, double corruption);
   const SimBusConfig& config() const { return config_; }
 
  private:
