@@ -22,6 +22,8 @@ foreach(t IN LISTS FLEX_FUZZ_TARGETS)
     flex_warnings(fuzz_${t}_replay)
     add_test(NAME "unit: fuzz ${t}: corpus and past crashes"
              COMMAND fuzz_${t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
-    set_tests_properties("unit: fuzz ${t}: corpus and past crashes" PROPERTIES LABELS unit)
+    # Under the asan preset: the leaks of third-party libraries (urdfdom) are suppressed, ours not.
+    set_tests_properties("unit: fuzz ${t}: corpus and past crashes" PROPERTIES LABELS unit
+                         ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp")
   endif()
 endforeach()
