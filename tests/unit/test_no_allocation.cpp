@@ -139,12 +139,9 @@ TEST_CASE("the node's bus cycle (NodeCore: decode the states, supervise, the law
   for (const bool fd : {true, false}) {
     flex::node::NodeCore core(flex::node::NodeCoreOptions{robot.model.n, fd});
     flex::node::NodeCore::Output out;
-    flex::control::compute(robot.model, params, data, theta, flex::model::VectorJ::Zero(robot.model.n));
-    core.start_running(theta, data.u, out);
-    // Every joint's state, as the boards send it, each cycle with the next counter.
+    // Every joint's state, as the boards send it, with the given counter and a small motion.
     flex::protocol::CanFrame states[2 * flex::protocol::kMaxJoints];
-    const long before = g_allocations.load();
-    for (int k = 0; k < 1000; ++k) {
+    const auto fill_states = [&](int k) {
       int count = 0;
       for (int j = 1; j <= robot.model.n; ++j) {
         flex::protocol::StateMsg m;
@@ -158,6 +155,18 @@ TEST_CASE("the node's bus cycle (NodeCore: decode the states, supervise, the law
           states[count++] = flex::protocol::encode_state_b(m, j);
         }
       }
+      return count;
+    };
+    // The starting phase, as on a bus: heartbeat and idle command, then the first states (counter
+    // 255, the one before the loop's first) and the node runs.
+    core.cycle(robot.model, params, data, nullptr, 0, out);
+    out.count = 0;
+    const int first = fill_states(255);
+    core.cycle(robot.model, params, data, states, first, out);
+    REQUIRE(core.phase() == flex::node::NodePhase::kRunning);
+    const long before = g_allocations.load();
+    for (int k = 0; k < 1000; ++k) {
+      const int count = fill_states(k);
       out.count = 0;
       core.cycle(robot.model, params, data, states, count, out);
     }

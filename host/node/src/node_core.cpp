@@ -61,18 +61,6 @@ bool NodeCore::send_control(protocol::ControlCommand command, int target) {
   return true;
 }
 
-void NodeCore::start_running(const model::VectorJ& theta, const model::VectorJ& u, Output& out) {
-  theta_ = theta;
-  theta_dot_.setZero();
-  std::fill(reported_, reported_ + options_.joints, true);
-  push_heartbeat(out);
-  push_command(u, out);
-  push_control(protocol::ControlCommand::kEnable, 0, out);
-  phase_ = NodePhase::kRunning;
-  stats_ = {};  // the start-up command is outside the cycles
-  std::fill(missing_, missing_ + options_.joints, 0);
-}
-
 void NodeCore::ingest(const protocol::CanFrame* rx, int count, bool* seen) {
   for (int i = 0; i < count; ++i) {
     const auto m = inbox_.receive(rx[i]);

@@ -57,10 +57,6 @@ class NodeCore {
   // Throws std::invalid_argument for more joints than the protocol carries.
   explicit NodeCore(const NodeCoreOptions& options);
 
-  // Skips the starting phase when the states are known already (the simulator's start-up
-  // outside the clock): heartbeat, the command u, enable; running from here.
-  void start_running(const model::VectorJ& theta, const model::VectorJ& u, Output& out);
-
   // One node cycle: rx are the frames received since the last cycle. Appends to out.
   void cycle(const model::Model& model, const control::ImpedanceParams& params, control::ControllerData& controller,
              const protocol::CanFrame* rx, int count, Output& out);
