@@ -55,6 +55,21 @@ namespace {
 
 bool usable_frame(const TraceFrame& f) { return !f.remote && !f.error && !f.extended; }
 
+// One recorded node frame (trace index) against the computed one: skipped if the bus changed it,
+// else counted and compared; false (and the mismatch named) if they differ.
+bool compare_frame(const protocol::CanFrame& f, std::size_t index, const protocol::CanFrame& c, NodeReplayResult& r) {
+  if (corrupted_on_bus(f)) {
+    ++r.corrupted_skipped;
+    return true;
+  }
+  ++r.frames_compared;
+  if (f.id == c.id && f.len == c.len && f.fd == c.fd && std::equal(f.data, f.data + f.len, c.data)) return true;
+  char where[96];
+  std::snprintf(where, sizeof where, "frame %zu (cycle %llu, id %03X): ", index, static_cast<unsigned long long>(r.cycles), f.id);
+  r.first_mismatch = where + first_signal_difference(f, c);
+  return false;
+}
+
 // Compares a cycle's computed frames with the node frames the trace logged for it.
 bool compare_cycle(const node::NodeCore::Output& out, const std::vector<std::size_t>& logged, const std::vector<TraceFrame>& frames,
                    NodeReplayResult& r) {
@@ -72,18 +87,7 @@ bool compare_cycle(const node::NodeCore::Output& out, const std::vector<std::siz
       r.first_mismatch = std::string(where) + "the trace has a node frame the node did not compute";
       return false;
     }
-    const protocol::CanFrame& f = frames[logged[m]].frame;
-    const protocol::CanFrame& c = out.frames[m];
-    if (corrupted_on_bus(f)) {
-      ++r.corrupted_skipped;
-      continue;
-    }
-    ++r.frames_compared;
-    if (!(f.id == c.id && f.len == c.len && f.fd == c.fd && std::equal(f.data, f.data + f.len, c.data))) {
-      std::snprintf(where, sizeof where, "frame %zu (cycle %llu, id %03X): ", logged[m], static_cast<unsigned long long>(r.cycles), f.id);
-      r.first_mismatch = where + first_signal_difference(f, c);
-      return false;
-    }
+    if (!compare_frame(frames[logged[m]].frame, logged[m], out.frames[m], r)) return false;
   }
   return true;
 }
@@ -192,21 +196,7 @@ NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<T
         carry.push_back(f.frame);
         continue;
       }
-      const protocol::CanFrame& c = out.frames[matched++];
-      if (corrupted_on_bus(f.frame)) {
-        ++r.corrupted_skipped;
-        continue;
-      }
-      ++r.frames_compared;
-      const bool same = f.frame.id == c.id && f.frame.len == c.len && f.frame.fd == c.fd &&
-                        std::equal(f.frame.data, f.frame.data + f.frame.len, c.data);
-      if (!same) {
-        char where[96];
-        std::snprintf(where, sizeof where, "frame %zu (cycle %llu, id %03X): ", i - 1,
-                      static_cast<unsigned long long>(r.cycles), f.frame.id);
-        r.first_mismatch = where + first_signal_difference(f.frame, c);
-        return r;
-      }
+      if (!compare_frame(f.frame, i - 1, out.frames[matched++], r)) return r;
     }
   }
   r.bit_exact = r.frames_compared > 0;
