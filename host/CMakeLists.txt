@@ -58,7 +58,8 @@ find_package(nlohmann_json 3 REQUIRED)
 add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/registry.cpp scenarios/src/free_motion.cpp
                                   scenarios/src/stiffness_probe.cpp scenarios/src/damping_modes.cpp
                                   scenarios/src/human_interaction.cpp scenarios/src/impact.cpp
-                                  scenarios/src/bus_faults.cpp scenarios/src/faults.cpp)
+                                  scenarios/src/bus_faults.cpp scenarios/src/faults.cpp
+                                  scenarios/src/mode_fit.cpp)
 target_include_directories(flex_scenarios PUBLIC scenarios/include)
 target_link_libraries(flex_scenarios PUBLIC flex_closedloop nlohmann_json::nlohmann_json PRIVATE flex_io flex_trace)
 flex_warnings(flex_scenarios)

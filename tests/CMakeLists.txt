@@ -39,6 +39,8 @@ set_tests_properties("purity: common and firmware includes" PROPERTIES LABELS un
 flex_test(test_sim sim SOURCES sim/test_plant.cpp LIBS flex_robot)
 add_subdirectory(model)
 flex_test(test_scenarios sim SOURCES sim/test_scenarios.cpp LIBS flex_scenarios)
+target_compile_definitions(test_scenarios PRIVATE FLEX_TEST_IIWA14_CONFIG="${PROJECT_SOURCE_DIR}/tests/data/iiwa14_robot.yaml")
+flex_test(test_mode_fit unit SOURCES sim/test_mode_fit.cpp LIBS flex_scenarios)
 flex_test(test_protocol_dbc unit SOURCES unit/test_protocol_dbc.cpp LIBS flex_canbus)
 target_compile_definitions(test_protocol_dbc PRIVATE FLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME "cli: flexctl bus-budget and dbc"

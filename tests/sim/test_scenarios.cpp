@@ -16,9 +16,9 @@ const flex::robot::Robot& lwr7() {
   return r;
 }
 
-nlohmann::json run(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("flex_test_scenario_" + name);
-  const auto summary = flex::scenarios::run_scenario(name, lwr7(), flex::closedloop::ClosedLoopOptions{}, dir.string());
+nlohmann::json run(const std::string& name, const flex::robot::Robot& robot = lwr7()) {
+  const fs::path dir = fs::temp_directory_path() / ("flex_test_scenario_" + name + "_" + robot.config.name);
+  const auto summary = flex::scenarios::run_scenario(name, robot, flex::closedloop::ClosedLoopOptions{}, dir.string());
   // Every scenario writes its trace with the issue's columns and a summary.
   std::ifstream trace(dir / "trace.csv");
   std::string header;
@@ -59,10 +59,29 @@ TEST_CASE("damping-modes: measured xi within 0.1 of 0.7 and of 1.0 on every deco
   int checked = 0;
   for (const auto& m : s["modes"]) {
     INFO(m.dump());
+    CHECK(m["fit_converged"].get<bool>());
     CHECK(std::abs(m["measured_xi"].get<double>() - m["commanded_xi"].get<double>()) <= 0.1);
     ++checked;
   }
   CHECK(checked == 12);
+}
+
+TEST_CASE("damping-modes on the iiwa 14's masses: xi within 0.12, the rigid design model's limit", "[scenario]") {
+  // A second mass distribution with the same drives. Its fourth mode (55 rad/s) lies close to the
+  // big joints' link-on-spring resonance: the links seen through the springs weigh ~23 % more than
+  // M + B_theta says (measured frequency 0.90 of the design's), and xi = 1 comes out at 0.90
+  // (README "Damping on the real loop"). The bound is that, with a small margin, not the goal.
+  static const auto iiwa14 = flex::robot::load_robot(FLEX_TEST_IIWA14_CONFIG);
+  const auto s = run("damping-modes", iiwa14);
+  int within_goal = 0;
+  for (const auto& m : s["modes"]) {
+    INFO(m.dump());
+    CHECK(m["fit_converged"].get<bool>());
+    const double error = std::abs(m["measured_xi"].get<double>() - m["commanded_xi"].get<double>());
+    CHECK(error <= 0.12);
+    if (error <= 0.1) ++within_goal;
+  }
+  CHECK(within_goal >= 10);
 }
 
 TEST_CASE("human-interaction: force/position slopes within 5 % of the commanded 800 and 5000 N/m", "[scenario]") {

@@ -38,22 +38,22 @@ fs::path variant(const std::string& name, const std::string& line_start, const s
 
 }  // namespace
 
-TEST_CASE("robot.yaml: the default robot asks for the delay correction of (35)", "[io]") {
+TEST_CASE("robot.yaml: the default robot uses (35) as is (README: Damping on the real loop)", "[io]") {
   const auto c = flex::io::load_robot_config(flex::io::default_robot_config_path());
   CHECK(c.joints.size() == 7);
-  CHECK(c.controller.damping_loop_correction == "delay");
+  CHECK(c.controller.damping_loop_correction == "none");
 }
 
 TEST_CASE("robot.yaml: damping_loop_correction is optional, delay or none", "[io]") {
   const auto without = variant("no_correction_key", "  damping_loop_correction:", "");
-  CHECK(flex::io::load_robot_config(without.string()).controller.damping_loop_correction == "delay");
-  const auto none = variant("correction_none", "  damping_loop_correction:", "  damping_loop_correction: none");
-  CHECK(flex::io::load_robot_config(none.string()).controller.damping_loop_correction == "none");
+  CHECK(flex::io::load_robot_config(without.string()).controller.damping_loop_correction == "none");
+  const auto delay = variant("correction_delay", "  damping_loop_correction:", "  damping_loop_correction: delay");
+  CHECK(flex::io::load_robot_config(delay.string()).controller.damping_loop_correction == "delay");
   const auto bad = variant("correction_bad", "  damping_loop_correction:", "  damping_loop_correction: maybe");
   CHECK_THROWS_WITH(flex::io::load_robot_config(bad.string()),
                     Catch::Contains(bad.string() + ":") &&
                         Catch::Contains("'controller.damping_loop_correction' must be delay or none"));
-  for (const auto& p : {without, none, bad}) fs::remove(p);
+  for (const auto& p : {without, delay, bad}) fs::remove(p);
 }
 
 TEST_CASE("robot.yaml: controller.mode joint needs its stiffness and damping lists", "[io]") {

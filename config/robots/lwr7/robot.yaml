@@ -171,7 +171,7 @@ controller:
   link_stiffness_Nm_per_rad: [300, 300, 300]     # paper Table I, roll pitch yaw
   damping_ratio: [1, 1, 1, 1, 1, 1]              # paper V-A: critically damped
   damping_design: double_diagonalization         # paper V-A: section IV-B
-  damping_loop_correction: delay                 # (35) corrected for the loop's delays (README); "none": (35) as is
+  damping_loop_correction: none                  # (35) as is; "delay": corrected for the loop's first-order delays (README "Damping on the real loop")
   nullspace_stiffness_Nm_per_rad: 5              # estimate: soft, keeps the elbow near theta_0
   nullspace_damping_Nms_per_rad: 2               # estimate: makes J^T D_x J + D_n invertible, condition (18)
   torque_rate_limit_Nm_per_s: 100000             # estimate: 100 Nm per 1 ms cycle; a release 3 deg off on three joints (free-motion) needs up to ~40000 Nm/s; a set-point jump is spread over cycles

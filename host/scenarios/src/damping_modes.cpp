@@ -1,10 +1,11 @@
 // damping-modes: released at rest along each decoupled direction of (37), w = Q^T x~, for
-// xi = 0.7 and 1.0 (double diagonalization); the damping ratio of each mode is measured by a
-// least-squares fit of w'' = -a w - b w' to the motor-side trajectory: xi = b / (2 sqrt(a)).
+// xi = 0.7 and 1.0 (double diagonalization); the damping ratio of each mode is measured by
+// fitting a second-order free response to w(t) of the plant's motor positions (mode_fit.hpp).
 #include <Eigen/QR>
 
 #include "common.hpp"
 #include "flex/design/damping.hpp"
+#include "flex/scenarios/mode_fit.hpp"
 
 namespace flex::scenarios {
 
@@ -12,28 +13,11 @@ namespace {
 
 constexpr double kAmplitude = 0.005;  // |x~(0)| (m and rad mixed): the linear range
 constexpr double kDuration_s = 2.0;   // the slowest mode (~8 rad/s) has decayed
-
-struct ModeFit {
-  double damping_ratio, natural_frequency_rad_per_s;
-};
-
-ModeFit fit_mode(const std::vector<double>& w, double dt) {
-  // Central differences for w' and w''; normal equations of w'' = -a w - b w'.
-  double s_ww = 0, s_wv = 0, s_vv = 0, s_aw = 0, s_av = 0;
-  for (std::size_t k = 1; k + 1 < w.size(); ++k) {
-    const double v = (w[k + 1] - w[k - 1]) / (2 * dt);
-    const double acc = (w[k + 1] - 2 * w[k] + w[k - 1]) / (dt * dt);
-    s_ww += w[k] * w[k];
-    s_wv += w[k] * v;
-    s_vv += v * v;
-    s_aw += acc * w[k];
-    s_av += acc * v;
-  }
-  const double det = s_ww * s_vv - s_wv * s_wv;
-  const double a = -(s_aw * s_vv - s_av * s_wv) / det;
-  const double b = -(s_ww * s_av - s_wv * s_aw) / det;
-  return {b / (2.0 * std::sqrt(a)), std::sqrt(a)};
-}
+// The fit starts after the release's own transient: the impedance force arrives as a step 1.5
+// node cycles after the release and rings the torque loops and the joint springs (motor-on-
+// spring modes above 200 rad/s, gone within a few ms). The fitted xi moves by < 0.03 between a
+// start of 3 and 10 cycles.
+constexpr int kSettleCycles = 5;
 
 }  // namespace
 
@@ -62,30 +46,37 @@ ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::Closed
       closedloop::ClosedLoop loop(robot, params, options);
       loop.reset_at_rest(theta);
       std::vector<double> w;
+      control::ControllerData probe(robot.model);
       const double end = loop.time_s() + kDuration_s;
       while (loop.time_s() < end - 1e-9) {
         loop.cycle();
-        w.push_back((basis.Q.transpose() * loop.controller().pose_error)[mode]);
+        // x~ at the plant's motor positions (the node's view is one cycle older and quantized).
+        control::compute(robot.model, loop.params(), probe, loop.plant().state().theta, loop.plant().state().theta_d);
+        w.push_back((basis.Q.transpose() * probe.pose_error)[mode]);
         r.trace.record(loop, loop.energy().total());
         r.trace.progress("damping-modes", loop.time_s(), end);
       }
       // Fit over the mode's own decay (6 / omega): afterwards what is left of w is the small motion
       // of the other modes that the release also excites (flexible joints, nonlinearity).
       const double omega = std::sqrt(basis.stiffness[mode]);
-      const auto window = std::min(w.size(), static_cast<std::size_t>(std::ceil(6.0 / omega / params.period_s)) + 2);
-      w.resize(window);
-      const ModeFit fit = fit_mode(w, params.period_s);
+      const auto window = static_cast<std::ptrdiff_t>(std::ceil(6.0 / omega / params.period_s)) + 2;
+      const std::vector<double> decay(w.begin() + kSettleCycles,
+                                      w.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(w.size()), kSettleCycles + window));
+      const double rest = w.back();  // kDuration_s: every mode has decayed
+      const ModeFit fit = fit_free_response(decay, rest, params.period_s, omega, xi);
       modes.push_back({{"commanded_xi", xi},
                        {"measured_xi", fit.damping_ratio},
                        {"mode", mode},
                        {"natural_frequency_rad_per_s", std::sqrt(basis.stiffness[mode])},
-                       {"measured_natural_frequency_rad_per_s", fit.natural_frequency_rad_per_s}});
+                       {"measured_natural_frequency_rad_per_s", fit.natural_frequency_rad_per_s},
+                       {"fit_rms_residual", fit.rms_residual},
+                       {"fit_converged", fit.converged}});
     }
   }
   r.summary["modes"] = modes;
   r.summary["method"] =
-      "w = Q^T x~(theta) per node cycle, least-squares fit of w'' = -a w - b w' over 6 / omega after release, "
-      "xi = b / (2 sqrt(a)), measured natural frequency sqrt(a); motor friction off, ideal sensors";
+      "w = Q^T x~(theta) of the plant's motor positions per node cycle; from 5 cycles after the release, over 6 / omega, "
+      "least-squares fit of a second-order free response (omega, xi, initial w and w', offset); motor friction off, ideal sensors";
   r.summary["options"] = options_json(options);
   return r;
 }

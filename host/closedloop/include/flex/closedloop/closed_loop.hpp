@@ -72,8 +72,9 @@ struct ClosedLoopOptions {
 using NodeBusStats = node::NodeStats;
 
 // The node's controller as the closed loop over CAN applies it (the default options: one cycle
-// of transport, the boards' velocity filter): the config's design with the damping's delay
-// correction, condition (18) checked. flexctl node and the trace replays use it too.
+// of transport, the boards' velocity filter): the config's design, with the damping's delay
+// correction if the config asks for it, condition (18) checked. flexctl node and the trace
+// replays use it too.
 control::ImpedanceParams node_params(const robot::Robot& robot);
 
 // The joint-board application's configuration of joint index j (0-based) in this loop: its

@@ -32,8 +32,9 @@ struct ControllerConfig {
   std::vector<double> link_stiffness_Nm_per_rad;       // requested link-side K_ex, about x y z
   std::vector<double> damping_ratio;                   // xi, 6 values
   std::string damping_design = "double_diagonalization";  // or "factorization"
-  // Optional: "delay" (default: (35) corrected for the loop's delays) or "none" ((35) as is).
-  std::string damping_loop_correction = "delay";
+  // Optional: "none" (default: (35) as is) or "delay" ((35) corrected for the loop's delays,
+  // README "Damping on the real loop").
+  std::string damping_loop_correction = "none";
   // Optional: "cartesian" (default, (5)) or "joint": joint-space impedance (9) towards
   // equilibrium_rad, with the link-side joint stiffness below realized by (25) and this damping.
   std::string mode = "cartesian";
