@@ -95,6 +95,8 @@ const char* describe(ParamStatus status) {
       return "(D - B/B_theta * K_s) / K must be within +-8 s (fixed-point range)";
     case ParamStatus::kTorqueLimitOutOfRange:
       return "motor torque limit must be > 0 and <= 1000 Nm";
+    case ParamStatus::kResidualGainOutOfRange:
+      return "the motor residual needs K_O / rate_hz < 1 and K_O x B <= 4096 Nms/rad (fixed-point range)";
   }
   return "unknown status";
 }

@@ -57,6 +57,10 @@ int encode_config(const JointAppConfig& c, std::uint8_t* out) {
   w.i32(c.torque_step_limit_Nm.raw());
   w.i32(c.safe_stop_damping_Nms_per_rad.raw());
   w.i32(c.speed_limit_rad_per_s.raw());
+  w.i32(c.torque_sensor_limit_Nm.raw());
+  w.i32(c.encoder_step_limit_rad.raw());
+  w.i32(c.residual_limit_Nm.raw());
+  w.f64(c.residual_bandwidth_rad_per_s);
   return static_cast<int>(w.p - out);
 }
 
@@ -83,6 +87,10 @@ bool decode_config(const std::uint8_t* in, JointAppConfig& c) {
   d.torque_step_limit_Nm = TorqueQ::from_raw(r.i32());
   d.safe_stop_damping_Nms_per_rad = DampingQ::from_raw(r.i32());
   d.speed_limit_rad_per_s = protocol::ThetaDotWire::from_raw(r.i32());
+  d.torque_sensor_limit_Nm = TorqueQ::from_raw(r.i32());
+  d.encoder_step_limit_rad = protocol::ThetaWire::from_raw(r.i32());
+  d.residual_limit_Nm = TorqueQ::from_raw(r.i32());
+  d.residual_bandwidth_rad_per_s = r.f64();
   c = d;
   return true;
 }

@@ -49,6 +49,10 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   }
   TorqueLoopCoefficients c;
   if (!design_torque_loop(config.params, c).ok()) return false;
+  MotorResidualCoefficients rc;
+  if (!design_motor_residual(config.residual_bandwidth_rad_per_s, config.params.motor_inertia_kgm2, config.params.rate_hz, rc)) {
+    return false;
+  }
   // In place, member by member: a JointApp holds the scope's buffer (3 KiB), too large for a
   // temporary on the board's 2 KiB stack budget. Every member is set (the buffer's content is
   // unused until a capture writes it).
@@ -57,6 +61,12 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   app.staged_ = TorqueLoopParams{};
   app.staging_ = false;
   app.loop_ = TorqueLoop(c);
+  app.residual_ = MotorResidual(rc);
+  app.window_theta_ = protocol::ThetaWire::zero();
+  app.window_start_ = 0;
+  app.window_step_limit_ = config.encoder_step_limit_rad.raw() * kCheckTicks;
+  app.was_bus_off_ = false;
+  app.bus_off_count_ = 0;
   app.inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap);
   app.state_ = protocol::JointState::kBoot;
   app.fault_ = protocol::FaultCode::kNone;
@@ -84,9 +94,9 @@ void JointApp::enter_safe_stop(FaultCode why, JointOutputs& out) {
   emit(protocol::encode_emergency({why, state_, emergency_counter_++}, config_.joint), out);
 }
 
+// u is within +-torque_limit already (clamped on receipt); the step from the last applied u.
 TorqueQ JointApp::limited_command(TorqueQ u) {
-  const TorqueQ bounded = clamp(u, -config_.torque_limit_Nm, config_.torque_limit_Nm);
-  return clamp(bounded, u_applied_ - config_.torque_step_limit_Nm, u_applied_ + config_.torque_step_limit_Nm);
+  return clamp(u, u_applied_ - config_.torque_step_limit_Nm, u_applied_ + config_.torque_step_limit_Nm);
 }
 
 void JointApp::handle_param(const protocol::ParamWriteMsg& p, JointOutputs& out) {
@@ -110,11 +120,16 @@ void JointApp::handle_param(const protocol::ParamWriteMsg& p, JointOutputs& out)
   } else {
     // Commit: the whole staged set is validated and converted, then swapped in at once.
     TorqueLoopCoefficients c;
-    const ParamCheck check = design_torque_loop(staged_, c);
+    ParamCheck check = design_torque_loop(staged_, c);
+    MotorResidualCoefficients rc;
+    if (check.ok() && !design_motor_residual(config_.residual_bandwidth_rad_per_s, staged_.motor_inertia_kgm2, staged_.rate_hz, rc)) {
+      check = {ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kMotorInertia};
+    }
     staging_ = false;
     if (check.ok()) {
       params_ = staged_;
       loop_.set_coefficients(c);
+      residual_ = MotorResidual(rc);
       status = AckStatus::kApplied;
     } else {
       status = static_cast<AckStatus>(static_cast<std::uint8_t>(AckStatus::kInvalidBase) +
@@ -200,7 +215,8 @@ void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out)
       break;
     case Kind::kCommand:
       if (state_ == JointState::kFault || state_ == JointState::kSafeStop) break;  // nothing moves until reset
-      u_received_ = from_wire(m.command.u[config_.joint - 1]);
+      // |u| clamped here, once per command rather than every tick (the limit is the config's).
+      u_received_ = clamp(from_wire(m.command.u[config_.joint - 1]), -config_.torque_limit_Nm, config_.torque_limit_Nm);
       have_command_ = true;
       if (state_ == JointState::kEnabled) watchdog_deadline_ = now_ + config_.watchdog_ticks;  // only valid commands feed it
       break;
@@ -233,6 +249,33 @@ void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out)
   }
 }
 
+// At enable (the motor was off until now): the checks' window and the residual start here.
+void JointApp::start_checks(const JointInputs& in) {
+  residual_.reset(in.theta_dot);
+  window_theta_ = in.theta;
+  window_start_ = now_;
+}
+
+// Bus-off, over-speed, the encoder's motion since the last check, the torque sensor's range, the
+// residual over the ticks since the last check.
+FaultCode JointApp::window_checks(const JointInputs& in) {
+  if (in.bus_off) return FaultCode::kBusOff;
+  if (in.theta_dot.raw() > config_.speed_limit_rad_per_s.raw() || in.theta_dot.raw() < -config_.speed_limit_rad_per_s.raw()) {
+    return FaultCode::kOverSpeed;
+  }
+  const std::int32_t step = in.theta.raw() - window_theta_.raw();
+  window_theta_ = in.theta;
+  if (window_step_limit_ > 0 && (step > window_step_limit_ || step < -window_step_limit_)) return FaultCode::kEncoder;
+  const std::int32_t tau_limit = config_.torque_sensor_limit_Nm.raw();
+  if (tau_limit > 0 && (in.tau_Nm.raw() >= tau_limit || in.tau_Nm.raw() <= -tau_limit)) return FaultCode::kTorqueSensor;
+  const auto ticks = static_cast<std::int32_t>(now_ - window_start_);
+  window_start_ = now_;
+  const std::int32_t r = residual_.update(in.theta_dot, ticks).raw();
+  const std::int32_t r_limit = config_.residual_limit_Nm.raw();
+  if (r_limit > 0 && (r > r_limit || r < -r_limit)) return FaultCode::kTorqueSensor;
+  return FaultCode::kNone;
+}
+
 JointOutputs JointApp::tick(const protocol::CanFrame* received, int count, const JointInputs& in) {
   JointOutputs out;
   tick(received, count, in, out);
@@ -248,12 +291,25 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
     const auto m = inbox_.receive(received[i]);
     if (m.kind != protocol::JointInbox::Kind::kNone) handle(m, out);
   }
+  // Supervision every kCheckTicks ticks (the board's instruction budget is per tick): bus-off,
+  // over-speed and the sensors. A bus-off lasts at least its recovery (128 x 11 recessive bits,
+  // 1.4 ms at 1 Mbit/s), longer than the 4 ticks (1.33 ms at 3 kHz) between checks.
+  // Supervision every kCheckTicks ticks (the board's instruction budget is per tick): bus-off,
+  // over-speed and the sensors. A bus-off lasts at least its recovery (128 x 11 recessive bits,
+  // 1.4 ms at 1 Mbit/s), longer than the 4 ticks (1.33 ms at 3 kHz) between checks.
+  const bool check_now = (now_ & (kCheckTicks - 1)) == 0;
+  if (check_now && in.bus_off != was_bus_off_) {
+    if (in.bus_off) ++bus_off_count_;
+    was_bus_off_ = in.bus_off;
+  }
   if (state_ == JointState::kEnabled) {
     if (static_cast<std::int32_t>(now_ - watchdog_deadline_) > 0) {
       enter_safe_stop(FaultCode::kCommandTimeout, out);
-    } else if (in.theta_dot.raw() > config_.speed_limit_rad_per_s.raw() ||
-               in.theta_dot.raw() < -config_.speed_limit_rad_per_s.raw()) {
-      enter_safe_stop(FaultCode::kOverSpeed, out);
+    } else if (bumpless_) {
+      start_checks(in);
+    } else if (check_now) {
+      const FaultCode f = window_checks(in);
+      if (f != FaultCode::kNone) enter_safe_stop(f, out);
     }
   }
   if (state_ == JointState::kSafeStop && elapsed(now_, safe_stop_since_, config_.brake_engage_ticks)) {
@@ -269,6 +325,7 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
       bumpless_ = false;
       u_applied_ = limited_command(have_command_ ? u_received_ : TorqueQ::zero());
       out.motor_torque_Nm = loop_step(u_applied_, in.tau_Nm, entering, out);
+      residual_.accumulate(out.motor_torque_Nm, in.tau_Nm);  // what acts on the motor until the next tick
       out.brake = false;
       break;
     }

@@ -35,7 +35,8 @@ TorqueRateQ TauDotEstimator::update(TorqueQ tau_Nm) {
   constexpr int kSumFrac = PerSecondQ::kFracBits + TorqueQ::kFracBits;  // 37
   const auto drive = fx::mul_wide(c_.gain_per_s, delta);                 // |.| < 2^62
   const auto memory = fx::mul_wide(c_.pole, tau_dot_).rescale<kSumFrac>();  // |.| < 2^54
-  tau_dot_ = fx::narrow<TorqueRateQ::kFracBits>(drive + memory);
+  // |drive + memory| < 2^62 + 2^54: exact in int64, no saturating add needed.
+  tau_dot_ = fx::narrow<TorqueRateQ::kFracBits>(fx::Wide<kSumFrac>::from_raw(drive.raw() + memory.raw()));
   return tau_dot_;
 }
 

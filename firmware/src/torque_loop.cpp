@@ -19,16 +19,19 @@ TorqueLoopOutput TorqueLoop::step(TorqueQ u_Nm, TorqueQ tau_Nm) {
   const TorqueRateQ tau_dot = estimator_.update(tau_Nm);
 
   // Sum the three terms exactly at 42 fractional bits, then clamp once: an intermediate
-  // saturation would distort a sum whose final value is inside the limit.
+  // saturation would distort a sum whose final value is inside the limit. The bounds make every
+  // product and sum exact in int64 (validated a <= 64: Q7.24 raw <= 2^30), so plain integer
+  // arithmetic gives the saturating operators' values at a third of the instructions.
   constexpr int kSumFrac = SecondsQ::kFracBits + TorqueRateQ::kFracBits;  // 42
-  const auto error = u_Nm.wide() - tau_Nm.wide();  // |.| < 2^11 Nm, exact in int64
-  const auto scaled_error = fx::mul_wide(error, c_.inertia_ratio).rescale<kSumFrac>();  // < 2^59
-  const auto damping = fx::mul_wide(c_.tau_dot_gain_s, tau_dot);                       // < 2^62
-  const auto feedthrough = tau_Nm.wide().rescale<kSumFrac>();                           // < 2^52
-  const auto sum = scaled_error + feedthrough + damping;  // saturating adds
+  using Sum = fx::Wide<kSumFrac>;
+  const std::int64_t error = std::int64_t{u_Nm.raw()} - tau_Nm.raw();  // |.| <= 2^32 (21 bits)
+  const auto scaled_error = fx::Wide<TorqueQ::kFracBits + InertiaRatioQ::kFracBits>::from_raw(error * c_.inertia_ratio.raw())
+                                .rescale<kSumFrac>();                                     // < 2^59
+  const auto damping = fx::mul_wide(c_.tau_dot_gain_s, tau_dot);                          // < 2^62
+  const std::int64_t feedthrough = std::int64_t{tau_Nm.raw()} * (std::int64_t{1} << (kSumFrac - TorqueQ::kFracBits));  // < 2^52
+  const Sum sum = Sum::from_raw(scaled_error.raw() + feedthrough + damping.raw());       // < 2^63
 
-  const auto limit = c_.motor_torque_limit_Nm.wide().rescale<kSumFrac>();
-  const auto clamped = fx::clamp(sum, fx::Wide<kSumFrac>{} - limit, limit);
+  const auto clamped = fx::clamp(sum, Sum::from_raw(-limit_raw_), Sum::from_raw(limit_raw_));
   return {fx::narrow<TorqueQ::kFracBits>(clamped), tau_dot, !(clamped == sum)};
 }
 

@@ -49,9 +49,7 @@ int record(const std::string& dir, int joint) {
   loop.set_board_tap([&](int j, const fw::JointInputs& in, const protocol::CanFrame* frames, int count) {
     if (j != joint) return;
     std::uint8_t s[fw::board_io::kSensorBytes];
-    fw::board_io::put_i32(in.theta.raw(), s);
-    fw::board_io::put_i32(in.theta_dot.raw(), s + 4);
-    fw::board_io::put_i32(in.tau_Nm.raw(), s + 8);
+    fw::board_io::encode_inputs(in, s);
     sensors.write(s, fw::board_io::kSensorBytes);
     overflow = overflow || count > fw::board_io::kMaxFramesPerTick;
     fw::board_io::write_frames(can_rx, frames, count);

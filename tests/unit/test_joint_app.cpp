@@ -1,5 +1,6 @@
 // The joint board's application: states, watchdog, safe reaction, parameters, limits, frames.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -19,8 +20,8 @@ struct Bench {
   std::vector<CanFrame> sent;  // everything the board emitted
   fw::JointOutputs last;
 
-  explicit Bench(int joint = 2, bool classic = false) {
-    fw::JointAppConfig c;
+  explicit Bench(int joint = 2, bool classic = false, const fw::JointAppConfig& base = {}) {
+    fw::JointAppConfig c = base;
     c.joint = joint;
     c.classic = classic;
     REQUIRE(JointApp::create(c, app));
@@ -155,13 +156,106 @@ TEST_CASE("joint app: the watchdog, fed only by valid commands, stops the joint;
   }
 }
 
-TEST_CASE("joint app: over-speed is a safe stop", "[joint-app]") {
+// Ticks with `in` (and a command each tick) until the board leaves enabled; how many it took.
+int ticks_to_stop(Bench& b, const JointInputs& in, int max_ticks) {
+  for (int k = 1; k <= max_ticks; ++k) {
+    b.tick({b.command(in.tau_Nm.to_double())}, in);
+    if (b.app.state() != JointState::kEnabled) return k;
+  }
+  return -1;
+}
+
+TEST_CASE("joint app: over-speed is a safe stop within one supervision period", "[joint-app]") {
   Bench b;
   b.to_enabled();
   JointInputs fast;
   fast.theta_dot = ThetaDotWire::from_double(5.0);
-  b.tick({b.command(0.0)}, fast);
+  const int ticks = ticks_to_stop(b, fast, 10);
+  CHECK(ticks >= 1);
+  CHECK(ticks <= static_cast<int>(JointApp::kCheckTicks));
   CHECK(b.app.fault() == FaultCode::kOverSpeed);
+}
+
+namespace {
+
+fw::JointAppConfig supervised() {
+  fw::JointAppConfig c;
+  c.torque_sensor_limit_Nm = TorqueQ::from_double(80.0);
+  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
+  c.residual_limit_Nm = TorqueQ::from_double(5.0);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("joint app: sensor checks stay quiet on plausible readings", "[joint-app]") {
+  Bench b(2, false, supervised());
+  b.to_enabled();
+  // Holding 30 Nm with u = tau: tau_m = tau, nothing unexplained; encoder creeping 1 count a tick.
+  JointInputs in = at_torque(30.0);
+  for (int k = 0; k < 3000; ++k) {
+    in.theta = ThetaWire::from_raw(in.theta.raw() + 10);
+    b.tick({b.command(30.0)}, in);
+  }
+  CHECK(b.app.state() == JointState::kEnabled);
+  CHECK(std::abs(b.app.motor_residual_Nm().to_double()) < 0.01);
+}
+
+TEST_CASE("joint app: a torque sensor at full scale is a safe stop (kTorqueSensor)", "[joint-app]") {
+  Bench b(2, false, supervised());
+  b.to_enabled();
+  for (int k = 0; k < 8; ++k) b.tick({b.command(30.0)}, at_torque(30.0));
+  const int ticks = ticks_to_stop(b, at_torque(80.0), 10);
+  CHECK(ticks >= 1);
+  CHECK(ticks <= static_cast<int>(JointApp::kCheckTicks));
+  CHECK(b.app.fault() == FaultCode::kTorqueSensor);
+  CHECK(b.last.brake);
+}
+
+TEST_CASE("joint app: an encoder jump is a safe stop (kEncoder)", "[joint-app]") {
+  Bench b(2, false, supervised());
+  b.to_enabled();
+  JointInputs in;
+  for (int k = 0; k < 8; ++k) b.tick({b.command(0.0)}, in);
+  in.theta = ThetaWire::from_double(0.05);  // 50 mrad in one tick
+  const int ticks = ticks_to_stop(b, in, 10);
+  CHECK(ticks >= 1);
+  CHECK(ticks <= static_cast<int>(JointApp::kCheckTicks));
+  CHECK(b.app.fault() == FaultCode::kEncoder);
+}
+
+TEST_CASE("joint app: the motor residual catches a torque offset the motor does not feel", "[joint-app]") {
+  Bench b(2, false, supervised());
+  b.to_enabled();
+  for (int k = 0; k < 30; ++k) b.tick({b.command(30.0)}, at_torque(30.0));
+  // The reading jumps by 8 Nm, the motor does not move (theta' = 0): tau_m - tau = -a 8 Nm is
+  // unexplained, r -> a 8 Nm (a = B / B_theta = 2 here) with bandwidth K_O = 50 1/s, past 5 Nm
+  // after -ln(1 - 5 / 16) / 50 = 7.5 ms (23 ticks at 3 kHz), within a check period of that.
+  const double a = b.app.params().motor_inertia_kgm2 / b.app.params().desired_motor_inertia_kgm2;
+  const double expected_s = -std::log(1.0 - 5.0 / (a * 8.0)) / 50.0;
+  JointInputs jumped = at_torque(38.0);
+  int ticks = 0;
+  for (ticks = 1; ticks <= 300 && b.app.state() == JointState::kEnabled; ++ticks) b.tick({b.command(30.0)}, jumped);
+  INFO("expected after " << expected_s * 3000.0 << " ticks");
+  CHECK(b.app.fault() == FaultCode::kTorqueSensor);
+  CHECK(std::abs(ticks - expected_s * 3000.0) <= 2.0 * JointApp::kCheckTicks);
+}
+
+TEST_CASE("joint app: bus-off is a safe stop (kBusOff) and each episode is counted once", "[joint-app]") {
+  Bench b(2, false, supervised());
+  b.to_enabled();
+  JointInputs off;
+  off.bus_off = true;
+  const int ticks = ticks_to_stop(b, off, 10);
+  CHECK(ticks >= 1);
+  CHECK(ticks <= static_cast<int>(JointApp::kCheckTicks));
+  CHECK(b.app.fault() == FaultCode::kBusOff);
+  for (int k = 0; k < 20; ++k) b.tick({}, off);
+  CHECK(b.app.bus_off_count() == 1);
+  for (int k = 0; k < 20; ++k) b.tick({}, JointInputs{});
+  for (int k = 0; k < 20; ++k) b.tick({}, off);
+  CHECK(b.app.bus_off_count() == 2);
+  CHECK(b.app.state() == JointState::kFault);  // latched until a reset
 }
 
 TEST_CASE("joint app: u is clamped and rate limited", "[joint-app]") {

@@ -127,6 +127,10 @@ int budget() {
   c.state_period_ticks = 1000000;
   c.state_phase_ticks = 999999;
   c.heartbeat_ticks = 1000000;
+  // Every sensor check on, at the default robot's joint 1 values (closedloop::board_config).
+  c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
+  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
+  c.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
   if (!fw::JointApp::create(c, g_app)) return 1;
   protocol::CanFrame* start = g_start;
   protocol::HeartbeatMsg hb;

@@ -134,6 +134,20 @@ fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control:
   c.safe_stop_damping_Nms_per_rad =
       fw::DampingQ::from_double(std::sqrt(joint.torque_loop.stiffness_Nm_per_rad * c.params.desired_motor_inertia_kgm2));
   c.speed_limit_rad_per_s = protocol::ThetaDotWire::from_double(1.5 * joint.speed_limit_rad_per_s);  // 1.5 x rated
+  // Sensor plausibility. Saturated: the ADC's extreme codes (robot::sensor_params' range).
+  const sim::SensorParams sensor = robot::sensor_params(joint);
+  if (sensor.torque_range_Nm > 0) {
+    c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(sensor.torque_range_Nm - sensor.torque_resolution_Nm);
+  }
+  // An encoder jump: more than twice the over-speed limit's motion in one tick plus two counts
+  // (a real motion that fast is an over-speed stop already).
+  const double encoder_step_rad = 2.0 * M_PI / (sensor.encoder_counts_per_rev * sensor.gear_ratio);
+  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(2.0 * c.speed_limit_rad_per_s.to_double() * tick_s + 2.0 * encoder_step_rad);
+  // The motor residual: 10 % of the joint's rated torque, above what the model leaves out
+  // (Coulomb friction ~0.6 %, viscous at top speed ~2 %, and the residual's noise from the
+  // encoder's counts, < 1 %); K_O = 50 1/s: a 50 % error crosses it in 4.5 ms.
+  c.residual_limit_Nm = fw::TorqueQ::from_double(0.1 * joint.joint_torque_limit_Nm);
+  c.residual_bandwidth_rad_per_s = 50.0;
   fw::JointApp probe;
   if (!fw::JointApp::create(c, probe)) {
     throw std::invalid_argument("closed loop over CAN: joint " + joint.name + ": the board refuses its configuration");

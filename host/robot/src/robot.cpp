@@ -35,8 +35,9 @@ sim::PlantParams plant_params(const io::RobotConfig& config) {
 }
 
 sim::SensorParams sensor_params(const io::JointConfig& j) {
+  // The ADC's range: 16 bits of the resolution (robot.yaml: "16-bit ADC over +-R").
   return {j.gear_ratio, j.encoder_counts_per_rev, j.torque_sensor_noise_Nm, j.torque_sensor_resolution_Nm,
-          j.torque_sensor_offset_Nm};
+          j.torque_sensor_offset_Nm, 32768.0 * j.torque_sensor_resolution_Nm};
 }
 
 model::VectorJ stiffness(const io::RobotConfig& config) {

@@ -1,5 +1,6 @@
 #include "flex/sim/sensors.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -24,10 +25,17 @@ double JointSensors::encoder_rad(double theta_rad) const {
   return static_cast<double>(encoder_counts(theta_rad)) * step_rad_;
 }
 
-double JointSensors::torque_Nm(double true_torque_Nm) {
+double JointSensors::analog_Nm(double true_torque_Nm) {
   double v = true_torque_Nm + params_.torque_offset_Nm;
   if (params_.torque_noise_Nm > 0) v += params_.torque_noise_Nm * noise_(rng_);
+  return v;
+}
+
+double JointSensors::adc_Nm(double v) const {
   if (params_.torque_resolution_Nm > 0) v = std::round(v / params_.torque_resolution_Nm) * params_.torque_resolution_Nm;
+  if (params_.torque_range_Nm > 0) {
+    v = std::clamp(v, -params_.torque_range_Nm, params_.torque_range_Nm - params_.torque_resolution_Nm);
+  }
   return v;
 }
 

@@ -34,6 +34,7 @@ enum class ParamStatus : std::uint8_t {
   kInertiaRatioOutOfRange,
   kTauDotCoefficientOutOfRange,
   kTorqueLimitOutOfRange,
+  kResidualGainOutOfRange,  // the board's motor residual (firmware/motor_residual.hpp)
 };
 
 // Ranges the joint board supports, each with its reason.

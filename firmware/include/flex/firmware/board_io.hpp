@@ -2,8 +2,8 @@
 // bit-exact test feeds both the same files and compares what they write.
 //
 // Files (little-endian), each a byte stream:
-//   config   "FJB1", then the JointAppConfig (kConfigBytes; doubles as IEEE-754 bits)
-//   sensors  per tick: theta, theta_dot, tau raw (3 x i32)
+//   config   "FJB2", then the JointAppConfig (kConfigBytes; doubles as IEEE-754 bits)
+//   sensors  per tick: theta, theta_dot, tau raw (3 x i32), u8 flags (bit 0: bus-off)
 //   can_rx   per tick: u8 frame count, then that many frame records (flex/protocol/frame_record.hpp)
 //   motor    per tick (written): i32 motor torque raw, u8 brake, u8 state, u8 fault, u8 0
 //   can_tx   per tick (written): u8 frame count, then the frame records the board sent
@@ -18,10 +18,10 @@
 
 namespace flex::fw::board_io {
 
-inline constexpr std::uint8_t kConfigMagic[4] = {'F', 'J', 'B', '1'};
-inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * 8 + 5 * 4 + 4 + 4 * 4;
+inline constexpr std::uint8_t kConfigMagic[4] = {'F', 'J', 'B', '2'};
+inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * 8 + 5 * 4 + 4 + 4 * 4 + 3 * 4 + 8;
 inline constexpr int kMaxFramesPerTick = 8;
-inline constexpr int kSensorBytes = 12;
+inline constexpr int kSensorBytes = 13;
 inline constexpr int kMotorBytes = 8;
 
 int encode_config(const JointAppConfig& c, std::uint8_t* out);  // -> kConfigBytes
@@ -36,6 +36,23 @@ inline std::int32_t get_i32(const std::uint8_t* p) {
 inline void put_i32(std::int32_t v, std::uint8_t* p) {
   const auto u = static_cast<std::uint32_t>(v);
   for (int i = 0; i < 4; ++i) p[i] = static_cast<std::uint8_t>((u >> (8 * i)) & 0xFFu);
+}
+
+// One tick's sensors record (kSensorBytes).
+inline void encode_inputs(const JointInputs& in, std::uint8_t* out) {
+  put_i32(in.theta.raw(), out);
+  put_i32(in.theta_dot.raw(), out + 4);
+  put_i32(in.tau_Nm.raw(), out + 8);
+  out[12] = in.bus_off ? 1 : 0;
+}
+// False: a flags byte this version does not know.
+inline bool decode_inputs(const std::uint8_t* s, JointInputs& in) {
+  if (s[12] > 1) return false;
+  in.theta = protocol::ThetaWire::from_raw(get_i32(s));
+  in.theta_dot = protocol::ThetaDotWire::from_raw(get_i32(s + 4));
+  in.tau_Nm = TorqueQ::from_raw(get_i32(s + 8));
+  in.bus_off = s[12] == 1;
+  return true;
 }
 
 // One tick's frames from a can_rx stream. -1: end of stream; -2: a bad record; -3: too many.
@@ -116,9 +133,7 @@ RunStatus run(Config& config, Sensors& sensors, Port& port, Motor& motor, Wait&&
     if (got == 0) return RunStatus::kOk;
     if (got != kSensorBytes) return RunStatus::kTruncated;
     JointInputs in;
-    in.theta = protocol::ThetaWire::from_raw(get_i32(s));
-    in.theta_dot = protocol::ThetaDotWire::from_raw(get_i32(s + 4));
-    in.tau_Nm = TorqueQ::from_raw(get_i32(s + 8));
+    if (!decode_inputs(s, in)) return RunStatus::kBadFrame;
     static protocol::CanFrame frames[kMaxFramesPerTick];  // static: the board's stack budget
     const int count = port.receive(frames, kMaxFramesPerTick);
     if (port.status() != RunStatus::kOk) return port.status();

@@ -11,7 +11,11 @@
 //             parameter sets may be staged and committed; enable -> enabled
 //   enabled   brake off, torque loop on the latest valid u (rate limited from the measured joint
 //             torque at enable: bumpless); the watchdog, armed at enable, is fed
-//             only by valid commands; timeout, over-speed -> safe stop; disable -> ready
+//             only by valid commands; timeout, bus-off, over-speed, a failed sensor -> safe stop
+//             (kCommandTimeout every tick; every kCheckTicks = 4 ticks: kBusOff, kOverSpeed,
+//             kEncoder: theta moved by more than 4 x the per-tick step limit, kTorqueSensor: tau
+//             at full scale or the motor residual says tau is off by more than its limit: stuck,
+//             offset); disable -> ready
 //   safe stop brake on at once; the joint torque measured at the stop (what the spring carries,
 //             mostly gravity: the best estimate the board has) is held through the torque loop
 //             with local motor damping until the brake has engaged, then the motor is off -> fault
@@ -34,6 +38,7 @@
 #include <cstdint>
 
 #include "flex/common/joint_params.hpp"
+#include "flex/firmware/motor_residual.hpp"
 #include "flex/firmware/torque_loop.hpp"
 #include "flex/protocol/codec.hpp"
 
@@ -56,12 +61,18 @@ struct JointAppConfig {
   TorqueQ torque_step_limit_Nm = TorqueQ::from_raw(33 << 21);           // |u[k] - u[k-1]| per tick
   DampingQ safe_stop_damping_Nms_per_rad = DampingQ::from_raw(20 << 21);  // local damping in safe stop
   protocol::ThetaDotWire speed_limit_rad_per_s = protocol::ThetaDotWire::from_raw(4 << 15);
+  // Sensor plausibility while enabled, each check off at 0: a failed sensor is a safe stop.
+  TorqueQ torque_sensor_limit_Nm = TorqueQ::zero();                         // |tau| >= this: at full scale (saturated)
+  protocol::ThetaWire encoder_step_limit_rad = protocol::ThetaWire::zero();  // |theta_k - theta_k-1| > this: a jump
+  TorqueQ residual_limit_Nm = TorqueQ::zero();  // |r| of the motor residual (motor_residual.hpp) > this: tau is wrong
+  double residual_bandwidth_rad_per_s = 50.0;   // K_O of that residual
 };
 
 struct JointInputs {
   protocol::ThetaWire theta{};         // motor position, link side (encoder)
   protocol::ThetaDotWire theta_dot{};  // its velocity estimate
   TorqueQ tau_Nm{};                    // joint torque sensor
+  bool bus_off = false;                // the CAN controller is bus-off (it neither sends nor receives)
 };
 
 struct JointOutputs {
@@ -73,6 +84,8 @@ struct JointOutputs {
 
 class JointApp {
  public:
+  static constexpr std::uint32_t kCheckTicks = 4;  // supervision period (a power of two)
+  static_assert(kCheckTicks <= static_cast<std::uint32_t>(MotorResidual::kMaxTicks), "the residual's sum must not overflow");
   // Validates the config (joint number, torque-loop parameters); false leaves app untouched.
   static bool create(const JointAppConfig& config, JointApp& app);
   JointApp() = default;
@@ -90,6 +103,8 @@ class JointApp {
   TorqueQ command_Nm() const { return u_applied_; }  // the u the torque loop tracks (or holds)
   protocol::ScopePhase scope_phase() const { return scope_phase_; }
   int scope_captured() const { return scope_count_; }
+  std::uint32_t bus_off_count() const { return bus_off_count_; }  // bus-off events seen (rising edges)
+  TorqueQ motor_residual_Nm() const { return residual_.value(); }
 
  private:
   void handle(const protocol::JointInbox::Message& m, JointOutputs& out);
@@ -101,11 +116,20 @@ class JointApp {
   void emit_scope_status(protocol::ScopePhase phase, JointOutputs& out);
   // The torque loop's step with the scope around it: trigger, record.
   TorqueQ loop_step(TorqueQ u, TorqueQ tau, bool entering, JointOutputs& out);
+  // The supervision of an enabled board: started at enable, checked every kDecimation ticks.
+  void start_checks(const JointInputs& in);
+  protocol::FaultCode window_checks(const JointInputs& in);
 
   JointAppConfig config_{};
   TorqueLoopParams params_{}, staged_{};
   bool staging_ = false;
   TorqueLoop loop_{};
+  MotorResidual residual_{};
+  protocol::ThetaWire window_theta_{};  // theta at the start of the sensor checks' window
+  std::uint32_t window_start_ = 0;      // the tick of the last check (or of the enable)
+  std::int32_t window_step_limit_ = 0;   // encoder_step_limit_rad over kCheckTicks
+  bool was_bus_off_ = false;
+  std::uint32_t bus_off_count_ = 0;
   protocol::JointInbox inbox_{1, false};
   protocol::JointState state_ = protocol::JointState::kBoot;
   protocol::FaultCode fault_ = protocol::FaultCode::kNone;

@@ -6,6 +6,8 @@
 // validated and converted once by design_torque_loop().
 #pragma once
 
+#include <cstdint>
+
 #include "flex/common/joint_params.hpp"
 #include "flex/firmware/tau_dot_estimator.hpp"
 #include "flex/firmware/torque_formats.hpp"
@@ -32,12 +34,13 @@ struct TorqueLoopOutput {
 class TorqueLoop {
  public:
   TorqueLoop() = default;
-  explicit TorqueLoop(const TorqueLoopCoefficients& c) : c_(c), estimator_(c.tau_dot) {}
+  explicit TorqueLoop(const TorqueLoopCoefficients& c) : c_(c), estimator_(c.tau_dot), limit_raw_(wide_limit(c)) {}
 
   // New coefficients take effect at the next step; the estimator keeps its history.
   void set_coefficients(const TorqueLoopCoefficients& c) {
     c_ = c;
     estimator_.set_coefficients(c.tau_dot);
+    limit_raw_ = wide_limit(c);
   }
   void reset() { estimator_.reset(); }
   TauDotState estimator_state() const { return estimator_.state(); }
@@ -47,8 +50,13 @@ class TorqueLoop {
   TorqueLoopOutput step(TorqueQ u_Nm, TorqueQ tau_Nm);
 
  private:
+  // The motor torque limit at the sum's 42 fractional bits (once, not every tick).
+  static std::int64_t wide_limit(const TorqueLoopCoefficients& c) {
+    return std::int64_t{c.motor_torque_limit_Nm.raw()} << (SecondsQ::kFracBits + TorqueRateQ::kFracBits - TorqueQ::kFracBits);
+  }
   TorqueLoopCoefficients c_{};
   TauDotEstimator estimator_{};
+  std::int64_t limit_raw_ = 0;
 };
 
 }  // namespace flex::fw
