@@ -33,7 +33,7 @@ target_include_directories(flex_design PUBLIC design/include)
 target_link_libraries(flex_design PUBLIC flex_model)
 flex_warnings(flex_design)
 
-add_library(flex_control STATIC control/src/orientation.cpp control/src/impedance_controller.cpp)
+add_library(flex_control STATIC control/src/orientation.cpp control/src/impedance_controller.cpp control/src/stiffness_transition.cpp)
 target_include_directories(flex_control PUBLIC control/include)
 target_link_libraries(flex_control PUBLIC flex_model flex_design)
 flex_warnings(flex_control)
@@ -59,7 +59,8 @@ add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/regis
                                   scenarios/src/stiffness_probe.cpp scenarios/src/damping_modes.cpp
                                   scenarios/src/human_interaction.cpp scenarios/src/impact.cpp
                                   scenarios/src/bus_faults.cpp scenarios/src/faults.cpp
-                                  scenarios/src/mode_fit.cpp)
+                                  scenarios/src/mode_fit.cpp scenarios/src/board_faults.cpp
+                                  scenarios/src/stiffness_online.cpp)
 target_include_directories(flex_scenarios PUBLIC scenarios/include)
 target_link_libraries(flex_scenarios PUBLIC flex_closedloop nlohmann_json::nlohmann_json PRIVATE flex_io flex_trace)
 flex_warnings(flex_scenarios)

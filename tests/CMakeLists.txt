@@ -23,6 +23,7 @@ flex_test(test_firmware_torque_loop unit SOURCES unit/test_tau_dot_estimator.cpp
 flex_test(test_io unit SOURCES unit/test_io.cpp unit/test_robot_config.cpp LIBS flex_io flex_offline)
 flex_test(test_model unit SOURCES unit/test_urdf_loader.cpp unit/test_fast_sincos.cpp LIBS flex_model)
 flex_test(test_design unit SOURCES unit/test_design.cpp LIBS flex_robot)
+flex_test(test_stiffness_transition unit SOURCES unit/test_stiffness_transition.cpp LIBS flex_control)
 flex_test(test_no_allocation unit SOURCES unit/test_no_allocation.cpp LIBS flex_robot flex_node)
 
 # The command line, run as a user would run it.

@@ -256,16 +256,17 @@ void JointApp::start_checks(const JointInputs& in) {
   window_start_ = now_;
 }
 
-// Bus-off, over-speed, the encoder's motion since the last check, the torque sensor's range, the
+// Bus-off, the encoder's motion since the last check, over-speed, the torque sensor's range, the
 // residual over the ticks since the last check.
 FaultCode JointApp::window_checks(const JointInputs& in) {
   if (in.bus_off) return FaultCode::kBusOff;
-  if (in.theta_dot.raw() > config_.speed_limit_rad_per_s.raw() || in.theta_dot.raw() < -config_.speed_limit_rad_per_s.raw()) {
-    return FaultCode::kOverSpeed;
-  }
+  // The encoder first: a jump also shows as a huge theta' (differenced from the same encoder).
   const std::int32_t step = in.theta.raw() - window_theta_.raw();
   window_theta_ = in.theta;
   if (window_step_limit_ > 0 && (step > window_step_limit_ || step < -window_step_limit_)) return FaultCode::kEncoder;
+  if (in.theta_dot.raw() > config_.speed_limit_rad_per_s.raw() || in.theta_dot.raw() < -config_.speed_limit_rad_per_s.raw()) {
+    return FaultCode::kOverSpeed;
+  }
   const std::int32_t tau_limit = config_.torque_sensor_limit_Nm.raw();
   if (tau_limit > 0 && (in.tau_Nm.raw() >= tau_limit || in.tau_Nm.raw() <= -tau_limit)) return FaultCode::kTorqueSensor;
   const auto ticks = static_cast<std::int32_t>(now_ - window_start_);

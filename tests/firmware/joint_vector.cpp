@@ -4,7 +4,8 @@
 //   joint_vector replay DIR PREFIX    runs the host build of the board over them: DIR/PREFIXmotor.bin,
 //                                     DIR/PREFIXcan_tx.bin (the M4 image writes the same files)
 // The recorded run: start-up and enable, 1 s of holding the pose, the node silent for 30 ms (the
-// watchdog expires: safe stop, brake, fault), commands resume (ignored), reset, enable again, 1 s,
+// watchdog expires: safe stop, brake, fault), commands resume (ignored; the node sees the faults
+// and stops every joint), the node restarts (reset, starting, enable), 1 s,
 // a stop request (fault), with 0.2 % of frames corrupted on the bus (rejected by the E2E check).
 #include <cstdio>
 #include <cstdlib>
@@ -62,11 +63,12 @@ int record(const std::string& dir, int joint) {
   run(1000);
   loop.set_node_silent(true);
   run(30);
-  loop.set_node_silent(false);
+  loop.set_node_silent(false);  // the node sees the boards' faults and stops every joint
   run(50);
-  loop.send_control(protocol::ControlCommand::kReset);
-  run(5);
-  loop.send_control(protocol::ControlCommand::kEnable);
+  if (!loop.restart_node()) {  // the operator's recovery: reset, starting, enable
+    std::cerr << "joint_vector: the node did not stop on the boards' faults\n";
+    return 1;
+  }
   run(1000);
   loop.send_control(protocol::ControlCommand::kStop);
   run(50);

@@ -148,3 +148,33 @@ TEST_CASE("pacer and lateness statistics", "[node]") {
   CHECK(s.percentile_s(99.0) == 10e-6);
   CHECK_THROWS(node::Pacer(0.0));
 }
+
+TEST_CASE("node in lockstep: a board that stops itself stops every joint; restart() brings them back", "[node]") {
+  Pair p(true);
+  for (int k = 0; k < 102; ++k) p.cycle();
+  REQUIRE(p.core.phase() == node::NodePhase::kRunning);
+  // Joint 5's torque sensor drives its ADC to the rail: the board's own check, then the node's.
+  bool fault_on = true;
+  p.loop.set_torque_fault([&](int j, double, double v) { return j == 5 && fault_on ? 1e4 : v; });
+  const std::uint64_t at = p.core.stats().cycles;
+  for (int k = 0; k < 5 && !p.core.stats().stopped; ++k) p.cycle();
+  CHECK(p.core.stats().stopped);
+  CHECK(p.core.stats().stop_reason == node::StopReason::kJointFault);
+  CHECK(p.core.stats().stopped_for_joint == 5);
+  CHECK(p.core.stats().joint_fault == protocol::FaultCode::kTorqueSensor);
+  CHECK(p.core.stats().stop_cycle - at <= 4);
+  for (int k = 0; k < 40; ++k) p.cycle();
+  CHECK(all_boards(p.loop, protocol::JointState::kFault));
+  // Repaired; the operator restarts: reset, every joint ready, enable.
+  fault_on = false;
+  CHECK(p.core.restart());
+  CHECK(p.core.phase() == node::NodePhase::kStarting);
+  for (int k = 0; k < 5 && p.core.phase() != node::NodePhase::kRunning; ++k) p.cycle();
+  CHECK(p.core.phase() == node::NodePhase::kRunning);
+  for (int k = 0; k < 200; ++k) p.cycle();
+  CHECK(all_boards(p.loop, protocol::JointState::kEnabled));
+  CHECK_FALSE(p.core.stats().stopped);
+  CHECK(p.core.stats().restarts == 1);
+  CHECK(p.tip_error_m() < 20e-3);
+  CHECK_FALSE(p.core.restart());  // only from stopped
+}

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "flex/io/input_error.hpp"
 #include "flex/protocol/messages.hpp"
@@ -175,7 +176,14 @@ TEST_CASE("faults: every injected fault ends in its expected outcome; the table 
   const auto s = run("faults");
   INFO(s.dump(1));
   REQUIRE(s["scenarios"].is_array());
-  CHECK(s["scenarios"].size() >= 11);
+  std::set<std::string> names;
+  for (const auto& e : s["scenarios"]) names.insert(e["name"].get<std::string>());
+  for (const char* expected : {"node-silent", "joint-silent", "corrupted-burst-1ms", "corrupted-burst-5ms", "loss-1%", "loss-10%",
+                               "bus-off", "torque-sensor-stuck", "torque-sensor-saturated", "torque-sensor-offset",
+                               "encoder-jump", "delay-1", "delay-2", "delay-3", "delay-4", "delay-5"}) {
+    INFO("entry " << expected);
+    CHECK(names.count(expected) == 1);
+  }
   for (const auto& e : s["scenarios"]) {
     CHECK(e.contains("name"));
     CHECK(e.contains("expected"));

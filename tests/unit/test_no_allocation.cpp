@@ -141,12 +141,12 @@ TEST_CASE("the node's bus cycle (NodeCore: decode the states, supervise, the law
     flex::node::NodeCore::Output out;
     // Every joint's state, as the boards send it, with the given counter and a small motion.
     flex::protocol::CanFrame states[2 * flex::protocol::kMaxJoints];
-    const auto fill_states = [&](int k) {
+    const auto fill_states = [&](int k, flex::protocol::JointState state = flex::protocol::JointState::kEnabled) {
       int count = 0;
       for (int j = 1; j <= robot.model.n; ++j) {
         flex::protocol::StateMsg m;
         m.theta = flex::protocol::ThetaWire::from_double(theta[j - 1] + 1e-4 * std::sin(0.01 * k));
-        m.state = flex::protocol::JointState::kEnabled;
+        m.state = state;
         m.counter = static_cast<std::uint8_t>(k);
         if (fd) {
           states[count++] = flex::protocol::encode_state(m, j);
@@ -157,11 +157,11 @@ TEST_CASE("the node's bus cycle (NodeCore: decode the states, supervise, the law
       }
       return count;
     };
-    // The starting phase, as on a bus: heartbeat and idle command, then the first states (counter
-    // 255, the one before the loop's first) and the node runs.
+    // The starting phase, as on a bus: heartbeat and idle command, then the first states of the
+    // ready boards (counter 255, the one before the loop's first) and the node runs.
     core.cycle(robot.model, params, data, nullptr, 0, out);
     out.count = 0;
-    const int first = fill_states(255);
+    const int first = fill_states(255, flex::protocol::JointState::kReady);
     core.cycle(robot.model, params, data, states, first, out);
     REQUIRE(core.phase() == flex::node::NodePhase::kRunning);
     const long before = g_allocations.load();

@@ -107,6 +107,13 @@ void ClosedLoop::reset_at_rest(const model::VectorJ& theta) {
   if (options_.can_bus) start_boards();
 }
 
+void ClosedLoop::set_bus_off(int joint, double from_s, double until_s) {
+  if (!options_.can_bus) throw std::logic_error("closed loop: bus-off needs can_bus");
+  const auto j = static_cast<std::size_t>(joint - 1);
+  bus_off_from_s_.at(j) = from_s;
+  bus_off_until_s_.at(j) = until_s;
+}
+
 void ClosedLoop::send_control(protocol::ControlCommand command, int target) {
   if (!node_ || !node_->send_control(command, target)) {
     throw std::logic_error("closed loop: no simulated node, or its control queue is full");
@@ -166,6 +173,8 @@ void ClosedLoop::start_boards() {
   for (int j = 0; j < n; ++j) fw::JointApp::create(board_config(robot_, j, params_, options_), apps_[static_cast<std::size_t>(j)]);
   node_ = std::make_unique<node::NodeCore>(node::NodeCoreOptions{n, options_.bus.fd});
   joint_silent_.assign(static_cast<std::size_t>(n), false);
+  bus_off_from_s_.assign(static_cast<std::size_t>(n), 0.0);
+  bus_off_until_s_.assign(static_cast<std::size_t>(n), 0.0);
   brake_request_.assign(static_cast<std::size_t>(n), false);
   brake_since_s_.assign(static_cast<std::size_t>(n), 0.0);
   external_ticks_ = 0;
@@ -270,13 +279,16 @@ void ClosedLoop::board_tick(double t_s, Source&& source, Sink&& sink) {
   const model::VectorJ tau_true = plant_.joint_torque();
   for (int j = 0; j < n; ++j) {
     const auto js = static_cast<std::size_t>(j);
-    const double tau = options_.ideal_sensors ? tau_true[j] : sensors_[js].torque_Nm(tau_true[j]);
+    const double tau = torque_reading(j, tau_true[j], t_s);
+    const bool bus_off = t_s >= bus_off_from_s_[js] && t_s < bus_off_until_s_[js];
     fw::JointInputs in;
     in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
     in.theta_dot = protocol::ThetaDotWire::from_double(theta_dot_estimate_[j]);
     in.tau_Nm = fw::TorqueQ::from_double(tau);
+    in.bus_off = bus_off;
     const protocol::CanFrame* frames = nullptr;
-    const int count = source(j, frames);
+    int count = source(j, frames);
+    if (bus_off) count = 0;  // what arrived is lost to a bus-off controller
     if (board_tap_) board_tap_(j + 1, in, frames, count);
     const fw::JointOutputs out = apps_[js].tick(frames, count, in);
     tau_m_[j] = out.motor_torque_Nm.to_double();
@@ -285,7 +297,7 @@ void ClosedLoop::board_tick(double t_s, Source&& source, Sink&& sink) {
     if (out.brake && !brake_request_[js]) brake_since_s_[js] = t_s;
     brake_request_[js] = out.brake;
     plant_.set_brake(j, out.brake && t_s - brake_since_s_[js] >= options_.brake_engage_s - 1e-12);
-    if (joint_silent_[js]) continue;
+    if (joint_silent_[js] || bus_off) continue;
     for (int i = 0; i < out.frame_count; ++i) sink(j, out.frames[i]);
   }
   advance_plant();
@@ -295,14 +307,22 @@ void ClosedLoop::sample_boards() {
   const auto& s = plant_.state();
   for (int i = 0; i < robot_.model.n; ++i) {
     theta_measured_[i] = options_.ideal_sensors ? s.theta[i] : sensors_[static_cast<std::size_t>(i)].encoder_rad(s.theta[i]);
+    if (encoder_fault_) theta_measured_[i] = encoder_fault_(i + 1, s.t_s, theta_measured_[i]);
   }
+}
+
+double ClosedLoop::torque_reading(int j, double true_torque_Nm, double t_s) {
+  auto& sensor = sensors_[static_cast<std::size_t>(j)];
+  if (options_.ideal_sensors) return torque_fault_ ? torque_fault_(j + 1, t_s, true_torque_Nm) : true_torque_Nm;
+  const double analog = sensor.analog_Nm(true_torque_Nm);
+  return sensor.adc_Nm(torque_fault_ ? torque_fault_(j + 1, t_s, analog) : analog);
 }
 
 void ClosedLoop::joint_tick() {
   const int n = robot_.model.n;
   const model::VectorJ tau_true = plant_.joint_torque();
   for (int i = 0; i < n; ++i) {
-    const double tau = options_.ideal_sensors ? tau_true[i] : sensors_[static_cast<std::size_t>(i)].torque_Nm(tau_true[i]);
+    const double tau = torque_reading(i, tau_true[i], time_s());
     const auto out = loops_[static_cast<std::size_t>(i)].step(fw::TorqueQ::from_double(u_applied_[i]), fw::TorqueQ::from_double(tau));
     tau_m_[i] = out.tau_m_Nm.to_double();
   }

@@ -18,8 +18,30 @@ NodeCore::NodeCore(const NodeCoreOptions& options)
   for (model::VectorJ* v : {&theta_, &theta_dot_, &tau_, &idle_u_}) v->setZero(options.joints);
 }
 
+const char* describe(StopReason reason) {
+  switch (reason) {
+    case StopReason::kNone: return "none";
+    case StopReason::kMissingStates: return "a joint's states missing";
+    case StopReason::kJointFault: return "a joint reported a fault";
+    case StopReason::kLawFailed: return "the control law failed";
+  }
+  return "unknown";
+}
+
 bool NodeCore::all_reported() const {
   return std::all_of(reported_, reported_ + options_.joints, [](bool r) { return r; });
+}
+
+bool NodeCore::restart() {
+  if (phase_ != NodePhase::kStopped || pending_count_ >= kMaxPendingControls) return false;
+  pending_[pending_count_++] = {0, protocol::ControlCommand::kReset, 0};
+  for (int j = 0; j < options_.joints; ++j) {
+    reported_[j] = false;
+    missing_[j] = 0;
+  }
+  phase_ = NodePhase::kStarting;
+  ++stats_.restarts;
+  return true;
 }
 
 void NodeCore::push(const protocol::CanFrame& f, Output& out) {
@@ -69,7 +91,12 @@ void NodeCore::ingest(const protocol::CanFrame* rx, int count, bool* seen) {
     theta_[j] = m.state.theta.to_double();
     theta_dot_[j] = m.state.theta_dot.to_double();
     tau_[j] = m.state.tau.to_double();
-    seen[j] = reported_[j] = true;
+    joint_state_[j] = m.state.state;
+    joint_fault_[j] = m.state.fault;
+    seen[j] = true;
+    // Starting, a joint counts as reported once it is ready (after a restart its reset must
+    // have been applied: a state still in fault does not count).
+    if (phase_ != NodePhase::kStarting || m.state.state == protocol::JointState::kReady) reported_[j] = true;
     ++stats_.states_received;
   }
 }
@@ -99,9 +126,10 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
     push_command(controller.u, out);
     push_control(protocol::ControlCommand::kEnable, 0, out);
     phase_ = NodePhase::kRunning;
-    const std::uint64_t starting = stats_.starting_cycles;
+    const std::uint64_t starting = stats_.starting_cycles, restarts = stats_.restarts;
     stats_ = {};
     stats_.starting_cycles = starting;
+    stats_.restarts = restarts;
     return;
   }
   ++stats_.cycles;
@@ -111,9 +139,17 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
       missing_[j] = seen[j] ? 0 : missing_[j] + 1;
       if (!seen[j]) ++stats_.states_missing;
       stats_.max_consecutive_missing = std::max(stats_.max_consecutive_missing, missing_[j]);
-      if (missing_[j] >= options_.missing_limit && !stats_.stopped) {
+      if (missing_[j] >= options_.missing_limit && !stats_.stopped && !stop_now) {
         stop_now = true;
         stats_.stopped_for_joint = j + 1;
+        stats_.stop_reason = StopReason::kMissingStates;
+      }
+      const bool joint_stopped = joint_state_[j] == protocol::JointState::kSafeStop || joint_state_[j] == protocol::JointState::kFault;
+      if (seen[j] && joint_stopped && phase_ == NodePhase::kRunning && !stop_now) {
+        stop_now = true;
+        stats_.stopped_for_joint = j + 1;
+        stats_.stop_reason = StopReason::kJointFault;
+        stats_.joint_fault = joint_fault_[j];
       }
     }
   }
@@ -124,6 +160,7 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
     if (control::compute(model, params, controller, theta_, theta_dot_) != control::Status::kOk) {
       stop_now = true;
       stats_.stopped_for_joint = 0;
+      stats_.stop_reason = StopReason::kLawFailed;
     } else {
       push_command(controller.u, out);
     }

@@ -16,9 +16,7 @@
 //                               from 3 cm: stable if the tip returns within 1 mm in 4 s; the
 //                               damping design is corrected for 1 cycle only
 // summary.json: "scenarios": [{"name", "expected", "measured", "passed"}], and "all_passed".
-#include <sstream>
-
-#include "common.hpp"
+#include "fault_table.hpp"
 
 namespace flex::scenarios {
 
@@ -26,45 +24,6 @@ ScenarioResult node_silent(const robot::Robot& robot, const closedloop::ClosedLo
 ScenarioResult joint_silent(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given);
 
 namespace {
-
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
-nlohmann::json entry(const std::string& name, const std::string& expected, const std::string& measured, bool passed) {
-  return {{"name", name}, {"expected", expected}, {"measured", measured}, {"passed", passed}};
-}
-
-// The largest distance of the link tip from where it started, over a run.
-struct Hold {
-  closedloop::ClosedLoop& loop;
-  Eigen::Vector3d start;
-  double max_m = 0.0;
-  explicit Hold(closedloop::ClosedLoop& l) : loop(l), start(link_tip(l).translation()) {}
-  void run(double seconds, Recorder& trace, bool track = true) {
-    run_for(loop, seconds, trace, "faults", [&](closedloop::ClosedLoop& c) {
-      if (track) max_m = std::max(max_m, (link_tip(c).translation() - start).norm());
-    });
-  }
-  double now_m() { return (link_tip(loop).translation() - start).norm(); }
-};
-
-bool all_in(const closedloop::ClosedLoop& loop, int n, protocol::JointState s) {
-  for (int j = 1; j <= n; ++j) {
-    if (loop.board(j).state() != s) return false;
-  }
-  return true;
-}
-
-std::uint64_t board_rejections(const closedloop::ClosedLoop& loop, int n) {
-  std::uint64_t r = 0;
-  for (int j = 1; j <= n; ++j) r += loop.board(j).counts().total_rejected();
-  return r;
-}
 
 nlohmann::json corrupted_burst(const robot::Robot& robot, closedloop::ClosedLoopOptions o, int cycles, Recorder& trace) {
   o.can_bus = true;
@@ -167,6 +126,12 @@ ScenarioResult faults(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   table.push_back(corrupted_burst(robot, given, 5, r.trace));
   table.push_back(loss(robot, given, 0.01, r.trace));
   table.push_back(loss(robot, given, 0.10, r.trace));
+  table.push_back(bus_off(robot, given, r.trace));
+  table.push_back(torque_sensor_stuck(robot, given, r.trace));
+  table.push_back(torque_sensor_saturated(robot, given, r.trace));
+  table.push_back(torque_sensor_offset(robot, given, r.trace));
+  table.push_back(encoder_jump(robot, given, r.trace));
+  table.push_back(stiffness_online(robot, given, r.trace));
   int stable_up_to = 0;
   for (int d = 1; d <= 5; ++d) {
     nlohmann::json e = delay(robot, given, d, r.trace);
@@ -178,8 +143,6 @@ ScenarioResult faults(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   r.summary["scenarios"] = table;
   r.summary["all_passed"] = all;
   r.summary["stable_up_to_delay_cycles"] = stable_up_to;
-  r.summary["not_covered"] = {"bus-off on one board", "torque sensor stuck, saturated, offset jump", "encoder jump",
-                              "stiffness changed online during contact"};
   r.summary["options"] = options_json(given);
   return r;
 }

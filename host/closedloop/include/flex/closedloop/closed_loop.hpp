@@ -129,6 +129,19 @@ class ClosedLoop {
   void set_joint_silent(int joint, bool silent) { joint_silent_.at(static_cast<std::size_t>(joint - 1)) = silent; }
   // Sends a control frame from the node (reset, enable ...) at the start of the next cycle.
   void send_control(protocol::ControlCommand command, int target = 0);
+  // The node's recovery after a stop (node::NodeCore::restart): reset every joint, start again.
+  bool restart_node() { return node_ && node_->restart(); }
+  const node::NodeCore& node() const { return *node_; }
+  // Board `joint`'s CAN controller is bus-off over [from_s, until_s): it neither sends nor
+  // receives (what arrives is lost to it) and its application sees JointInputs::bus_off.
+  void set_bus_off(int joint, double from_s, double until_s);
+  // Sensor faults (any mode): called with every reading of a joint (1-based) at time t_s, the
+  // value the sensor model produced (the encoder's theta; the torque sensor's analog value,
+  // before its ADC: a saturated reading ends at the ADC's range), returns what the board reads.
+  // Empty: none.
+  using SensorFault = std::function<double(int joint, double t_s, double value)>;
+  void set_encoder_fault(SensorFault f) { encoder_fault_ = std::move(f); }
+  void set_torque_fault(SensorFault f) { torque_fault_ = std::move(f); }
 
   // external_node mode: one joint tick. rx reach every board; the boards' frames go to tx (up to
   // max; returns how many). ticks_per_cycle() ticks make one node cycle.
@@ -148,6 +161,7 @@ class ClosedLoop {
   void start_boards();
   void joint_tick();
   void sample_boards();
+  double torque_reading(int j, double true_torque_Nm, double t_s);  // sensor model, fault, ADC
 
   const robot::Robot& robot_;
   control::ImpedanceParams params_;
@@ -167,7 +181,8 @@ class ClosedLoop {
   std::vector<fw::JointApp> apps_;
   std::unique_ptr<node::NodeCore> node_;
   std::vector<bool> joint_silent_, brake_request_;
-  std::vector<double> brake_since_s_;
+  std::vector<double> brake_since_s_, bus_off_from_s_, bus_off_until_s_;
+  SensorFault encoder_fault_, torque_fault_;
   std::uint64_t external_ticks_ = 0;
   BoardTap board_tap_;
 };

@@ -9,9 +9,12 @@
 //             plant). Once every joint has reported its state, the first real command
 //             u = gbar(theta) goes out, followed by enable: the boards start bumplessly.
 //   running   heartbeat every heartbeat_cycles, command every cycle. A joint whose state is
-//             missing missing_limit cycles in a row (2: within 3 cycles of its last state), or a
-//             failed law (gbar not converged), makes the node order every joint to a safe stop
-//             (control frame kStop) and go quiet: stopped.
+//             missing missing_limit cycles in a row (2: within 3 cycles of its last state), a
+//             joint that reports a safe stop or a fault of its own (a failed sensor, bus-off,
+//             its watchdog), or a failed law (gbar not converged), makes the node order every
+//             joint to a safe stop (control frame kStop) and go quiet: stopped.
+//   restart() from stopped: a reset for every joint (fault -> ready) and the starting phase
+//             again, which waits until every joint reports ready (the operator's recovery).
 //   finished  finish(): disable for every joint (motor off, brake on) and one last command frame,
 //             so that a lockstep plant advances to apply it.
 #pragma once
@@ -35,13 +38,19 @@ struct NodeCoreOptions {
 
 enum class NodePhase : std::uint8_t { kStarting, kRunning, kStopped, kFinished };
 
+enum class StopReason : std::uint8_t { kNone, kMissingStates, kJointFault, kLawFailed };
+const char* describe(StopReason reason);
+
 struct NodeStats {
   std::uint64_t cycles = 0;  // running cycles (the simulator's count: from the first command on)
   std::uint64_t commands_sent = 0, states_received = 0, states_missing = 0;
   int max_consecutive_missing = 0;
   bool stopped = false;          // the node ordered a safe stop
-  int stopped_for_joint = 0;     // the joint it lost (0: its own law failed)
+  int stopped_for_joint = 0;     // the joint it lost or that reported a fault (0: its own law failed)
   std::uint64_t stop_cycle = 0;  // the running cycle in which it did
+  StopReason stop_reason = StopReason::kNone;
+  protocol::FaultCode joint_fault = protocol::FaultCode::kNone;  // kJointFault: what the joint reported
+  std::uint64_t restarts = 0;
   std::uint64_t starting_cycles = 0;
 };
 
@@ -63,6 +72,9 @@ class NodeCore {
 
   // Ends the session: disable every joint (and a last command frame); finished.
   void finish(Output& out);
+  // From stopped: resets every joint and starts again (starting phase). False if not stopped or
+  // the control queue is full.
+  bool restart();
 
   // Queues a control frame (reset, enable ...) for the start of the next cycle; false if full.
   bool send_control(protocol::ControlCommand command, int target = 0);
@@ -74,7 +86,8 @@ class NodeCore {
   const model::VectorJ& theta() const { return theta_; }          // as last reported (wire formats)
   const model::VectorJ& theta_dot() const { return theta_dot_; }
   const model::VectorJ& tau() const { return tau_; }
-  bool all_reported() const;  // every joint has reported a state at least once
+  bool all_reported() const;  // every joint has reported a state since the start (or restart)
+  protocol::JointState joint_state(int j) const { return joint_state_[j]; }  // j: 0-based, as last reported
 
  private:
   void ingest(const protocol::CanFrame* rx, int count, bool* seen);
@@ -91,6 +104,8 @@ class NodeCore {
   model::VectorJ theta_, theta_dot_, tau_, idle_u_;
   int missing_[protocol::kMaxJoints] = {};
   bool reported_[protocol::kMaxJoints] = {};
+  protocol::JointState joint_state_[protocol::kMaxJoints] = {};
+  protocol::FaultCode joint_fault_[protocol::kMaxJoints] = {};
   protocol::ControlMsg pending_[kMaxPendingControls];
   int pending_count_ = 0;
   bool silent_ = false;
