@@ -3,7 +3,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 
 add_library(flex_io STATIC io/src/input_error.cpp io/src/numbers.cpp io/src/atomic_file.cpp io/src/numeric_csv.cpp
-                           io/src/joint_params_yaml.cpp io/src/yaml_fields.cpp io/src/robot_config.cpp)
+                           io/src/joint_params_yaml.cpp io/src/yaml_fields.cpp io/src/robot_config.cpp
+                           io/src/config_overrides.cpp)
 target_include_directories(flex_io PUBLIC io/include)
 target_link_libraries(flex_io PUBLIC flex_common yaml-cpp)
 target_compile_definitions(flex_io PRIVATE
@@ -49,7 +50,7 @@ target_include_directories(flex_node PUBLIC node/include)
 target_link_libraries(flex_node PUBLIC flex_control flex_common)
 flex_warnings(flex_node)
 
-add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp)
+add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/params_update.cpp)
 target_include_directories(flex_closedloop PUBLIC closedloop/include)
 target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim)
 flex_warnings(flex_closedloop)

@@ -42,12 +42,17 @@ add_subdirectory(model)
 flex_test(test_scenarios sim SOURCES sim/test_scenarios.cpp LIBS flex_scenarios)
 target_compile_definitions(test_scenarios PRIVATE FLEX_TEST_IIWA14_CONFIG="${PROJECT_SOURCE_DIR}/tests/data/iiwa14_robot.yaml")
 flex_test(test_mode_fit unit SOURCES sim/test_mode_fit.cpp LIBS flex_scenarios)
+flex_test(test_params_update sim SOURCES sim/test_params_update.cpp LIBS flex_closedloop)
+target_compile_definitions(test_params_update PRIVATE FLEX_TEST_IIWA14_CONFIG="${PROJECT_SOURCE_DIR}/tests/data/iiwa14_robot.yaml")
 flex_test(test_protocol_dbc unit SOURCES unit/test_protocol_dbc.cpp LIBS flex_canbus)
 target_compile_definitions(test_protocol_dbc PRIVATE FLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME "cli: flexctl bus-budget and dbc"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bus_budget_cli.py $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR})
 set_tests_properties("cli: flexctl bus-budget and dbc" PROPERTIES LABELS unit)
 flex_test(test_sim_bus unit SOURCES unit/test_sim_bus.cpp LIBS flex_hal_sim)
+add_test(NAME "cli: parameter safety of --set on design, sim, node, virtual-robot"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_param_safety_cli.py $<TARGET_FILE:flexctl>)
+set_tests_properties("cli: parameter safety of --set on design, sim, node, virtual-robot" PROPERTIES LABELS unit)
 add_test(NAME "cli: flexctl sim over CAN" COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_can_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
 

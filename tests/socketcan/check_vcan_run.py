@@ -51,6 +51,13 @@ def main():
 
     node = json.loads(open(a.node).read().strip().splitlines()[-1])
     robot = json.loads(open(a.robot).read().strip().splitlines()[-1])
+    # The reload with a broken config (vcan_robot.sh): refused by name, nothing taken over.
+    node_err = open(os.path.join(os.path.dirname(a.node), "node.err")).read()
+    reloads = node.get("reloads", {})
+    expect(reloads.get("refused") == 1 and reloads.get("applied") == 0 and reloads.get("taken_by_the_loop") == 0,
+           f"the broken reload: {reloads} (expected 1 refused, none applied or taken)")
+    expect("refused, the running parameters stay" in node_err and "'controller.torque_rate_limit_Nm_per_s' must be > 0" in node_err,
+           "node.err does not name the refused reload's violation: " + node_err[-400:])
     frames = read_trace(a.trace)
 
     # Cycles: the intervals between consecutive command frames, from the first command after

@@ -56,9 +56,29 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
       > "$SHM/scope_run.json" 2> "$SHM/scope.err" &
     SCOPE=$!
     sleep 0.3
+    # The node reads a copy of the config: once it runs, the copy is broken (a negative torque
+    # rate limit) and the node gets SIGHUP; it must refuse the reload and keep its parameters
+    # (the replays of the trace into the node's code check that bit for bit), then the copy is
+    # restored.
+    NODE_CFG_DIR="$SHM/node-config"
+    SRC_CFG="${FLEX_CONFIG:-$(dirname "$FLEX_CHECK")/../../config/robots/lwr7/robot.yaml}"
+    mkdir -p "$NODE_CFG_DIR"
+    cp -r "$(dirname "$SRC_CFG")/." "$NODE_CFG_DIR/"
+    NODE_CFG="$NODE_CFG_DIR/$(basename "$SRC_CFG")"
     # The node's wall-clock duration: the robot's time plus the start-up cycles.
-    "$FLEX_CTL" node --iface "$IFACE" --lockstep --duration "$(awk "BEGIN{print $FLEX_DURATION + 0.05}")" $CFG \
-      > "$SHM/node.json" 2> "$SHM/node.err" || echo "node exit $?" >> "$SHM/node.err"
+    "$FLEX_CTL" node --iface "$IFACE" --lockstep --duration "$(awk "BEGIN{print $FLEX_DURATION + 0.05}")" --config "$NODE_CFG" \
+      > "$SHM/node.json" 2> "$SHM/node.err" &
+    NODE=$!
+    for _ in $(seq 600); do  # running: some 250 cycles of frames on the bus
+      [ "$(wc -l < "$SHM/trace.log")" -gt 2000 ] && break
+      sleep 0.1
+    done
+    cp "$NODE_CFG" "$NODE_CFG.good"
+    sed -i 's/^\(  torque_rate_limit_Nm_per_s:\).*/\1 -5/' "$NODE_CFG"
+    kill -HUP $NODE 2>/dev/null || echo "node ended before the reload" >> "$SHM/reload.err"
+    sleep 2
+    cp "$NODE_CFG.good" "$NODE_CFG"
+    wait $NODE || echo "node exit $?" >> "$SHM/node.err"
     wait $ROBOT || echo "robot exit $?" >> "$SHM/robot.err"
     wait $SCOPE || echo "scope exit $?" >> "$SHM/scope.err"
     # candump may lag behind on a slow guest (its socket buffer is large): wait until the trace
@@ -73,6 +93,7 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     kill -INT $DUMP $RECORD 2>/dev/null || true
     wait $DUMP 2>/dev/null || true
     wait $RECORD 2>/dev/null || true
+    cp "$SHM/reload.err" "$OUT/" 2>/dev/null || true
     cp "$SHM/node.json" "$SHM/node.err" "$SHM/robot.json" "$SHM/robot.err" "$SHM/scope_run.json" "$SHM/scope.err" "$OUT/"
     cp "$SHM/scope.json" "$OUT/" 2>/dev/null || true
     gzip -c "$SHM/trace.log" > "$OUT/trace.log.gz"

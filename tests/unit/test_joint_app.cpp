@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <vector>
 
 #include "flex/firmware/joint_app.hpp"
@@ -301,6 +302,56 @@ TEST_CASE("joint app: parameter sets are staged, validated whole and applied at 
   REQUIRE(b.app.state() == JointState::kEnabled);
   b.tick({b.param(TorqueLoopField::kStiffness, ParamOp::kStage, 20000.0f)});
   CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNotWhileEnabled));
+}
+
+TEST_CASE("joint app: every rule of a parameter set over CAN is checked; a refused set leaves the loop as it was",
+          "[joint-app]") {
+  struct Rule {
+    TorqueLoopField field;
+    float value;
+    ParamStatus status;
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const Rule rules[] = {
+      {TorqueLoopField::kStiffness, nan, ParamStatus::kNotFinite},
+      {TorqueLoopField::kRate, 500.0f, ParamStatus::kRateOutOfRange},
+      {TorqueLoopField::kMotorInertia, 0.0f, ParamStatus::kMotorInertiaNotPositive},
+      {TorqueLoopField::kDesiredMotorInertia, -0.1f, ParamStatus::kDesiredMotorInertiaNotPositive},
+      {TorqueLoopField::kStiffness, -1.0f, ParamStatus::kStiffnessNotPositive},
+      {TorqueLoopField::kDamping, -1.0f, ParamStatus::kDampingNegative},
+      {TorqueLoopField::kTorqueDerivativeGain, -1.0f, ParamStatus::kTorqueDerivativeGainNegative},
+      {TorqueLoopField::kCutoff, 0.0f, ParamStatus::kCutoffNotPositive},
+      {TorqueLoopField::kCutoff, 2000.0f, ParamStatus::kCutoffTooHigh},
+      {TorqueLoopField::kMotorTorqueLimit, 5000.0f, ParamStatus::kTorqueLimitOutOfRange},
+  };
+  for (const Rule& r : rules) {
+    INFO("field " << static_cast<int>(r.field) << " = " << r.value);
+    Bench b, untouched;
+    b.tick({b.heartbeat()});
+    untouched.tick({untouched.heartbeat()});
+    const auto before = b.app.params();
+    b.tick({b.param(r.field, ParamOp::kStage, r.value)});
+    b.tick({b.param(r.field, ParamOp::kCommit)});
+    if (r.status == ParamStatus::kNotFinite) {
+      // A NaN never reaches the set: the frame's decoder refuses it (layout: kNotFinite), and the
+      // commit finds nothing staged.
+      CHECK(b.app.counts().total_rejected() == 1);
+      CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNothingStaged));
+    } else {
+      CHECK(b.last_ack().status == static_cast<std::uint8_t>(static_cast<int>(AckStatus::kInvalidBase) + static_cast<int>(r.status)));
+    }
+    const auto after = b.app.params();
+    CHECK(std::memcmp(&before, &after, sizeof before) == 0);  // the previous set, bit for bit
+    // And the loop runs on it: the same torques as a board that never saw the set.
+    b.tick({b.command(0.0), b.control(ControlCommand::kEnable)});
+    untouched.tick({untouched.command(0.0), untouched.control(ControlCommand::kEnable)});
+    for (int k = 0; k < 30; ++k) {
+      const JointInputs in = at_torque(5.0 + 0.1 * k);
+      b.tick({b.command(10.0)}, in);
+      untouched.tick({untouched.command(10.0)}, in);
+      CHECK(b.last.motor_torque_Nm == untouched.last.motor_torque_Nm);
+    }
+  }
 }
 
 TEST_CASE("joint app: one state frame per node cycle, classic as two halves", "[joint-app]") {

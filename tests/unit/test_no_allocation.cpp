@@ -9,6 +9,7 @@
 #include <new>
 
 #include "flex/control/impedance_controller.hpp"
+#include "flex/control/stiffness_transition.hpp"
 #include "flex/node/node_core.hpp"
 #include "flex/robot/controller_setup.hpp"
 
@@ -118,6 +119,25 @@ TEST_CASE("the node's control cycle allocates nothing (both damping designs, bot
       CHECK(g_allocations.load() - before == 0);
     }
   }
+}
+
+TEST_CASE("what a cycle may take over allocates nothing: a reloaded parameter set, a stiffness step", "[alloc]") {
+  FLEX_REQUIRE_COUNTING();
+  const auto robot = flex::robot::load_robot();
+  const auto reloaded = flex::robot::impedance_params(robot);
+  auto active = reloaded;
+  flex::control::ControllerData data(robot.model);
+  const flex::model::VectorJ theta = flex::robot::equilibrium(robot.config);
+  const flex::model::VectorJ theta_dot = flex::model::VectorJ::Constant(robot.model.n, 0.1);
+  flex::control::compute(robot.model, active, data, theta, theta_dot);
+  flex::control::StiffnessTransition transition(active.stiffness);
+  transition.request(2.0 * active.stiffness);
+  const long before = g_allocations.load();
+  for (int k = 0; k < 100; ++k) {
+    active = reloaded;  // node::run_node takes a mailbox's set over like this
+    transition.update(data, theta_dot, active);
+  }
+  CHECK(g_allocations.load() - before == 0);
 }
 
 TEST_CASE("a plant step allocates nothing", "[alloc]") {

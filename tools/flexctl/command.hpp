@@ -3,6 +3,8 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace flex::cli {
 
@@ -17,5 +19,16 @@ void add_sim_command(CLI::App& app, Action& action);
 void add_bus_commands(CLI::App& app, Action& action);  // dbc, bus-budget
 void add_node_commands(CLI::App& app, Action& action);  // node, virtual-robot
 void add_trace_commands(CLI::App& app, Action& action);  // record, decode, replay
+
+// --set KEY=VALUE, repeatable: overrides of ROBOT.yaml (io::apply_overrides), checked like the
+// file; a violation is an error and nothing runs.
+inline void add_set_option(CLI::App* cmd, std::vector<std::string>& sets) {
+  cmd->add_option("--set", sets,
+                  "override a ROBOT.yaml value, KEY=VALUE with KEY a dotted path the file has "
+                  "(controller.link_stiffness_N_per_m=[800,5000,5000], joints.0.stiffness_Nm_per_rad=12000); "
+                  "repeatable; checked like the file, a violation runs nothing")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
 
 }  // namespace flex::cli

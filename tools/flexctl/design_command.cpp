@@ -98,14 +98,16 @@ void add_design_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("design", "Stiffness and damping design at the config's equilibrium");
   struct Options {
     std::string config;
+    std::vector<std::string> sets;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
   cmd->add_option("--config", o->config, "ROBOT.yaml (default: the project's lwr7)");
+  add_set_option(cmd, o->sets);
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o, &action] {
     action = [o] {
-      const nlohmann::json report = design_report(robot::load_robot(o->config));
+      const nlohmann::json report = design_report(robot::load_robot(o->config, o->sets));
       if (o->json) {
         std::cout << report.dump() << "\n";
       } else {

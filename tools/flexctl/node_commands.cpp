@@ -2,14 +2,19 @@
 // flexctl virtual-robot: the plant and the joint boards (the firmware code) behind a real interface.
 // Together they are the whole robot, simulated, across a kernel CAN stack. Each prints one JSON
 // summary line on stdout at the end; notices (real-time permissions) go to stderr.
+#include <atomic>
+#include <chrono>
 #include <csignal>
 #include <iostream>
 #include <memory>
+#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "flex/closedloop/params_update.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
 #include "flex/hal/socketcan/socketcan_port.hpp"
+#include "flex/io/robot_config.hpp"
 #include "flex/node/node_runner.hpp"
 #include "flex/robot/controller_setup.hpp"
 
@@ -17,16 +22,66 @@ namespace flex::cli {
 
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_stop = 0, g_reload = 0;
 extern "C" void on_signal(int) { g_stop = 1; }
+extern "C" void on_reload(int) { g_reload = 1; }
 
 void install_signal_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
 
+// SIGHUP: re-read --config (with the same --set overrides) off the control thread; a set that
+// passes every check goes to the running loop through the mailbox, a violation is reported and
+// the running parameters stay.
+class Reloader {
+ public:
+  Reloader(const robot::Robot& robot, std::string path, std::vector<std::string> sets, node::ParamsMailbox& box)
+      : robot_(robot), path_(path.empty() ? io::default_robot_config_path() : std::move(path)), sets_(std::move(sets)), box_(box) {
+    std::signal(SIGHUP, on_reload);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~Reloader() {
+    done_ = true;
+    thread_.join();
+    std::signal(SIGHUP, SIG_DFL);
+  }
+  int applied() const { return applied_; }
+  int refused() const { return refused_; }
+
+ private:
+  void run() {
+    while (!done_) {
+      if (g_reload != 0) {
+        g_reload = 0;
+        while (box_.ready.load(std::memory_order_acquire) && !done_) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        control::ImpedanceParams candidate = box_.staged;
+        const closedloop::ParamsUpdate u = closedloop::update_params(robot_, path_, sets_, candidate);
+        if (u.applied) {
+          box_.staged = candidate;
+          box_.ready.store(true, std::memory_order_release);
+          ++applied_;
+          std::cerr << "flexctl node: reload of " << path_ << " applied" << std::endl;
+        } else {
+          ++refused_;
+          std::cerr << "flexctl node: reload of " << path_ << " refused, the running parameters stay: " << u.error << std::endl;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  const robot::Robot& robot_;
+  std::string path_;
+  std::vector<std::string> sets_;
+  node::ParamsMailbox& box_;
+  std::atomic<bool> done_{false};
+  std::atomic<int> applied_{0}, refused_{0};
+  std::thread thread_;
+};
+
 struct RunOptions {
   std::string iface, config;
+  std::vector<std::string> sets;
   double duration_s = 10.0;
   bool lockstep = false, no_realtime = false, realtime = false, ideal_sensors = false;
   int priority = 80;
@@ -37,6 +92,7 @@ struct RunOptions {
 void add_common(CLI::App* c, RunOptions& o) {
   c->add_option("--iface", o.iface, "CAN interface (SocketCAN), e.g. vcan0 or can0")->required();
   c->add_option("--config", o.config, "ROBOT.yaml (default: the project's lwr7); bus format from its bus: section");
+  add_set_option(c, o.sets);
   c->add_option("--duration", o.duration_s, "seconds to run (robot time for virtual-robot; default 10)")
       ->check(CLI::Range(0.001, 1e6));
   c->add_flag("--no-realtime", o.no_realtime, "do not ask for SCHED_FIFO and mlockall");
@@ -59,7 +115,7 @@ nlohmann::json realtime_json(const node::RealtimeResult& r) {
 }
 
 int run_node_command(const RunOptions& o) {
-  const robot::Robot robot = robot::load_robot(o.config);
+  const robot::Robot robot = robot::load_robot(o.config, o.sets);
   const control::ImpedanceParams params = closedloop::node_params(robot);  // as the simulator applies it
   const bool fd = robot.config.bus.format == "fd";
   hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
@@ -73,7 +129,17 @@ int run_node_command(const RunOptions& o) {
   run.realtime = realtime_request(o);
   run.stop = &g_stop;
   run.lockstep = o.lockstep;
-  const node::NodeRunSummary s = node::run_node(robot.model, params, port, core, run);
+  node::ParamsMailbox mailbox;
+  mailbox.staged = params;
+  run.params_update = &mailbox;
+  int reloads_applied = 0, reloads_refused = 0;
+  const node::NodeRunSummary s = [&] {
+    Reloader reloader(robot, o.config, o.sets, mailbox);
+    const node::NodeRunSummary summary = node::run_node(robot.model, params, port, core, run);
+    reloads_applied = reloader.applied();
+    reloads_refused = reloader.refused();
+    return summary;
+  }();
   print_notices("node", s.realtime);
   const auto& ps = port.status();
   nlohmann::json j = {{"role", "node"},
@@ -99,7 +165,9 @@ int run_node_command(const RunOptions& o) {
                       {"max_tip_error_m", s.max_tip_error_m},
                       {"lateness_s", {{"median", s.lateness_median_s}, {"p99", s.lateness_p99_s}, {"max", s.lateness_max_s}}},
                       {"bus", {{"error_frames", ps.error_frames}, {"bus_off_events", ps.bus_off_events}, {"bus_off", ps.bus_off}}},
-                      {"realtime", realtime_json(s.realtime)}};
+                      {"realtime", realtime_json(s.realtime)},
+                      {"reloads", {{"applied", reloads_applied}, {"refused", reloads_refused},
+                                   {"taken_by_the_loop", mailbox.taken.load()}}}};
   std::cout << j.dump() << std::endl;
   if (!s.started) {
     std::cerr << "flexctl node: error: no state from every joint within the start timeout: nothing was enabled\n";
@@ -109,7 +177,7 @@ int run_node_command(const RunOptions& o) {
 }
 
 int run_virtual_robot_command(const RunOptions& o) {
-  const robot::Robot robot = robot::load_robot(o.config);
+  const robot::Robot robot = robot::load_robot(o.config, o.sets);
   const control::ImpedanceParams params = robot::impedance_params(robot);
   const bool fd = robot.config.bus.format == "fd";
   closedloop::ClosedLoopOptions options;

@@ -90,6 +90,7 @@ void add_sim_command(CLI::App& app, Action& action) {
   auto* cmd = app.add_subcommand("sim", "Closed-loop simulation of a scenario: trace.csv, summary.json, plots");
   struct Options {
     std::string scenario, out, config, transport;
+    std::vector<std::string> sets;
     bool no_plots = false;
   };
   auto o = std::make_shared<Options>();
@@ -98,6 +99,7 @@ void add_sim_command(CLI::App& app, Action& action) {
   cmd->add_option("--scenario", o->scenario, "a scenario name (" + names + ") or a scenario FILE.yaml")->required();
   cmd->add_option("--out", o->out, "output folder (created)")->required();
   cmd->add_option("--config", o->config, "ROBOT.yaml (default: the project's lwr7, or the scenario file's)");
+  add_set_option(cmd, o->sets);
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   cmd->add_option("--transport", o->transport,
                   "can (default: node and boards over the simulated CAN bus, the joint-board application) or direct "
@@ -115,7 +117,7 @@ void add_sim_command(CLI::App& app, Action& action) {
       }
       if (!o->config.empty()) setup.config = o->config;
       if (!o->transport.empty()) setup.options.can_bus = o->transport == "can";
-      const robot::Robot robot = robot::load_robot(setup.config);
+      const robot::Robot robot = robot::load_robot(setup.config, o->sets);
       setup.options.bus.fd = robot.config.bus.format == "fd";
       setup.options.bus.nominal_bitrate_bps = robot.config.bus.nominal_bitrate_bps;
       setup.options.bus.data_bitrate_bps = robot.config.bus.data_bitrate_bps;

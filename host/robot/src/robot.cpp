@@ -1,13 +1,22 @@
 #include "flex/robot/robot.hpp"
 
+#include "flex/io/config_overrides.hpp"
 #include "flex/io/input_error.hpp"
+#include "flex/io/yaml_fields.hpp"
 #include "flex/model/urdf_loader.hpp"
 
 namespace flex::robot {
 
-Robot load_robot(const std::string& config_path) {
+Robot load_robot(const std::string& config_path, const std::vector<std::string>& overrides) {
   const std::string path = config_path.empty() ? io::default_robot_config_path() : config_path;
-  Robot r{io::load_robot_config(path), {}};
+  Robot r;
+  try {
+    r.config = io::parse_robot_config(io::apply_overrides(io::read_text_file(path), overrides, path), path);
+  } catch (const io::InputError& e) {
+    if (overrides.empty()) throw;
+    // The loader read the file as rewritten with the overrides: its line numbers count there.
+    throw io::InputError(std::string(e.what()) + " (with the --set overrides; lines count in the rewritten file)");
+  }
   r.model = model::load_urdf(r.config.urdf_path, r.config.base_link, r.config.tip_link);
   if (static_cast<int>(r.config.joints.size()) != r.model.n) {
     throw io::InputError(path, 0, std::to_string(r.config.joints.size()) + " joints in 'joints', but the chain " +

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdint>
 #include <string>
@@ -15,6 +16,16 @@
 #include "flex/node/realtime.hpp"
 
 namespace flex::node {
+
+// A new parameter set handed to the running loop from another thread (a validated reload: the
+// writer has checked it whole, closedloop::update_params). One slot: the writer fills `staged`
+// only while `ready` is false, then sets it; the loop copies it at its next cycle start (a copy of
+// fixed-size data: no allocation in the cycle) and clears `ready`.
+struct ParamsMailbox {
+  control::ImpedanceParams staged;
+  std::atomic<bool> ready{false};
+  std::atomic<std::uint64_t> taken{0};  // sets the loop has taken over
+};
 
 struct NodeRunOptions {
   double duration_s = 10.0;  // wall time, starting phase included
@@ -30,6 +41,7 @@ struct NodeRunOptions {
   bool lockstep = false;
   double lockstep_timeout_s = 1.0;
   const volatile std::sig_atomic_t* stop = nullptr;  // set by a signal handler: end early
+  ParamsMailbox* params_update = nullptr;             // new parameter sets while running; null: none
 };
 
 struct NodeRunSummary {
@@ -55,11 +67,25 @@ inline int count_state_frames(const protocol::CanFrame* rx, int count, bool fd, 
   return n;
 }
 
+// Waits until frames are readable or the timeout ends. A signal interrupts the wait
+// (wait_readable is false): a stop ends it, any other (SIGHUP: a reload) waits on for the rest.
 template <typename Port>
-NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParams& params, Port& port,
+bool wait_for_frames(Port& port, double timeout_s, const NodeRunOptions& options) {
+  const double until = monotonic_now_s() + timeout_s;
+  for (;;) {
+    if (port.wait_readable(timeout_s)) return true;
+    if (options.stop != nullptr && *options.stop) return false;
+    timeout_s = until - monotonic_now_s();
+    if (timeout_s <= 0.0) return false;
+  }
+}
+
+template <typename Port>
+NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParams& initial_params, Port& port,
                         const NodeCoreOptions& core_options, const NodeRunOptions& options) {
   constexpr int kMaxRx = 64;
   NodeRunSummary s;
+  control::ImpedanceParams params = initial_params;
   NodeCore core(core_options);
   control::ControllerData controller(model);
   const double period_s = params.period_s;
@@ -80,6 +106,11 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
   for (std::uint64_t k = 0; k < total_cycles; ++k) {
     if (options.stop != nullptr && *options.stop) break;
     lateness.add(pacer.wait());
+    if (options.params_update != nullptr && options.params_update->ready.load(std::memory_order_acquire)) {
+      params = options.params_update->staged;  // the period stays (update_params keeps the robot's rates)
+      options.params_update->ready.store(false, std::memory_order_release);
+      options.params_update->taken.fetch_add(1, std::memory_order_relaxed);
+    }
     int count = port.receive(rx, kMaxRx);
     const bool starting = core.phase() == NodePhase::kStarting;
     if (core.phase() == NodePhase::kRunning || (options.lockstep && starting && k > 0)) {
@@ -87,7 +118,7 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
                                                    : pacer.deadline_s() + options.gather_fraction * period_s;
       while (count < kMaxRx && count_state_frames(rx, count, core_options.fd, core_options.joints) < core_options.joints) {
         const double left = gather_until - monotonic_now_s();
-        if (left <= 0.0 || !port.wait_readable(left)) break;
+        if (left <= 0.0 || !wait_for_frames(port, left, options)) break;
         count += port.receive(rx + count, kMaxRx - count);
       }
     }
@@ -108,7 +139,7 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
     const double until = monotonic_now_s() + options.lockstep_timeout_s;
     while (count < kMaxRx && count_state_frames(rx, count, core_options.fd, core_options.joints) < core_options.joints) {
       const double left = until - monotonic_now_s();
-      if (left <= 0.0 || !port.wait_readable(left)) break;
+      if (left <= 0.0 || !wait_for_frames(port, left, options)) break;
       count += port.receive(rx + count, kMaxRx - count);
     }
     s.frames_received += static_cast<std::uint64_t>(count);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "flex/io/robot_config.hpp"
 #include "flex/model/model.hpp"
@@ -16,8 +17,10 @@ struct Robot {
   model::Model model;
 };
 
-// Loads ROBOT.yaml and its URDF; an empty path means the default robot.
-Robot load_robot(const std::string& config_path = "");
+// Loads ROBOT.yaml and its URDF; an empty path means the default robot. `overrides` are the
+// command line's --set KEY=VALUE (io::apply_overrides), applied to the file's text before it is
+// read: they pass the file's own checks.
+Robot load_robot(const std::string& config_path = "", const std::vector<std::string>& overrides = {});
 
 // The plant's physical parameters from the config.
 sim::PlantParams plant_params(const io::RobotConfig& config);
