@@ -35,6 +35,10 @@ constexpr int kLengths[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 6
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   fw::JointAppConfig config;
   config.joint = 3;
+  // The sensor and bus supervision on, as on the robot (closedloop::board_config's order).
+  config.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
+  config.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
+  config.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
   fw::JointApp app;
   require(fw::JointApp::create(config, app));
   // Enable the board first (heartbeat, command, enable): the fuzzed frames then meet every state.
@@ -95,6 +99,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (pending == 4 || pos + 4 > size) {
       in.tau_Nm = fw::TorqueQ::from_raw(static_cast<std::int32_t>(f.data[0]) << 14);
       in.theta_dot = protocol::ThetaDotWire::from_raw(static_cast<std::int32_t>(f.data[1]) - 128);
+      in.theta = protocol::ThetaWire::from_raw(static_cast<std::int32_t>(f.data[2]) << 8);
+      in.bus_off = (f.data[3] & 0x80u) != 0;
       app.tick(frames, pending, in, out);
       pending = 0;
       const std::int32_t limit = fw::TorqueQ::from_double(config.params.motor_torque_limit_Nm).raw();
