@@ -38,7 +38,9 @@ Stats per_call(F&& f, int calls) {
   return {t[t.size() / 2], t[static_cast<std::size_t>(0.99 * static_cast<double>(t.size()))]};
 }
 
-// The node cycle on KDL: the same law and design code, KDL's kinematics and dynamics.
+// The node cycle on KDL: the same law and design code, KDL's kinematics and dynamics, and the
+// same outputs as control::compute: u limited in torque and rate, V's controller part (the
+// links' potential at qbar over one pass of KDL's segment frames), J^T D_x J + d_n N.
 class KdlCycle {
  public:
   KdlCycle(const flex::robot::Robot& robot, const flex::control::ImpedanceParams& p)
@@ -82,20 +84,49 @@ class KdlCycle {
     const auto e = flex::control::pose_error(pose, p_.desired_position_m, p_.desired_orientation);
     const flex::model::Vector6 wrench = e.gradient.transpose() * (p_.stiffness * e.error) + damping * (J * theta_dot);
     const flex::model::MatrixJ N = flex::control::nullspace_projector(J);
-    u_ = -J.transpose() * wrench - p_.nullspace_stiffness_Nm_per_rad * (p_.reference_projector * (theta - p_.reference_rad)) -
-         p_.nullspace_damping_Nms_per_rad * (N * theta_dot) + gbar_;
+    const VectorJ offset = theta - p_.reference_rad;
+    const VectorJ u_unlimited = -J.transpose() * wrench - p_.nullspace_stiffness_Nm_per_rad * (p_.reference_projector * offset) -
+                                p_.nullspace_damping_Nms_per_rad * (N * theta_dot) + gbar_;
+    potential_ = 0.5 * e.error.dot(p_.stiffness * e.error) + 0.5 * p_.nullspace_stiffness_Nm_per_rad * offset.dot(p_.reference_projector * offset) -
+                 (link_potential(qbar_) + 0.5 * gbar_.dot(gbar_.cwiseQuotient(p_.spring_stiffness_Nm_per_rad)));
+    const flex::model::Jacobian DJ = damping * J;
+    joint_damping_ = J.transpose().lazyProduct(DJ) + p_.nullspace_damping_Nms_per_rad * N;
+    for (int i = 0; i < n_; ++i) {
+      double u = std::clamp(u_unlimited[i], -p_.torque_limit_Nm[i], p_.torque_limit_Nm[i]);
+      if (has_previous_) {
+        const double step = p_.torque_rate_limit_Nm_per_s * p_.period_s;
+        u = std::clamp(u, u_[i] - step, u_[i] + step);
+      }
+      u_[i] = u;
+    }
+    has_previous_ = true;
     iterations_ = iterations + 1;
     return u_;
   }
   int iterations() const { return iterations_; }
+  double potential_J() const { return potential_; }
+  // The links' potential energy at q: every segment's centre of mass, one pass down the chain.
+  double link_potential(const KDL::JntArray& q) const {
+    KDL::Frame T = KDL::Frame::Identity();
+    double v = 0.0;
+    unsigned j = 0;
+    for (const KDL::Segment& s : kdl_.chain().segments) {
+      T = T * s.pose(s.getJoint().getType() == KDL::Joint::None ? 0.0 : q(j++));
+      const KDL::RigidBodyInertia& I = s.getInertia();
+      v += I.getMass() * 9.81 * (T * I.getCOG()).z();  // gravity -9.81 m/s^2 along z (the model's)
+    }
+    return v;
+  }
 
  private:
   flex::control::ImpedanceParams p_;
   flex::test::KdlReference kdl_;
   int n_;
   KDL::JntArray q_, qbar_;
-  VectorJ gbar_ = VectorJ::Zero(7), u_;
-  bool started_ = false;
+  VectorJ gbar_ = VectorJ::Zero(7), u_ = VectorJ::Zero(7);
+  flex::model::MatrixJ joint_damping_;
+  double potential_ = 0.0;
+  bool started_ = false, has_previous_ = false;
   int iterations_ = 0;
   flex::design::DampingWorkspace workspace_;  // warm starts, as the flex cycle has
 };
@@ -119,6 +150,7 @@ int main() {
   const VectorJ theta_dot = VectorJ::Constant(robot.model.n, 0.2);
   const VectorJ u_check_ours = (flex::control::compute(robot.model, params, data, theta0, theta_dot), data.u);
   const VectorJ u_check_kdl = kdl.compute(theta0, theta_dot);
+  const double v0_ours = data.potential_J, v0_kdl = kdl.potential_J();
   double iterations_sum = 0.0;
   int cycles = 0;
   const int calls = 20000;
@@ -131,13 +163,16 @@ int main() {
   const Stats theirs = per_call([&](int k) { flex::bench::do_not_optimize(kdl.compute(theta_at(k), theta_dot)[0]); }, calls);
   nlohmann::json out;
   out["model"] = robot.config.name;
-  out["cycle"] = "FK, J, gbar (warm-started contraction), M, Lambda, double diagonalization, u";
+  out["cycle"] = "FK, J, gbar (warm-started contraction), M, Lambda, double diagonalization, u limited, V, J^T D_x J + d_n N";
   out["calls"] = calls;
   out["flex"] = {{"median_ns", ours.median_ns}, {"p99_ns", ours.p99_ns}, {"gbar_iterations_mean", iterations_sum / cycles}};
   out["kdl"] = {{"median_ns", theirs.median_ns}, {"p99_ns", theirs.p99_ns}};
   out["speedup_median"] = theirs.median_ns / ours.median_ns;
   out["speedup_p99"] = theirs.p99_ns / ours.p99_ns;
   out["u_difference_max_Nm"] = (u_check_ours - u_check_kdl).cwiseAbs().maxCoeff();
+  // V's controller part from both, as a change from theta0 (KDL's chain counts the fixed base
+  // segments too: a constant).
+  out["potential_change_difference_J"] = (data.potential_J - v0_ours) - (kdl.potential_J() - v0_kdl);
   std::printf("%s\n", out.dump(2).c_str());
   return 0;
 }
