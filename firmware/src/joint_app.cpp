@@ -295,9 +295,6 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
   // Supervision every kCheckTicks ticks (the board's instruction budget is per tick): bus-off,
   // over-speed and the sensors. A bus-off lasts at least its recovery (128 x 11 recessive bits,
   // 1.4 ms at 1 Mbit/s), longer than the 4 ticks (1.33 ms at 3 kHz) between checks.
-  // Supervision every kCheckTicks ticks (the board's instruction budget is per tick): bus-off,
-  // over-speed and the sensors. A bus-off lasts at least its recovery (128 x 11 recessive bits,
-  // 1.4 ms at 1 Mbit/s), longer than the 4 ticks (1.33 ms at 3 kHz) between checks.
   const bool check_now = (now_ & (kCheckTicks - 1)) == 0;
   if (check_now && in.bus_off != was_bus_off_) {
     if (in.bus_off) ++bus_off_count_;

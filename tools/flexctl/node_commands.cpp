@@ -55,7 +55,7 @@ class Reloader {
       if (g_reload != 0) {
         g_reload = 0;
         while (box_.ready.load(std::memory_order_acquire) && !done_) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-        control::ImpedanceParams candidate = box_.staged;
+        control::ImpedanceParams candidate;
         const closedloop::ParamsUpdate u = closedloop::update_params(robot_, path_, sets_, candidate);
         if (u.applied) {
           box_.staged = candidate;

@@ -33,8 +33,7 @@ bool NodeCore::all_reported() const {
 }
 
 bool NodeCore::restart() {
-  if (phase_ != NodePhase::kStopped || pending_count_ >= kMaxPendingControls) return false;
-  pending_[pending_count_++] = {0, protocol::ControlCommand::kReset, 0};
+  if (phase_ != NodePhase::kStopped || !send_control(protocol::ControlCommand::kReset, 0)) return false;
   for (int j = 0; j < options_.joints; ++j) {
     reported_[j] = false;
     missing_[j] = 0;
@@ -134,21 +133,21 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
   }
   ++stats_.cycles;
   bool stop_now = false;
+  const auto stop_for = [&](int joint, StopReason why) {  // the first reason of the cycle counts
+    if (stop_now) return;
+    stop_now = true;
+    stats_.stopped_for_joint = joint;
+    stats_.stop_reason = why;
+  };
   if (stats_.cycles > 1) {  // the first cycle follows start-up: no state is due yet
     for (int j = 0; j < options_.joints; ++j) {
       missing_[j] = seen[j] ? 0 : missing_[j] + 1;
       if (!seen[j]) ++stats_.states_missing;
       stats_.max_consecutive_missing = std::max(stats_.max_consecutive_missing, missing_[j]);
-      if (missing_[j] >= options_.missing_limit && !stats_.stopped && !stop_now) {
-        stop_now = true;
-        stats_.stopped_for_joint = j + 1;
-        stats_.stop_reason = StopReason::kMissingStates;
-      }
+      if (missing_[j] >= options_.missing_limit && !stats_.stopped) stop_for(j + 1, StopReason::kMissingStates);
       const bool joint_stopped = joint_state_[j] == protocol::JointState::kSafeStop || joint_state_[j] == protocol::JointState::kFault;
       if (seen[j] && joint_stopped && phase_ == NodePhase::kRunning && !stop_now) {
-        stop_now = true;
-        stats_.stopped_for_joint = j + 1;
-        stats_.stop_reason = StopReason::kJointFault;
+        stop_for(j + 1, StopReason::kJointFault);
         stats_.joint_fault = joint_fault_[j];
       }
     }
@@ -158,9 +157,7 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
   if (stats_.cycles % options_.heartbeat_cycles == 0) push_heartbeat(out);
   if (phase_ == NodePhase::kRunning && !stop_now) {
     if (control::compute(model, params, controller, theta_, theta_dot_) != control::Status::kOk) {
-      stop_now = true;
-      stats_.stopped_for_joint = 0;
-      stats_.stop_reason = StopReason::kLawFailed;
+      stop_for(0, StopReason::kLawFailed);
     } else {
       push_command(controller.u, out);
     }

@@ -1,6 +1,7 @@
 // The faults a joint board detects itself (firmware/joint_app.hpp: supervision every 4 ticks),
 // each an entry of the `faults` table. Over the simulated CAN bus, the config's sensor models and
-// friction; the arm holds its pose under gravity, the fault comes at kFaultAt_s on one joint:
+// friction; the arm holds its pose under gravity (the loop's clock starts at 0 after its start-up),
+// the fault comes at kFaultAt_s on one joint:
 //   torque-sensor-stuck      joint 2's reading freezes; 10 ms later a 60 N push down on the tip
 //                            (someone leaning on the arm) changes the joint torque the sensor no
 //                            longer sees: the motor residual finds tau off by > 10 % of rating
@@ -51,11 +52,10 @@ Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, in
   setup(loop);
   Hold hold(loop);
   Outcome out;
-  const double t0 = loop.time_s();
   run_for(loop, kEnd_s, trace, "faults", [&](closedloop::ClosedLoop& c) {
     hold.max_m = std::max(hold.max_m, (link_tip(c).translation() - hold.start).norm());
     if (out.detected_after_s < 0.0 && c.board(joint).state() != protocol::JointState::kEnabled) {
-      out.detected_after_s = c.time_s() - t0 - kFaultAt_s;
+      out.detected_after_s = c.time_s() - kFaultAt_s;
     }
   });
   out.fault = loop.board(joint).fault();
@@ -143,8 +143,7 @@ nlohmann::json bus_off(const robot::Robot& robot, closedloop::ClosedLoopOptions 
   constexpr int kJoint = 3;
   o.can_bus = true;
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
-  const double t0 = loop.time_s();
-  loop.set_bus_off(kJoint, t0 + kFaultAt_s, t0 + kFaultAt_s + 5e-3);
+  loop.set_bus_off(kJoint, kFaultAt_s, kFaultAt_s + 5e-3);
   Hold hold(loop);
   hold.run(kRestartAt_s, trace);
   const node::NodeStats stopped = loop.node_stats();
