@@ -6,20 +6,25 @@ add_library(flex_test_main OBJECT support/catch_main.cpp)
 target_link_libraries(flex_test_main PUBLIC Catch2::Catch2)
 
 # flex_test(NAME LABEL SOURCES... [LIBS ...]): a Catch2 executable whose test cases become ctest
-# tests with the given label.
+# tests with the given label. `-w NoTests`: a ctest entry whose name matches no test case fails
+# (exit 2) instead of passing with "No test cases matched". Every executable is listed for the
+# registration check below (one ctest entry per test case, no ';' in a name).
 function(flex_test name label)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_include_directories(${name} PRIVATE support)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
   target_link_libraries(${name} PRIVATE flex_test_main Catch2::Catch2 ${ARG_LIBS})
   flex_warnings(${name})
-  catch_discover_tests(${name} TEST_PREFIX "${name}: " PROPERTIES LABELS ${label})
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " EXTRA_ARGS -w NoTests PROPERTIES LABELS ${label})
+  set_property(GLOBAL APPEND PROPERTY FLEX_CATCH_TESTS "${name}=$<TARGET_FILE:${name}>")
 endfunction()
 
 flex_test(test_common unit SOURCES unit/test_fixed.cpp unit/test_det_math.cpp unit/test_joint_params.cpp unit/test_protocol.cpp
           LIBS flex_common)
 flex_test(test_firmware_torque_loop unit SOURCES unit/test_tau_dot_estimator.cpp unit/test_torque_loop.cpp unit/test_joint_app.cpp
+          unit/test_joint_app_safety.cpp
           LIBS flex_firmware)
+flex_test(test_e2e unit SOURCES unit/test_e2e.cpp LIBS flex_firmware)
 flex_test(test_io unit SOURCES unit/test_io.cpp unit/test_robot_config.cpp LIBS flex_io flex_offline)
 flex_test(test_model unit SOURCES unit/test_urdf_loader.cpp unit/test_fast_sincos.cpp LIBS flex_model)
 flex_test(test_design unit SOURCES unit/test_design.cpp LIBS flex_robot)
@@ -97,3 +102,14 @@ add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"
 set_tests_properties("firmware: OpenOCD accepts the MPS2 AN386 board configuration" PROPERTIES LABELS firmware
                      PASS_REGULAR_EXPRESSION "flex-config-parsed")
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
+
+# Every Catch2 executable: its ctest entries are exactly its test cases (catch_discover_tests
+# splits a name at ';' into entries that match nothing), and no name holds a ';'.
+get_property(flex_catch_tests GLOBAL PROPERTY FLEX_CATCH_TESTS)
+string(REPLACE ";" "\n" flex_catch_tests_text "${flex_catch_tests}")
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/catch_tests.txt CONTENT "${flex_catch_tests_text}\n")
+add_test(NAME "meta: every ctest entry of a Catch2 executable runs exactly one of its test cases"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/meta/check_registration.py
+                 --list ${CMAKE_CURRENT_BINARY_DIR}/catch_tests.txt --ctest ${CMAKE_CTEST_COMMAND}
+                 --build ${PROJECT_BINARY_DIR})
+set_tests_properties("meta: every ctest entry of a Catch2 executable runs exactly one of its test cases" PROPERTIES LABELS unit)

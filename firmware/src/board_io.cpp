@@ -53,6 +53,7 @@ int encode_config(const JointAppConfig& c, std::uint8_t* out) {
                                    c.state_phase_ticks};
   for (const std::uint32_t v : periods) w.u32(v);
   w.i32(c.max_counter_gap);
+  w.i32(c.counter_sync_frames);
   w.i32(c.torque_limit_Nm.raw());
   w.i32(c.torque_step_limit_Nm.raw());
   w.i32(c.safe_stop_damping_Nms_per_rad.raw());
@@ -83,6 +84,7 @@ bool decode_config(const std::uint8_t* in, JointAppConfig& c) {
                                     &d.state_phase_ticks};
   for (std::uint32_t* v : periods) *v = r.u32();
   d.max_counter_gap = r.i32();
+  d.counter_sync_frames = r.i32();
   d.torque_limit_Nm = TorqueQ::from_raw(r.i32());
   d.torque_step_limit_Nm = TorqueQ::from_raw(r.i32());
   d.safe_stop_damping_Nms_per_rad = DampingQ::from_raw(r.i32());

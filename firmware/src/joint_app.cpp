@@ -44,7 +44,8 @@ bool elapsed(std::uint32_t now, std::uint32_t since, std::uint32_t ticks) { retu
 
 bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   if (config.joint < 1 || config.joint > protocol::kMaxJoints || config.state_period_ticks < 1 ||
-      config.watchdog_ticks < 1 || config.heartbeat_ticks < 1 || config.max_counter_gap < 0) {
+      config.watchdog_ticks < 1 || config.heartbeat_ticks < 1 || config.max_counter_gap < 0 ||
+      config.counter_sync_frames < 1) {
     return false;
   }
   TorqueLoopCoefficients c;
@@ -67,7 +68,7 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   app.window_step_limit_ = config.encoder_step_limit_rad.raw() * kCheckTicks;
   app.was_bus_off_ = false;
   app.bus_off_count_ = 0;
-  app.inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap);
+  app.inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap, config.counter_sync_frames);
   app.state_ = protocol::JointState::kBoot;
   app.fault_ = protocol::FaultCode::kNone;
   app.now_ = app.watchdog_deadline_ = app.safe_stop_since_ = 0;
@@ -91,6 +92,7 @@ void JointApp::enter_safe_stop(FaultCode why, JointOutputs& out) {
   fault_ = why;
   safe_stop_since_ = now_;
   hold_from_tau_ = true;  // the torque to hold is the one the joint carries now (tick())
+  have_command_ = false;  // the node's last u dies with the stop: after a reset only a new command moves the joint
   emit(protocol::encode_emergency({why, state_, emergency_counter_++}, config_.joint), out);
 }
 
@@ -214,7 +216,7 @@ void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out)
       }
       break;
     case Kind::kCommand:
-      if (state_ == JointState::kFault || state_ == JointState::kSafeStop) break;  // nothing moves until reset
+      if (state_ == JointState::kFault || state_ == JointState::kSafeStop) break;  // nothing is kept until a reset
       // |u| clamped here, once per command rather than every tick (the limit is the config's).
       u_received_ = clamp(from_wire(m.command.u[config_.joint - 1]), -config_.torque_limit_Nm, config_.torque_limit_Nm);
       have_command_ = true;
@@ -234,7 +236,6 @@ void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out)
       } else if (m.control.command == ControlCommand::kReset && state_ == JointState::kFault) {
         state_ = JointState::kReady;
         fault_ = FaultCode::kNone;
-        have_command_ = false;
         inbox_.reset_counters();  // every stream resynchronizes after the reset
       }
       break;

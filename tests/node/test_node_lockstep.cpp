@@ -101,7 +101,7 @@ TEST_CASE("node and virtual robot in lockstep: start-up, the pose held, nothing 
   }
 }
 
-TEST_CASE("node in lockstep: a silent joint stops every board within 3 cycles; a stopped node keeps pacing", "[node]") {
+TEST_CASE("node in lockstep: a silent joint stops every board within 3 cycles, a stopped node keeps pacing", "[node]") {
   Pair p(true);
   for (int k = 0; k < 102; ++k) p.cycle();
   REQUIRE(p.core.phase() == node::NodePhase::kRunning);
@@ -149,7 +149,7 @@ TEST_CASE("pacer and lateness statistics", "[node]") {
   CHECK_THROWS(node::Pacer(0.0));
 }
 
-TEST_CASE("node in lockstep: a board that stops itself stops every joint; restart() brings them back", "[node]") {
+TEST_CASE("node in lockstep: a board that stops itself stops every joint, restart() brings them back", "[node]") {
   Pair p(true);
   for (int k = 0; k < 102; ++k) p.cycle();
   REQUIRE(p.core.phase() == node::NodePhase::kRunning);

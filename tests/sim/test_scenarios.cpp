@@ -111,7 +111,7 @@ TEST_CASE("an unknown scenario is an error that lists the known ones", "[scenari
                     Catch::Contains("unknown scenario 'nope' (known: stiffness-probe, human-interaction"));
 }
 
-TEST_CASE("node-silent over CAN: the boards stop the arm within 20 mm and 0.5 s; resumed commands move nothing",
+TEST_CASE("node-silent over CAN: the boards stop the arm within 20 mm and 0.5 s, resumed commands move nothing",
           "[scenario]") {
   const auto s = run("node-silent");
   INFO(s.dump());
@@ -139,7 +139,7 @@ TEST_CASE("joint-silent over CAN: the node notices within 3 cycles and stops eve
   }
 }
 
-TEST_CASE("joint-space impedance (9): (25) realizes the link-side joint stiffness; released, V falls and theta returns",
+TEST_CASE("joint-space impedance (9): (25) realizes the link-side joint stiffness, released, V falls and theta returns",
           "[scenario]") {
   auto robot = lwr7();
   auto& c = robot.config.controller;
@@ -171,7 +171,7 @@ TEST_CASE("joint-space impedance (9): (25) realizes the link-side joint stiffnes
   CHECK((loop.plant().state().theta - theta0).cwiseAbs().maxCoeff() < 1e-3);
 }
 
-TEST_CASE("faults: every injected fault ends in its expected outcome; the table has name, expected, measured, passed",
+TEST_CASE("faults: every injected fault ends in its expected outcome, the table has name, expected, measured, passed",
           "[scenario]") {
   const auto s = run("faults");
   INFO(s.dump(1));

@@ -8,6 +8,7 @@
 #include "flex/protocol/codec.hpp"
 #include "flex/protocol/crc.hpp"
 #include "flex/protocol/frame_record.hpp"
+#include "e2e_fault_model.hpp"
 
 namespace flex::target_tests {
 
@@ -128,6 +129,25 @@ void protocol_round_trip() {
   CHECK(!protocol::decode_frame_record_header(record, r));
 }
 
+// The E2E receiver's fault model (tests/support/e2e_fault_model.hpp): per alive counter, and the
+// command stream through a board's inbox (delivered exactly when accepted).
+void e2e_fault_model() {
+  for (const auto& c : e2e_cases::kCases) {
+    protocol::AliveCounter a(opaque(c.bits), 2, 2);
+    const bool classic = c.bits == 4;
+    protocol::JointInbox inbox(3, classic);
+    for (int k = 0; k < c.steps; ++k) {
+      const bool ok = a.check(opaque(c.step[k].counter)) == c.step[k].expected;
+      check(ok, c.fault, __LINE__);
+      protocol::CommandMsg m;
+      m.counter = c.step[k].counter;
+      const protocol::CanFrame f = classic ? protocol::encode_command_part(m, 1) : protocol::encode_command(m);
+      const bool delivered = inbox.receive(f).kind == protocol::JointInbox::Kind::kCommand;
+      check(delivered == (c.step[k].expected == protocol::DecodeStatus::kOk), c.fault, __LINE__);
+    }
+  }
+}
+
 }  // namespace
 
 int run_common_checks(Print print) {
@@ -137,6 +157,7 @@ int run_common_checks(Print print) {
   fixed_point();
   det_math();
   protocol_round_trip();
+  e2e_fault_model();
   return g_failed;
 }
 

@@ -99,7 +99,7 @@ TEST_CASE("candump -L lines: classic, FD, remote, 29-bit and error frames round 
   CHECK(dots.frame.data[3] == 0xEF);
 }
 
-TEST_CASE("a malformed line is an error naming the file and line; lenient reading skips and counts", "[trace]") {
+TEST_CASE("a malformed line is an error naming the file and line, lenient reading skips and counts", "[trace]") {
   for (const std::string bad : {"(1.0) can0", "1.000000 can0 123#00", "(1.000000) can0 12#00", "(1.000000) can0 800#00",
                                 "(1.000000) can0 123#0", "(1.000000) can0 123#GG", "(1.000000) can0 123#000000000000000000",
                                 "(1.000000) can0 123##1" "00112233445566778899", "(1.000000) can0 123##9AA", "(x.000000) can0 123#00",
@@ -151,7 +151,7 @@ TEST_CASE("decoding: accepted frames' signals in SI units, unknown identifiers a
   CHECK(!std::getline(rows, row));  // rejected and unknown frames have no row
 }
 
-TEST_CASE("replay into the node and into each board: bit-exact on a lockstep trace; a changed bit is named", "[trace]") {
+TEST_CASE("replay into the node and into each board: bit-exact on a lockstep trace, a changed bit is named", "[trace]") {
   auto log = lockstep_trace(300);
   const auto node = trace::replay_into_node(lwr7(), log, true);
   INFO(node.first_mismatch);
@@ -285,7 +285,7 @@ TEST_CASE("scope: a capture while enabled, uploaded once disabled, recomputed bi
   CHECK(rb.first_mismatch.rfind("tick 57:", 0) == 0);
 }
 
-TEST_CASE("scope: a capture armed for the safe stop starts there; a bad file is a clear error", "[scope]") {
+TEST_CASE("scope: a capture armed for the safe stop starts there, a bad file is a clear error", "[scope]") {
   Board b;
   protocol::HeartbeatMsg hb;
   b.tick({protocol::encode_node_heartbeat(hb), b.command(5.0), protocol::encode_control({0, protocol::ControlCommand::kEnable, 0})}, 5.0);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "flex/firmware/joint_app.hpp"
+#include "joint_bench.hpp"
 
 using namespace flex;
 using namespace flex::protocol;
@@ -13,69 +14,9 @@ using fw::JointApp;
 using fw::JointInputs;
 using fw::TorqueQ;
 
-namespace {
+using namespace joint_bench;
 
-struct Bench {
-  JointApp app;
-  std::uint8_t command_counter = 0, control_counter = 0, heartbeat_counter = 0, param_counter = 0;
-  std::vector<CanFrame> sent;  // everything the board emitted
-  fw::JointOutputs last;
-
-  explicit Bench(int joint = 2, bool classic = false, const fw::JointAppConfig& base = {}) {
-    fw::JointAppConfig c = base;
-    c.joint = joint;
-    c.classic = classic;
-    REQUIRE(JointApp::create(c, app));
-  }
-  void tick(std::vector<CanFrame> rx = {}, JointInputs in = {}) {
-    last = app.tick(rx.data(), static_cast<int>(rx.size()), in);
-    for (int i = 0; i < last.frame_count; ++i) sent.push_back(last.frames[i]);
-  }
-  CanFrame heartbeat(std::uint8_t major = kVersionMajor) {
-    HeartbeatMsg h;
-    h.version_major = major;
-    h.state = JointState::kReady;
-    h.counter = heartbeat_counter++;
-    return encode_node_heartbeat(h);
-  }
-  CanFrame control(ControlCommand c, std::uint8_t target = 0) { return encode_control({target, c, control_counter++}); }
-  CanFrame command(double u_Nm) {
-    CommandMsg m;
-    m.counter = command_counter++;
-    for (auto& u : m.u) u = TorqueWire::from_double(u_Nm);
-    return encode_command(m);
-  }
-  CanFrame param(TorqueLoopField f, ParamOp op, float value = 0.0f) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &value, 4);
-    return encode_param_write({static_cast<std::uint8_t>(f), op, bits, param_counter++}, 2);
-  }
-  void to_enabled() {
-    tick({heartbeat()});
-    REQUIRE(app.state() == JointState::kReady);
-    tick({command(0.0), control(ControlCommand::kEnable)});
-    REQUIRE(app.state() == JointState::kEnabled);
-  }
-  // The last acknowledgement the board sent.
-  ParamAckMsg last_ack() {
-    for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
-      ParamAckMsg a;
-      if (decode_param_ack(*it, 2, a) == DecodeStatus::kOk) return a;
-    }
-    FAIL("no ack");
-    return {};
-  }
-};
-
-JointInputs at_torque(double tau_Nm) {
-  JointInputs in;
-  in.tau_Nm = TorqueQ::from_double(tau_Nm);
-  return in;
-}
-
-}  // namespace
-
-TEST_CASE("joint app: boot waits for the node's heartbeat; another major version is a fault", "[joint-app]") {
+TEST_CASE("joint app: boot waits for the node's heartbeat, another major version is a fault", "[joint-app]") {
   Bench b;
   for (int i = 0; i < 10; ++i) b.tick();
   CHECK(b.app.state() == JointState::kBoot);
@@ -89,7 +30,7 @@ TEST_CASE("joint app: boot waits for the node's heartbeat; another major version
   CHECK(other.app.state() == JointState::kSafeStop);
 }
 
-TEST_CASE("joint app: ready keeps the motor off; enabled follows u through the torque loop", "[joint-app]") {
+TEST_CASE("joint app: ready keeps the motor off, enabled follows u through the torque loop", "[joint-app]") {
   Bench b;
   b.tick({b.heartbeat()});
   b.tick({b.command(12.0)});
@@ -105,7 +46,7 @@ TEST_CASE("joint app: ready keeps the motor off; enabled follows u through the t
   CHECK(b.last.brake);
 }
 
-TEST_CASE("joint app: the watchdog, fed only by valid commands, stops the joint; the fault latches", "[joint-app]") {
+TEST_CASE("joint app: the watchdog, fed only by valid commands, stops the joint, the fault latches", "[joint-app]") {
   Bench b;
   b.to_enabled();
   for (int i = 0; i < 300; ++i) b.tick(i % 3 == 0 ? std::vector<CanFrame>{b.command(5.0)} : std::vector<CanFrame>{}, at_torque(5.0));
@@ -304,7 +245,7 @@ TEST_CASE("joint app: parameter sets are staged, validated whole and applied at 
   CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNotWhileEnabled));
 }
 
-TEST_CASE("joint app: every rule of a parameter set over CAN is checked; a refused set leaves the loop as it was",
+TEST_CASE("joint app: every rule of a parameter set over CAN is checked, a refused set leaves the loop as it was",
           "[joint-app]") {
   struct Rule {
     TorqueLoopField field;

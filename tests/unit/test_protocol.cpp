@@ -220,18 +220,25 @@ TEST_CASE("protocol: decoding refuses and changes nothing", "[protocol]") {
   }
 }
 
-TEST_CASE("protocol: alive counters refuse repeats and gaps beyond the allowed, then resynchronize", "[protocol]") {
-  AliveCounter a(8, 2);
+TEST_CASE("protocol: alive counters refuse repeats, stale frames and jumps, a jump resynchronizes only after sync_frames in order",
+          "[protocol]") {
+  AliveCounter a(8, 2, 2);
   CHECK(a.check(250) == DecodeStatus::kOk);  // first: synchronizes
   CHECK(a.check(251) == DecodeStatus::kOk);
   CHECK(a.check(251) == DecodeStatus::kCounterRepeated);
   CHECK(a.check(254) == DecodeStatus::kOk);  // two lost: allowed
+  CHECK(a.check(253) == DecodeStatus::kCounterStale);  // behind the last accepted
   CHECK(a.check(2) == DecodeStatus::kCounterSkipped);  // 255, 0, 1 lost: three
-  CHECK(a.check(3) == DecodeStatus::kOk);  // resynchronized on 2
-  AliveCounter c4(4, 0);
+  CHECK(a.check(3) == DecodeStatus::kCounterResync);   // one in order after the jump: not yet
+  CHECK(a.check(4) == DecodeStatus::kOk);              // the second: trusted again
+  CHECK(a.check(5) == DecodeStatus::kOk);
+  a.reset();
+  CHECK(a.check(100) == DecodeStatus::kOk);  // after a reset the first frame synchronizes again
+  AliveCounter c4(4, 0, 1);
   CHECK(c4.check(15) == DecodeStatus::kOk);
   CHECK(c4.check(0) == DecodeStatus::kOk);  // wraps at 16
   CHECK(c4.check(2) == DecodeStatus::kCounterSkipped);
+  CHECK(c4.check(3) == DecodeStatus::kOk);  // sync_frames 1: the first in order after the jump
 }
 
 TEST_CASE("protocol: the inboxes accept what is theirs, count every refusal", "[protocol]") {
@@ -245,6 +252,7 @@ TEST_CASE("protocol: the inboxes accept what is theirs, count every refusal", "[
   CHECK(joint.receive(encode_param_write({1, ParamOp::kStage, 0, 1}, 4)).kind == JointInbox::Kind::kNone);  // joint 4's
   CHECK(joint.counts().total_rejected() == 1);
   CHECK(joint.receive(encode_control({5, ControlCommand::kEnable, 1})).kind == JointInbox::Kind::kNone);  // joint 5's
+  CHECK(joint.counts().total_rejected() == 1);  // checked on the control stream, not refused
   CHECK(joint.receive(encode_control({0, ControlCommand::kEnable, 2})).kind == JointInbox::Kind::kControl);  // everyone's
 
   JointInbox classic(7, true);

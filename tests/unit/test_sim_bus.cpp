@@ -1,5 +1,7 @@
 // The simulated CAN bus: arbitration by identifier, wire time, delivery, loss and corruption.
+#include <algorithm>
 #include <catch2/catch.hpp>
+#include <vector>
 
 #include "flex/hal/can_port.hpp"
 #include "flex/hal/sim/sim_bus.hpp"
@@ -70,7 +72,7 @@ TEST_CASE("sim bus: classic rates and formats", "[bus]") {
   CHECK(bus.stats().dropped_tx_full == 1);
 }
 
-TEST_CASE("sim bus: loss and corruption as configured, reproducibly; E2E catches the corruption", "[bus]") {
+TEST_CASE("sim bus: loss and corruption as configured, reproducibly, E2E catches the corruption", "[bus]") {
   SimBusConfig c;
   c.loss_probability = 0.1;
   c.corruption_probability = 0.1;
@@ -100,4 +102,40 @@ TEST_CASE("sim bus: loss and corruption as configured, reproducibly; E2E catches
   CHECK(static_cast<std::uint64_t>(bad_crc) == corrupted);  // every flipped bit is caught
   CHECK(static_cast<std::uint64_t>(accepted) == 2000 - lost - corrupted);
   CHECK(run(c) == run(c));  // same seed, same run
+}
+
+TEST_CASE("sim bus: the fault monitor reports every lost and every corrupted frame, as the stations get it", "[bus]") {
+  SimBusConfig c;
+  c.loss_probability = 0.2;
+  c.corruption_probability = 0.2;
+  SimBus bus(c, 2);
+  std::uint64_t lost = 0, corrupted = 0, corrupted_seen = 0;
+  std::vector<CanFrame> corrupted_frames;
+  bus.set_fault_monitor([&](const CanFrame& f, SimBus::Fault fault, double end_s) {
+    CHECK(end_s > 0.0);
+    if (fault == SimBus::Fault::kLost) {
+      ++lost;
+    } else {
+      ++corrupted;
+      corrupted_frames.push_back(f);
+    }
+  });
+  flex::protocol::StateMsg s;
+  for (int k = 0; k < 500; ++k) {
+    s.counter = static_cast<std::uint8_t>(k);
+    bus.send(0, flex::protocol::encode_state(s, 1), k * 1e-3);
+    bus.run_until(k * 1e-3 + 5e-4);
+    CanFrame got[4];
+    const int n = bus.receive(1, k * 1e-3 + 5e-4, got, 4);
+    for (int i = 0; i < n; ++i) {
+      for (const CanFrame& f : corrupted_frames) {
+        corrupted_seen += f.len == got[i].len && std::equal(f.data, f.data + f.len, got[i].data);
+      }
+    }
+  }
+  CHECK(lost == bus.stats().lost);
+  CHECK(corrupted == bus.stats().corrupted);
+  CHECK(lost > 0);
+  CHECK(corrupted > 0);
+  CHECK(corrupted_seen == corrupted);  // the monitor has the frame as the receiver got it
 }

@@ -63,7 +63,7 @@ TEST_CASE("stiffness transition: s moves at most max_rate_per_s, a full tank pay
   CHECK(t.tank_J() == Approx(10.0 - 0.05).epsilon(1e-9));
 }
 
-TEST_CASE("stiffness transition: an empty tank holds a stiffening in static contact; a softening refills it", "[unit][control]") {
+TEST_CASE("stiffness transition: an empty tank holds a stiffening in static contact, a softening refills it", "[unit][control]") {
   Setup su;
   const auto& m = su.m;
   auto& p = su.p;

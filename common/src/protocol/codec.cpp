@@ -282,18 +282,34 @@ DecodeStatus AliveCounter::check(std::uint32_t counter) {
   counter %= modulus_;
   if (!synced_) {
     synced_ = true;
+    resyncing_ = false;
     last_ = counter;
     return DecodeStatus::kOk;
   }
-  const std::uint32_t delta = (counter + modulus_ - last_) % modulus_;
+  const std::uint32_t delta = distance(last_, counter);
   if (delta == 0) return DecodeStatus::kCounterRepeated;
-  last_ = counter;
-  return delta > max_gap_ + 1 ? DecodeStatus::kCounterSkipped : DecodeStatus::kOk;
+  if (in_window(delta)) {  // the accepted stream goes on (a candidate, if any, was an intruder)
+    last_ = counter;
+    resyncing_ = false;
+    return DecodeStatus::kOk;
+  }
+  if (resyncing_ && in_window(distance(candidate_, counter))) {
+    candidate_ = counter;
+    if (++run_ < sync_frames_) return DecodeStatus::kCounterResync;
+    last_ = counter;  // sync_frames in order after the jump: the stream is trusted again
+    resyncing_ = false;
+    return DecodeStatus::kOk;
+  }
+  if (delta >= modulus_ - modulus_ / 4) return DecodeStatus::kCounterStale;  // history: never resynchronizes
+  resyncing_ = true;  // a jump (or a second one): a new candidate, counted from here
+  candidate_ = counter;
+  run_ = 0;
+  return DecodeStatus::kCounterSkipped;
 }
 
-JointInbox::JointInbox(int joint, bool classic, int max_gap)
-    : joint_(joint), classic_(classic), command_(classic ? 4 : 8, max_gap), control_(8, max_gap),
-      param_(8, max_gap), heartbeat_(8, max_gap), scope_(8, max_gap) {}
+JointInbox::JointInbox(int joint, bool classic, int max_gap, int sync_frames)
+    : joint_(joint), classic_(classic), command_(classic ? 4 : 8, max_gap, sync_frames), control_(8, max_gap, sync_frames),
+      param_(8, max_gap, sync_frames), heartbeat_(8, max_gap, sync_frames), scope_(8, max_gap, sync_frames) {}
 
 void JointInbox::reset_counters() {
   command_.reset();
@@ -321,7 +337,6 @@ JointInbox::Message JointInbox::receive(const CanFrame& f) {
     m.kind = Kind::kCommand;
   } else if (f.id == kControlLayout.base_id) {
     s = decode_control(f, m.control);
-    if (s == DecodeStatus::kOk && m.control.target != 0 && m.control.target != joint_) return {};  // for another joint
     alive = &control_;
     counter = m.control.counter;
     m.kind = Kind::kControl;
@@ -346,14 +361,14 @@ JointInbox::Message JointInbox::receive(const CanFrame& f) {
   if (s == DecodeStatus::kOk) s = alive->check(counter);
   counts_.add(s);
   if (s != DecodeStatus::kOk) return {};
+  if (m.kind == Kind::kControl && m.control.target != 0 && m.control.target != joint_) return {};  // checked, for another joint
   return m;
 }
 
-NodeInbox::NodeInbox(int joints, bool classic, int max_gap) : joints_(joints), classic_(classic) {
+NodeInbox::NodeInbox(int joints, bool classic, int max_gap, int sync_frames) : joints_(joints), classic_(classic) {
   // Scope uploads may be cut (a retry starts over): their counters tolerate any gap.
-  for (auto& st : streams_) st = Stream{AliveCounter(8, max_gap), AliveCounter(8, max_gap), AliveCounter(8, max_gap),
-                                        AliveCounter(8, max_gap), AliveCounter(8, max_gap), AliveCounter(8, 255),
-                                        AliveCounter(8, 255), StateMsg{}, false};
+  const AliveCounter cyclic(8, max_gap, sync_frames), upload(8, 255, sync_frames);
+  for (auto& st : streams_) st = Stream{cyclic, cyclic, cyclic, cyclic, cyclic, upload, upload, StateMsg{}, false};
 }
 
 void NodeInbox::reset_counters() {

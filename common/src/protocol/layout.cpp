@@ -60,6 +60,8 @@ const char* describe(DecodeStatus s) {
     case DecodeStatus::kNotFinite: return "value not finite";
     case DecodeStatus::kCounterRepeated: return "alive counter repeated";
     case DecodeStatus::kCounterSkipped: return "alive counter skipped beyond the allowed gap";
+    case DecodeStatus::kCounterStale: return "alive counter behind the last accepted (delayed, out of order or replayed)";
+    case DecodeStatus::kCounterResync: return "alive counter resynchronizing after a jump";
     case DecodeStatus::kCount: break;
   }
   return "unknown status";

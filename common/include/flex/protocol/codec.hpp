@@ -110,19 +110,40 @@ DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg&
 DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m);
 DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m);
 
-// The alive counter of one stream: a repeated counter is rejected (and changes nothing); a jump
-// of more than max_gap (frames lost in between) is rejected and re-synchronizes on it, so that
-// the next in-order frame is accepted again; the first frame after reset synchronizes.
+// The alive counter of one stream, after the AUTOSAR E2E profiles' counter check and state
+// machine (E2E Profile 1/2 "SyncCounter", E2E_SM). With delta = counter - last accepted (mod 2^bits):
+//   first frame (after construction or reset)   accepted: it synchronizes (INITIAL)
+//   delta = 0                                    kCounterRepeated
+//   1 <= delta <= max_gap + 1                    accepted (up to max_gap frames lost), also while
+//                                                resynchronizing: the accepted stream resumed
+//   behind: delta within the last quarter of     kCounterStale, nothing changes: a delayed,
+//     the range (64 frames of 8-bit history)     out-of-order or replayed frame never feeds anyone
+//   anything else: a jump                        kCounterSkipped; the jump starts a candidate
+//                                                stream that is accepted only once sync_frames
+//                                                further frames arrived in order (each within
+//                                                max_gap + 1 of the one before, kCounterResync
+//                                                until then): the sync_frames-th is the first accepted
+// A frame is refused unless check() returns kOk. The history window keeps a restarted sender
+// live: a stream that restarts further behind than the window is a jump, and one closer behind
+// catches up within the window. An 8-bit counter cannot tell a replay of frames older than the
+// window from a restarted sender: such a burst longer than sync_frames is accepted (the limit of
+// any short alive counter; AUTOSAR's profiles share it).
 class AliveCounter {
  public:
-  constexpr AliveCounter(int bits = 8, int max_gap = 2) : modulus_(1u << bits), max_gap_(static_cast<std::uint32_t>(max_gap)) {}
+  constexpr AliveCounter(int bits = 8, int max_gap = 2, int sync_frames = 2)
+      : modulus_(1u << bits), max_gap_(static_cast<std::uint32_t>(max_gap)), sync_frames_(static_cast<std::uint32_t>(sync_frames)) {}
   DecodeStatus check(std::uint32_t counter);
-  void reset() { synced_ = false; }
+  void reset() {
+    synced_ = false;
+    resyncing_ = false;
+  }
 
  private:
-  std::uint32_t modulus_, max_gap_;
-  std::uint32_t last_ = 0;
-  bool synced_ = false;
+  std::uint32_t distance(std::uint32_t from, std::uint32_t to) const { return (to + modulus_ - from) % modulus_; }
+  bool in_window(std::uint32_t delta) const { return delta >= 1 && delta <= max_gap_ + 1; }
+  std::uint32_t modulus_, max_gap_, sync_frames_;
+  std::uint32_t last_ = 0, candidate_ = 0, run_ = 0;
+  bool synced_ = false, resyncing_ = false;
 };
 
 // Every rejection by reason, and the accepted frames.
@@ -144,8 +165,11 @@ struct FrameCounts {
 };
 
 // What one joint board accepts: the command (FD, or its classic group), control frames for it or
-// for all, its parameter writes, the node's heartbeat. Frames for others are ignored (not
-// counted: on a bus every board sees every frame).
+// for all, its parameter writes, the node's heartbeat. Each stream checks its own alive counter
+// on every frame of it, whatever the frame's target: the control stream is one stream for every
+// joint, so a control frame for another joint is checked and counted, then not delivered. Frames
+// of streams this board does not follow are ignored (not counted: on a bus every board sees
+// every frame).
 class JointInbox {
  public:
   enum class Kind : std::uint8_t { kNone, kCommand, kControl, kParamWrite, kNodeHeartbeat, kScopeRequest };
@@ -157,8 +181,9 @@ class JointInbox {
     HeartbeatMsg heartbeat;
     ScopeRequestMsg scope;
   };
-  // max_gap: how many lost frames in a row a stream tolerates before the counter check rejects.
-  JointInbox(int joint, bool classic, int max_gap = 2);
+  // max_gap: how many lost frames in a row a stream tolerates before the counter check rejects;
+  // sync_frames: in-order frames after a jump before the stream is accepted again (AliveCounter).
+  JointInbox(int joint, bool classic, int max_gap = 2, int sync_frames = 2);
   // Kind::kNone if the frame is not for this joint or was rejected (see counts()).
   Message receive(const CanFrame& f);
   const FrameCounts& counts() const { return counts_; }
@@ -186,7 +211,7 @@ class NodeInbox {
     ScopeStatusMsg scope_status;
     ScopeDataMsg scope_data;
   };
-  NodeInbox(int joints, bool classic, int max_gap = 2);
+  NodeInbox(int joints, bool classic, int max_gap = 2, int sync_frames = 2);
   // A classic state is reported once both halves of the same counter arrived.
   Message receive(const CanFrame& f);
   const FrameCounts& counts() const { return counts_; }

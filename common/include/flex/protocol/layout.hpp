@@ -61,7 +61,9 @@ enum class DecodeStatus : std::uint8_t {
   kOutOfRange,     // a signal outside its accepted raw range (unknown enum value, ...)
   kNotFinite,      // a floating-point value that is NaN or infinite
   kCounterRepeated,
-  kCounterSkipped,  // more frames missing than the allowed gap
+  kCounterSkipped,  // more frames missing than the allowed gap (a jump: the stream must resynchronize)
+  kCounterStale,    // behind the last accepted counter: delayed, out of order or replayed
+  kCounterResync,   // in order after a jump, but not yet the consecutive frames a resynchronization needs
   kCount
 };
 

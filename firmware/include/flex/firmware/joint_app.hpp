@@ -21,7 +21,9 @@
 //             with local motor damping until the brake has engaged, then the motor is off -> fault
 //             (holding the measured torque rather than the last u leaves no imbalance for the
 //             brake to lock in)
-//   fault     motor off, brake on; commands ignored; only a reset (control frame) -> ready
+//   fault     motor off, brake on; commands ignored (from the safe stop on: the stop forgets the
+//             last u, so after the reset only a new command moves the joint); only a reset
+//             (control frame) -> ready, every stream's alive counter resynchronizing
 // A stop control frame (the node lost a joint or its law failed) is a safe stop from ready or
 // enabled, fault kNodeRequest.
 //
@@ -57,6 +59,7 @@ struct JointAppConfig {
   std::uint32_t heartbeat_ticks = 300;      // 100 ms
   std::uint32_t state_phase_ticks = 0;      // the state goes out when ticks % state_period_ticks == this
   std::int32_t max_counter_gap = 2;         // frames a stream may lose in a row
+  std::int32_t counter_sync_frames = 2;     // in-order frames after a counter jump before a stream is trusted again
   TorqueQ torque_limit_Nm = TorqueQ::from_raw(176 << 21);               // |u| clamp
   TorqueQ torque_step_limit_Nm = TorqueQ::from_raw(33 << 21);           // |u[k] - u[k-1]| per tick
   DampingQ safe_stop_damping_Nms_per_rad = DampingQ::from_raw(20 << 21);  // local damping in safe stop

@@ -1,0 +1,490 @@
+// The joint board's safety branches, each pinned to its exact value or tick: the watchdog's
+// deadline, the safe stop's hold (the measured torque, with local damping) and the brake's engage
+// time, both signs of every limit and check, every transition of the state table (allowed and
+// refused), parameter writes outside ready, the counters' resynchronization at a reset, and the
+// board's heartbeat schedule. tests/unit/test_joint_app.cpp has the behaviour around them.
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <vector>
+
+#include "flex/firmware/joint_app.hpp"
+#include "joint_bench.hpp"
+
+using namespace joint_bench;
+
+namespace {
+
+const fw::JointAppConfig kDefaults{};
+
+// The torque loop of a board with `p`, one step from a fresh estimator: tau' = 0, as on a board
+// whose measured torque has been constant since its loop started.
+TorqueQ loop_output(const TorqueLoopParams& p, TorqueQ u, TorqueQ tau) {
+  fw::TorqueLoopCoefficients c;
+  REQUIRE(fw::design_torque_loop(p, c).ok());
+  fw::TorqueLoop loop(c);
+  return loop.step(u, tau).tau_m_Nm;
+}
+
+int emergencies(const Bench& b) {
+  int n = 0;
+  for (const auto& f : b.sent) {
+    EmergencyMsg e;
+    n += decode_emergency(f, 2, e) == DecodeStatus::kOk ? 1 : 0;
+  }
+  return n;
+}
+
+// Enabled at a measured torque (bumpless: u starts there), the loop's estimator started at it.
+void enable_at(Bench& b, const JointInputs& in) {
+  b.tick({b.heartbeat()}, in);
+  b.tick({b.command(in.tau_Nm.to_double()), b.control(ControlCommand::kEnable)}, in);
+  REQUIRE(b.app.state() == JointState::kEnabled);
+}
+
+}  // namespace
+
+TEST_CASE("joint safety: the watchdog trips at exactly watchdog_ticks + 1 after the last valid command", "[joint-app]") {
+  Bench b;
+  b.to_enabled();
+  b.tick({b.command(0.0)});
+  const std::uint32_t last = b.app.now_ticks();
+  for (std::uint32_t k = 1; k <= kDefaults.watchdog_ticks; ++k) {
+    b.tick();
+    INFO("tick " << k << " after the last command");
+    REQUIRE(b.app.state() == JointState::kEnabled);
+  }
+  b.tick();
+  CHECK(b.app.now_ticks() == last + kDefaults.watchdog_ticks + 1);
+  CHECK(b.app.state() == JointState::kSafeStop);
+  CHECK(b.app.fault() == FaultCode::kCommandTimeout);
+  CHECK(emergencies(b) == 1);
+}
+
+TEST_CASE("joint safety: the safe stop holds the measured tau (not the last u) with local damping until the brake engages",
+          "[joint-app]") {
+  Bench b;
+  JointInputs in = at_torque(12.0);
+  in.theta_dot = ThetaDotWire::from_double(0.5);  // the motor still moving: the damping acts
+  enable_at(b, in);
+  for (int k = 0; k < 10; ++k) b.tick({b.command(5.0)}, in);  // u = 5 Nm != tau = 12 Nm
+  REQUIRE(b.app.command_Nm() == TorqueQ::from_double(5.0));
+  b.tick({b.control(ControlCommand::kStop)}, in);
+  REQUIRE(b.app.state() == JointState::kSafeStop);
+  CHECK(b.app.fault() == FaultCode::kNodeRequest);
+  const std::uint32_t since = b.app.now_ticks();
+  const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(kDefaults.safe_stop_damping_Nms_per_rad, in.theta_dot);
+  const TorqueQ expected = loop_output(b.app.params(), in.tau_Nm - damping, in.tau_Nm);
+  // a = 5, u = 12 - 20 x 0.5 = 2 Nm: tau_m = 5 (2 - 12) + 12 = -38 Nm.
+  CHECK(expected.to_double() == Approx(-38.0).margin(1e-4));
+  CHECK(expected != loop_output(b.app.params(), TorqueQ::from_double(5.0) - damping, in.tau_Nm));  // not the last u
+  CHECK(expected != loop_output(b.app.params(), in.tau_Nm, in.tau_Nm));                           // not undamped
+  CHECK(b.last.motor_torque_Nm == expected);
+  CHECK(b.last.brake);
+  CHECK(b.app.command_Nm() == in.tau_Nm);
+  for (std::uint32_t k = 1; k < kDefaults.brake_engage_ticks; ++k) {
+    b.tick({b.command(50.0)}, in);  // commands in a safe stop change nothing
+    INFO("tick " << k << " of the safe stop");
+    REQUIRE(b.app.state() == JointState::kSafeStop);
+    REQUIRE(b.last.motor_torque_Nm == expected);
+    REQUIRE(b.last.brake);
+  }
+  b.tick({}, in);
+  CHECK(b.app.now_ticks() == since + kDefaults.brake_engage_ticks);
+  CHECK(b.app.state() == JointState::kFault);
+  CHECK(b.last.motor_torque_Nm.raw() == 0);
+  CHECK(b.last.brake);
+}
+
+TEST_CASE("joint safety: a stop forgets the node's last u: after the reset only a new command moves the joint", "[joint-app]") {
+  Bench b;
+  const JointInputs in = at_torque(20.0);
+  enable_at(b, in);
+  for (int k = 0; k < 5; ++k) b.tick({b.command(30.0)}, in);
+  REQUIRE(b.app.command_Nm() == TorqueQ::from_double(30.0));
+  b.tick({b.control(ControlCommand::kStop)}, in);
+  for (std::uint32_t k = 0; k < kDefaults.brake_engage_ticks; ++k) b.tick({b.command(50.0)}, in);
+  REQUIRE(b.app.state() == JointState::kFault);
+  for (int k = 0; k < 5; ++k) b.tick({b.command(50.0)}, in);  // ignored in fault too
+  b.tick({b.control(ControlCommand::kReset)}, in);
+  REQUIRE(b.app.state() == JointState::kReady);
+  b.tick({b.control(ControlCommand::kEnable)}, in);  // no command since the reset
+  REQUIRE(b.app.state() == JointState::kEnabled);
+  CHECK(b.app.command_Nm().raw() == 0);  // from the held 20 Nm one step (33 Nm) toward 0, not toward 30 or 50
+  b.tick({b.command(7.0)}, in);
+  CHECK(b.app.command_Nm() == TorqueQ::from_double(7.0));
+}
+
+namespace {
+
+enum class Event { kHeartbeat, kOtherVersion, kEnable, kDisable, kStop, kReset, kCommand };
+
+const char* name(Event e) {
+  switch (e) {
+    case Event::kHeartbeat: return "heartbeat";
+    case Event::kOtherVersion: return "heartbeat of another major version";
+    case Event::kEnable: return "enable";
+    case Event::kDisable: return "disable";
+    case Event::kStop: return "stop";
+    case Event::kReset: return "reset";
+    case Event::kCommand: return "command";
+  }
+  return "?";
+}
+
+void reach(Bench& b, JointState s) {
+  if (s == JointState::kBoot) return;
+  if (s == JointState::kReady) {
+    b.tick({b.heartbeat()});
+    return;
+  }
+  b.to_enabled();
+  if (s == JointState::kEnabled) return;
+  b.tick({b.control(ControlCommand::kStop)});
+  if (s == JointState::kSafeStop) return;
+  for (std::uint32_t k = 0; k < kDefaults.brake_engage_ticks; ++k) b.tick();
+}
+
+CanFrame frame(Bench& b, Event e) {
+  switch (e) {
+    case Event::kHeartbeat: return b.heartbeat();
+    case Event::kOtherVersion: return b.heartbeat(kVersionMajor + 1);
+    case Event::kEnable: return b.control(ControlCommand::kEnable);
+    case Event::kDisable: return b.control(ControlCommand::kDisable);
+    case Event::kStop: return b.control(ControlCommand::kStop);
+    case Event::kReset: return b.control(ControlCommand::kReset);
+    case Event::kCommand: return b.command(1.0);
+  }
+  return {};
+}
+
+}  // namespace
+
+TEST_CASE("joint safety: every transition of the state table, allowed and refused", "[joint-app]") {
+  using S = JointState;
+  using F = FaultCode;
+  struct Row {
+    S from;
+    Event event;
+    S to;
+    F fault;
+  };
+  const Row table[] = {
+      {S::kBoot, Event::kHeartbeat, S::kReady, F::kNone},
+      {S::kBoot, Event::kOtherVersion, S::kSafeStop, F::kVersionMismatch},
+      {S::kBoot, Event::kEnable, S::kBoot, F::kNone},
+      {S::kBoot, Event::kDisable, S::kBoot, F::kNone},
+      {S::kBoot, Event::kStop, S::kBoot, F::kNone},
+      {S::kBoot, Event::kReset, S::kBoot, F::kNone},
+      {S::kBoot, Event::kCommand, S::kBoot, F::kNone},
+      {S::kReady, Event::kHeartbeat, S::kReady, F::kNone},
+      {S::kReady, Event::kOtherVersion, S::kSafeStop, F::kVersionMismatch},
+      {S::kReady, Event::kEnable, S::kEnabled, F::kNone},
+      {S::kReady, Event::kDisable, S::kReady, F::kNone},
+      {S::kReady, Event::kStop, S::kSafeStop, F::kNodeRequest},
+      {S::kReady, Event::kReset, S::kReady, F::kNone},
+      {S::kReady, Event::kCommand, S::kReady, F::kNone},
+      {S::kEnabled, Event::kHeartbeat, S::kEnabled, F::kNone},
+      {S::kEnabled, Event::kOtherVersion, S::kSafeStop, F::kVersionMismatch},
+      {S::kEnabled, Event::kEnable, S::kEnabled, F::kNone},
+      {S::kEnabled, Event::kDisable, S::kReady, F::kNone},
+      {S::kEnabled, Event::kStop, S::kSafeStop, F::kNodeRequest},
+      {S::kEnabled, Event::kReset, S::kEnabled, F::kNone},
+      {S::kEnabled, Event::kCommand, S::kEnabled, F::kNone},
+      {S::kSafeStop, Event::kHeartbeat, S::kSafeStop, F::kNodeRequest},
+      {S::kSafeStop, Event::kOtherVersion, S::kSafeStop, F::kNodeRequest},
+      {S::kSafeStop, Event::kEnable, S::kSafeStop, F::kNodeRequest},
+      {S::kSafeStop, Event::kDisable, S::kSafeStop, F::kNodeRequest},
+      {S::kSafeStop, Event::kStop, S::kSafeStop, F::kNodeRequest},
+      {S::kSafeStop, Event::kReset, S::kSafeStop, F::kNodeRequest},
+      {S::kSafeStop, Event::kCommand, S::kSafeStop, F::kNodeRequest},
+      {S::kFault, Event::kHeartbeat, S::kFault, F::kNodeRequest},
+      {S::kFault, Event::kOtherVersion, S::kFault, F::kNodeRequest},
+      {S::kFault, Event::kEnable, S::kFault, F::kNodeRequest},
+      {S::kFault, Event::kDisable, S::kFault, F::kNodeRequest},
+      {S::kFault, Event::kStop, S::kFault, F::kNodeRequest},
+      {S::kFault, Event::kReset, S::kReady, F::kNone},
+      {S::kFault, Event::kCommand, S::kFault, F::kNodeRequest},
+  };
+  for (const Row& r : table) {
+    INFO("from state " << static_cast<int>(r.from) << " on " << name(r.event));
+    Bench b;
+    reach(b, r.from);
+    REQUIRE(b.app.state() == r.from);
+    const int before = emergencies(b);
+    b.tick({frame(b, r.event)});
+    CHECK(b.app.state() == r.to);
+    CHECK(b.app.fault() == r.fault);
+    // One emergency frame exactly when the event started a safe stop.
+    CHECK(emergencies(b) - before == (r.to == S::kSafeStop && r.from != S::kSafeStop ? 1 : 0));
+    // The outputs of the state it is in: the motor runs only when enabled, the brake is off only then.
+    CHECK(b.last.brake == (r.to != S::kEnabled));
+    if (r.to == S::kBoot || r.to == S::kReady || r.to == S::kFault) CHECK(b.last.motor_torque_Nm.raw() == 0);
+  }
+}
+
+TEST_CASE("joint safety: u is clamped at +-torque_limit and each step is at most torque_step_limit, up and down", "[joint-app]") {
+  Bench b;
+  b.to_enabled();
+  const auto raw = [](int nm) { return static_cast<std::int32_t>(nm) * (1 << 21); };
+  REQUIRE(kDefaults.torque_step_limit_Nm.raw() == raw(33));
+  REQUIRE(kDefaults.torque_limit_Nm.raw() == raw(176));
+  const int up[] = {33, 66, 99, 100, 100};
+  for (const int u : up) {
+    b.tick({b.command(100.0)});
+    CHECK(b.app.command_Nm().raw() == raw(u));
+  }
+  const int down[] = {67, 34, 1, -32, -65, -98, -100, -100};
+  for (const int u : down) {
+    b.tick({b.command(-100.0)});
+    CHECK(b.app.command_Nm().raw() == raw(u));
+  }
+  for (int k = 0; k < 10; ++k) b.tick({b.command(-500.0)});
+  CHECK(b.app.command_Nm().raw() == -raw(176));
+  for (int k = 0; k < 15; ++k) b.tick({b.command(500.0)});
+  CHECK(b.app.command_Nm().raw() == raw(176));
+}
+
+namespace {
+
+// Ticks with `in` and a command equal to its torque each tick; the fault of the stop, or kNone.
+FaultCode run_checks(const fw::JointAppConfig& config, const JointInputs& enable, const JointInputs& in, int ticks) {
+  Bench b(2, false, config);
+  enable_at(b, enable);
+  for (int k = 0; k < ticks && b.app.state() == JointState::kEnabled; ++k) b.tick({b.command(in.tau_Nm.to_double())}, in);
+  return b.app.state() == JointState::kEnabled ? FaultCode::kNone : b.app.fault();
+}
+
+constexpr int kTicks = 4 * static_cast<int>(fw::JointApp::kCheckTicks);
+
+}  // namespace
+
+TEST_CASE("joint safety: over-speed on both signs, at the limit not a fault, one count past it a stop", "[joint-app]") {
+  const std::int32_t limit = kDefaults.speed_limit_rad_per_s.raw();
+  for (const int sign : {1, -1}) {
+    INFO("sign " << sign);
+    JointInputs at, past;
+    at.theta_dot = ThetaDotWire::from_raw(sign * limit);
+    past.theta_dot = ThetaDotWire::from_raw(sign * (limit + 1));
+    CHECK(run_checks(kDefaults, JointInputs{}, at, kTicks) == FaultCode::kNone);
+    CHECK(run_checks(kDefaults, JointInputs{}, past, kTicks) == FaultCode::kOverSpeed);
+  }
+}
+
+TEST_CASE("joint safety: the torque sensor at either rail is a stop, one count inside is not", "[joint-app]") {
+  fw::JointAppConfig c;
+  c.torque_sensor_limit_Nm = TorqueQ::from_double(80.0);
+  const std::int32_t limit = c.torque_sensor_limit_Nm.raw();
+  for (const int sign : {1, -1}) {
+    INFO("sign " << sign);
+    JointInputs inside, rail;
+    inside.tau_Nm = TorqueQ::from_raw(sign * (limit - 1));
+    rail.tau_Nm = TorqueQ::from_raw(sign * limit);
+    CHECK(run_checks(c, inside, inside, kTicks) == FaultCode::kNone);
+    CHECK(run_checks(c, inside, rail, kTicks) == FaultCode::kTorqueSensor);
+  }
+}
+
+TEST_CASE("joint safety: an encoder jump either way is a stop, a step of exactly the window's limit is not", "[joint-app]") {
+  fw::JointAppConfig c;
+  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
+  const std::int32_t window = c.encoder_step_limit_rad.raw() * static_cast<std::int32_t>(fw::JointApp::kCheckTicks);
+  for (const int sign : {1, -1}) {
+    INFO("sign " << sign);
+    JointInputs at, past;
+    at.theta = ThetaWire::from_raw(sign * window);
+    past.theta = ThetaWire::from_raw(sign * (window + 1));
+    CHECK(run_checks(c, JointInputs{}, at, kTicks) == FaultCode::kNone);
+    CHECK(run_checks(c, JointInputs{}, past, kTicks) == FaultCode::kEncoder);
+  }
+}
+
+TEST_CASE("joint safety: parameter writes are refused in a safe stop and in fault, and nothing is staged", "[joint-app]") {
+  Bench b;
+  reach(b, JointState::kSafeStop);
+  b.tick({b.param(TorqueLoopField::kStiffness, ParamOp::kStage, 20000.0f)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNotWhileEnabled));
+  for (std::uint32_t k = 0; k < kDefaults.brake_engage_ticks; ++k) b.tick();
+  REQUIRE(b.app.state() == JointState::kFault);
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kStage, 1.0f)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNotWhileEnabled));
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kCommit)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNotWhileEnabled));
+  b.tick({b.control(ControlCommand::kReset)});
+  REQUIRE(b.app.state() == JointState::kReady);
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kCommit)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNothingStaged));
+  CHECK(b.app.params().stiffness_Nm_per_rad == TorqueLoopParams{}.stiffness_Nm_per_rad);
+}
+
+TEST_CASE("joint safety: a commit the torque loop accepts but the motor residual cannot hold is refused by name", "[joint-app]") {
+  Bench b;
+  b.tick({b.heartbeat()});
+  // B = 100 kgm^2, B_theta = 2: a = 50 is inside the loop's range, but K_O B = 5000 Nms/rad
+  // exceeds the residual's Q12.19 gain (4096).
+  TorqueLoopParams wanted = b.app.params();
+  wanted.motor_inertia_kgm2 = 100.0;
+  wanted.desired_motor_inertia_kgm2 = 2.0;
+  fw::TorqueLoopCoefficients c;
+  REQUIRE(fw::design_torque_loop(wanted, c).ok());
+  const auto before = b.app.params();
+  b.tick({b.param(TorqueLoopField::kMotorInertia, ParamOp::kStage, 100.0f)});
+  b.tick({b.param(TorqueLoopField::kDesiredMotorInertia, ParamOp::kStage, 2.0f)});
+  b.tick({b.param(TorqueLoopField::kMotorInertia, ParamOp::kCommit)});
+  CHECK(b.last_ack().status ==
+        static_cast<std::uint8_t>(static_cast<int>(AckStatus::kInvalidBase) + static_cast<int>(ParamStatus::kResidualGainOutOfRange)));
+  const auto after = b.app.params();
+  CHECK(std::memcmp(&before, &after, sizeof before) == 0);
+}
+
+TEST_CASE("joint safety: a reset resynchronizes every stream: a restarted node's counters are accepted at once", "[joint-app]") {
+  Bench b;
+  reach(b, JointState::kFault);
+  b.tick({b.control(ControlCommand::kReset)});
+  REQUIRE(b.app.state() == JointState::kReady);
+  const std::uint32_t accepted = b.app.counts().accepted;
+  b.command_counter = static_cast<std::uint8_t>(b.command_counter + 100);  // far from where the streams were
+  b.control_counter = static_cast<std::uint8_t>(b.control_counter + 100);
+  b.tick({b.command(3.0), b.control(ControlCommand::kEnable)});
+  CHECK(b.app.counts().accepted == accepted + 2);
+  CHECK(b.app.counts().total_rejected() == 0);
+  CHECK(b.app.state() == JointState::kEnabled);
+}
+
+TEST_CASE("joint safety: each board sends its heartbeat every heartbeat_ticks at its own phase, with state and counter",
+          "[joint-app]") {
+  for (const int joint : {2, 7}) {
+    INFO("joint " << joint);
+    Bench b(joint);
+    b.tick({b.heartbeat()});
+    std::vector<std::uint32_t> ticks;
+    std::vector<HeartbeatMsg> beats;
+    for (int k = 0; k < 900; ++k) {  // 3 beats for every joint's phase (at most 7 x 37 ticks)
+      b.tick();
+      for (int i = 0; i < b.last.frame_count; ++i) {
+        HeartbeatMsg h;
+        if (decode_joint_heartbeat(b.last.frames[i], joint, h) == DecodeStatus::kOk) {
+          ticks.push_back(b.app.now_ticks());
+          beats.push_back(h);
+        }
+      }
+    }
+    const std::uint32_t phase = static_cast<std::uint32_t>(joint) * (kDefaults.heartbeat_ticks / (kMaxJoints + 1));
+    REQUIRE(ticks.size() == 3);
+    for (std::size_t i = 0; i < ticks.size(); ++i) {
+      CHECK(ticks[i] == phase + static_cast<std::uint32_t>(i) * kDefaults.heartbeat_ticks);
+      CHECK(beats[i].counter == i);
+      CHECK(beats[i].state == JointState::kReady);
+      CHECK(beats[i].fault == FaultCode::kNone);
+      CHECK(beats[i].version_major == kVersionMajor);
+    }
+  }
+}
+
+TEST_CASE("joint safety: create refuses every configuration outside its rules, at each boundary", "[joint-app]") {
+  struct Case {
+    const char* what;
+    void (*edit)(fw::JointAppConfig&);
+    bool accepted;
+  };
+  const Case cases[] = {
+      {"joint 1", [](fw::JointAppConfig& c) { c.joint = 1; }, true},
+      {"joint 0", [](fw::JointAppConfig& c) { c.joint = 0; }, false},
+      {"joint 7", [](fw::JointAppConfig& c) { c.joint = kMaxJoints; }, true},
+      {"joint 8", [](fw::JointAppConfig& c) { c.joint = kMaxJoints + 1; }, false},
+      {"state period 1", [](fw::JointAppConfig& c) { c.state_period_ticks = 1; }, true},
+      {"state period 0", [](fw::JointAppConfig& c) { c.state_period_ticks = 0; }, false},
+      {"watchdog 1", [](fw::JointAppConfig& c) { c.watchdog_ticks = 1; }, true},
+      {"watchdog 0", [](fw::JointAppConfig& c) { c.watchdog_ticks = 0; }, false},
+      {"heartbeat 1", [](fw::JointAppConfig& c) { c.heartbeat_ticks = 1; }, true},
+      {"heartbeat 0", [](fw::JointAppConfig& c) { c.heartbeat_ticks = 0; }, false},
+      {"counter gap 0", [](fw::JointAppConfig& c) { c.max_counter_gap = 0; }, true},
+      {"counter gap -1", [](fw::JointAppConfig& c) { c.max_counter_gap = -1; }, false},
+      {"sync frames 1", [](fw::JointAppConfig& c) { c.counter_sync_frames = 1; }, true},
+      {"sync frames 0", [](fw::JointAppConfig& c) { c.counter_sync_frames = 0; }, false},
+      {"torque loop refused", [](fw::JointAppConfig& c) { c.params.stiffness_Nm_per_rad = 0.0; }, false},
+      {"residual refused (K_O dt >= 1)", [](fw::JointAppConfig& c) { c.residual_bandwidth_rad_per_s = 3000.0; }, false},
+      {"residual refused (K_O B too large)", [](fw::JointAppConfig& c) { c.residual_bandwidth_rad_per_s = 10000.0 / c.params.motor_inertia_kgm2; }, false},
+      {"residual just inside (K_O dt < 1)", [](fw::JointAppConfig& c) { c.residual_bandwidth_rad_per_s = 2999.0; }, true},
+  };
+  for (const Case& k : cases) {
+    INFO(k.what);
+    fw::JointAppConfig c;
+    k.edit(c);
+    JointApp app;
+    // A refused configuration leaves the app as it was: still the board it was (joint 5, say).
+    fw::JointAppConfig before;
+    before.joint = 5;
+    REQUIRE(JointApp::create(before, app));
+    CHECK(JointApp::create(c, app) == k.accepted);
+    const int joint = k.accepted ? c.joint : 5;
+    HeartbeatMsg h;
+    const CanFrame hb = encode_node_heartbeat(h);
+    bool own_state = false;
+    for (int t = 0; t < 3; ++t) {  // a state period at most: the board's state frame, under its identifier
+      const fw::JointOutputs out = app.tick(&hb, t == 0 ? 1 : 0, JointInputs{});
+      for (int i = 0; i < out.frame_count; ++i) {
+        StateMsg s;
+        own_state = own_state || decode_state(out.frames[i], joint, s) == DecodeStatus::kOk;
+      }
+    }
+    CHECK(app.state() == JointState::kReady);
+    CHECK(own_state);
+  }
+}
+
+TEST_CASE("joint safety: create on a used board starts it afresh: the same outputs as a new board", "[joint-app]") {
+  // A board driven through enable, a fault, a bus-off, a scope capture and a parameter staging...
+  Bench used(2, false, fw::JointAppConfig{});
+  used.to_enabled();
+  for (int k = 0; k < 20; ++k) used.tick({used.command(10.0)}, at_torque(3.0));
+  JointInputs off = at_torque(3.0);
+  off.bus_off = true;
+  off.theta = ThetaWire::from_double(0.3);
+  for (int k = 0; k < 100; ++k) used.tick({}, off);
+  used.tick({encode_scope_request({ScopeOp::kArm, 8, ScopeTrigger::kNow, 0}, 2)});
+  used.tick({used.param(TorqueLoopField::kStiffness, ParamOp::kStage, 123.0f)});
+  REQUIRE(used.app.state() == JointState::kFault);
+  // ...created again, then run side by side with a new board on the same frames and inputs.
+  fw::JointAppConfig c;
+  c.joint = 2;
+  c.torque_sensor_limit_Nm = TorqueQ::from_double(80.0);
+  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
+  c.residual_limit_Nm = TorqueQ::from_double(5.0);
+  REQUIRE(JointApp::create(c, used.app));
+  Bench fresh(2, false, c);
+  std::uint8_t hb = 0, ctl = 0, cmd = 0, prm = 0;
+  for (int k = 0; k < 1200; ++k) {
+    std::vector<CanFrame> rx;
+    if (k % 100 == 0) {
+      HeartbeatMsg h;
+      h.counter = hb++;
+      rx.push_back(encode_node_heartbeat(h));
+    }
+    if (k == 5) rx.push_back(encode_param_write({static_cast<std::uint8_t>(TorqueLoopField::kStiffness), ParamOp::kCommit, 0, prm++}, 2));
+    if (k == 10) rx.push_back(encode_control({0, ControlCommand::kEnable, ctl++}));
+    if (k == 12) rx.push_back(encode_scope_request({ScopeOp::kArm, 16, ScopeTrigger::kNow, 0}, 2));
+    if (k >= 8 && k % 3 == 0 && k < 900) {
+      CommandMsg m;
+      m.counter = cmd++;
+      for (auto& u : m.u) u = TorqueWire::from_double(5.0 + 0.01 * k);
+      rx.push_back(encode_command(m));
+    }
+    if (k == 1000) rx.push_back(encode_scope_request({ScopeOp::kUpload, 1, ScopeTrigger::kNow, 1}, 2));
+    JointInputs in = at_torque(4.0 + 0.002 * k);
+    in.theta = ThetaWire::from_raw(5 * k);
+    in.theta_dot = ThetaDotWire::from_raw(100);
+    in.bus_off = k >= 600 && k < 640;
+    used.tick(rx, in);
+    fresh.tick(rx, in);
+    INFO("tick " << k);
+    REQUIRE(used.last.motor_torque_Nm == fresh.last.motor_torque_Nm);
+    REQUIRE(used.last.brake == fresh.last.brake);
+    REQUIRE(used.last.frame_count == fresh.last.frame_count);
+    for (int i = 0; i < used.last.frame_count; ++i) {
+      REQUIRE(used.last.frames[i].id == fresh.last.frames[i].id);
+      REQUIRE(std::memcmp(used.last.frames[i].data, fresh.last.frames[i].data, used.last.frames[i].len) == 0);
+    }
+  }
+  CHECK(used.app.bus_off_count() == fresh.app.bus_off_count());
+  CHECK(fresh.app.state() != JointState::kBoot);
+}
