@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 
 #include "flex/io/input_error.hpp"
@@ -176,20 +178,155 @@ TEST_CASE("faults: every injected fault ends in its expected outcome, the table 
   const auto s = run("faults");
   INFO(s.dump(1));
   REQUIRE(s["scenarios"].is_array());
-  std::set<std::string> names;
-  for (const auto& e : s["scenarios"]) names.insert(e["name"].get<std::string>());
+  std::map<std::string, nlohmann::json> by_name;
+  for (const auto& e : s["scenarios"]) by_name[e["name"].get<std::string>()] = e;
   for (const char* expected : {"node-silent", "joint-silent", "corrupted-burst-1ms", "corrupted-burst-5ms", "loss-1%", "loss-10%",
                                "bus-off", "torque-sensor-stuck", "torque-sensor-saturated", "torque-sensor-offset",
-                               "encoder-jump", "delay-1", "delay-2", "delay-3", "delay-4", "delay-5"}) {
+                               "encoder-jump", "stiffness-online", "delay-1", "delay-2", "delay-3", "delay-4", "delay-5"}) {
     INFO("entry " << expected);
-    CHECK(names.count(expected) == 1);
+    REQUIRE(by_name.count(expected) == 1);
   }
+  // Every entry a verdict that passed, except the delay sweep beyond the design's 1 cycle: reports
+  // without a verdict, left out of all_passed.
+  const std::set<std::string> reports = {"delay-2", "delay-3", "delay-4", "delay-5"};
   for (const auto& e : s["scenarios"]) {
-    CHECK(e.contains("name"));
+    const std::string name = e["name"];
+    INFO("entry " << name);
     CHECK(e.contains("expected"));
     CHECK(e.contains("measured"));
-    CHECK(e["passed"].get<bool>());
+    REQUIRE(e["figures"].is_object());
+    if (reports.count(name) != 0) {
+      CHECK(e["kind"] == "report");
+      CHECK(e["passed"].is_null());
+    } else {
+      CHECK(e["kind"] == "verdict");
+      CHECK(e["passed"].get<bool>());
+    }
   }
   CHECK(s["all_passed"].get<bool>());
-  CHECK(s["stable_up_to_delay_cycles"].get<int>() >= 1);  // the design's own delay at least
+  const auto figures = [&](const std::string& name) { return by_name.at(name)["figures"]; };
+  const auto num = [](const nlohmann::json& f, const char* key) { return f.at(key).get<double>(); };
+  constexpr double kTick_s = 1.0 / 3000.0, kCheck_s = 4 * kTick_s;  // the boards' rate, their check period
+
+  {  // the node and a joint fall silent
+    const auto node = figures("node-silent");
+    CHECK(num(node, "tip_max_m") <= 0.020);
+    CHECK(num(node, "time_to_rest_s") <= 0.5);
+    CHECK(num(node, "tip_after_resume_m") <= 0.1e-3);
+    const auto joint = figures("joint-silent");
+    CHECK(joint["node_stopped"].get<bool>());
+    CHECK(joint["stopped_for_joint"] == joint["silent_joint"]);
+    CHECK(num(joint, "detection_cycles") >= 0);
+    CHECK(num(joint, "detection_cycles") <= 3);
+  }
+  {  // corrupted bursts: every corrupted frame rejected by every station it is for
+    const auto b1 = figures("corrupted-burst-1ms"), b5 = figures("corrupted-burst-5ms");
+    // At least a command and the 7 states of a cycle; the command reaches all 7 boards.
+    CHECK(num(b1, "frames_corrupted") >= 8);
+    CHECK(num(b1, "rejections_due") >= num(b1, "frames_corrupted") + 6);
+    CHECK(b1["rejected_crc"] == b1["rejections_due"]);
+    CHECK(num(b1, "rejected_other") == 0);
+    CHECK(num(b1, "boards_enabled") == 7);
+    CHECK_FALSE(b1["node_stopped"].get<bool>());
+    CHECK(num(b1, "tip_max_m") <= 1e-3);
+    CHECK(num(b5, "frames_corrupted") >= 5 * 8);
+    CHECK(b5["rejected_crc"] == b5["rejections_due"]);
+    CHECK(num(b5, "boards_in_fault") == 7);
+    CHECK(num(b5, "node_stop_after_cycles") >= 1);
+    CHECK(num(b5, "node_stop_after_cycles") <= 3);
+    CHECK(num(b5, "node_stop_after_s") >= 0.0);
+    CHECK(num(b5, "node_stop_after_s") <= 3e-3 + 1e-9);
+    CHECK(num(b5, "tip_max_m") <= 0.020);
+  }
+  {  // frame loss: lost as drawn; 1 % ridden through for 0.2 s, 10 % a safe stop within 0.2 s
+    for (const char* name : {"loss-1%", "loss-10%"}) {
+      INFO(name);
+      const auto f = figures(name);
+      const double p = num(f, "loss_probability"), sent = num(f, "frames_sent");
+      CHECK(num(f, "frames_lost") > 0);
+      CHECK(std::abs(num(f, "frames_lost") - p * sent) <= 4.0 * std::sqrt(sent * p * (1.0 - p)));
+      CHECK(num(f, "tip_max_while_running_m") <= 1e-3);
+      CHECK(num(f, "tip_max_m") <= 0.020);
+      if (f["node_stopped"].get<bool>()) {
+        CHECK(f["stop_explained"].get<bool>());
+        CHECK(num(f, "losses_in_a_row_behind_stop") >= 2);
+      }
+    }
+    const auto low = figures("loss-1%"), high = figures("loss-10%");
+    CHECK(num(low, "ran_s") >= 0.2);
+    CHECK(num(low, "frames_lost_while_running") > 0);
+    CHECK(high["node_stopped"].get<bool>());
+    CHECK(num(high, "ran_s") <= 0.2);
+  }
+  {  // bus-off: the board within a check period, the node within 3 cycles, a restart holds
+    const auto f = figures("bus-off");
+    CHECK(f["fault"] == "bus-off");
+    CHECK(num(f, "board_detected_after_s") >= 0.0);
+    CHECK(num(f, "board_detected_after_s") <= kCheck_s + 0.5 * kTick_s);
+    CHECK(num(f, "node_stop_after_cycles") >= 1);
+    CHECK(num(f, "node_stop_after_cycles") <= 3);
+    CHECK(num(f, "node_stop_after_s") >= 0.0);
+    CHECK(num(f, "node_stop_after_s") <= 3e-3 + 1e-9);
+    CHECK(num(f, "bus_off_count") == 1);
+    CHECK(num(f, "tip_max_m") <= 0.020);
+    CHECK(f["running_after_restart"].get<bool>());
+    CHECK(num(f, "tip_max_after_restart_m") <= 0.020);
+  }
+  {  // the boards' own checks: latency from the fault's size, the node within 2 cycles
+    for (const char* name : {"torque-sensor-stuck", "torque-sensor-saturated", "torque-sensor-offset", "encoder-jump"}) {
+      INFO(name);
+      const auto f = figures(name);
+      CHECK(num(f, "detected_after_s") >= num(f, "expected_earliest_s") - 0.5 * kTick_s);
+      CHECK(num(f, "detected_after_s") <= num(f, "expected_latest_s") + 0.5 * kTick_s);
+      CHECK(num(f, "node_reaction_s") > 0.0);
+      CHECK(num(f, "node_reaction_s") <= 2e-3 + 0.5 * kTick_s);
+      CHECK(f["all_stopped"].get<bool>());
+      CHECK(num(f, "tip_max_m") <= 0.020);
+    }
+    CHECK(figures("torque-sensor-saturated")["fault"] == "torque sensor");
+    CHECK(figures("encoder-jump")["fault"] == "encoder");
+    for (const char* name : {"torque-sensor-saturated", "encoder-jump"}) {
+      INFO(name);
+      CHECK(num(figures(name), "detected_after_s") <= kCheck_s + 0.5 * kTick_s);
+    }
+    // An offset of 40 % of rating: the residual (K_O = 50 1/s) passes 10 % after -ln(1 - 0.1 / 0.4) / 50
+    // = 5.75 ms; 10 % -+ 3.6 % (what its model leaves out) bound it, plus a check period.
+    const auto offset = figures("torque-sensor-offset");
+    const auto crossing = [](double limit) { return -std::log(1.0 - limit / 0.4) / 50.0; };
+    CHECK(offset["fault"] == "torque sensor");
+    const double rating_Nm = lwr7().config.joints[1].joint_torque_limit_Nm;  // joint 2
+    CHECK(num(offset, "sensor_error_max_Nm") == Approx(0.4 * rating_Nm).margin(0.01 * rating_Nm));
+    CHECK(num(offset, "expected_nominal_s") == Approx(crossing(0.1)).margin(kTick_s));
+    CHECK(num(offset, "detected_after_s") >= crossing(0.1 - 0.036) - kTick_s);
+    CHECK(num(offset, "detected_after_s") <= crossing(0.1 + 0.036) + kCheck_s + kTick_s);
+    // A stuck sensor shows nothing until the load moves (the push 10 ms after the freeze).
+    const auto stuck = figures("torque-sensor-stuck");
+    CHECK(stuck["fault"] == "torque sensor");
+    CHECK(num(stuck, "expected_earliest_s") > 0.010);
+    CHECK(num(stuck, "expected_latest_s") < 0.100);
+  }
+  {  // stiffness online: V's growth against the measured work and injection, the rate limit
+    const auto f = figures("stiffness-online");
+    CHECK(num(f, "stiffening_injected_J") > 0.0);
+    CHECK(num(f, "max_excess_J") <= num(f, "stiffening_injected_J") + 1e-3);
+    CHECK(num(f, "max_balance_J") <= 1e-3);
+    // The transition's own account of what it paid out agrees with the measured injection.
+    CHECK(num(f, "tank_paid_out_J") == Approx(num(f, "stiffening_injected_J")).margin(1e-3));
+    CHECK(num(f, "max_step_per_cycle") <= 1e-3 * (1.0 + 1e-9));
+    CHECK(num(f, "softening_took_s") >= 0.998);
+    CHECK(num(f, "stiffening_reached") > 0.0);
+    CHECK(num(f, "stiffening_reached") < 1.0);  // the tank holds what the approach dissipated
+    CHECK(f["in_contact"].get<bool>());
+  }
+  {  // transport delay: 1 cycle (the design's) stable, the boundary reported
+    const auto d1 = figures("delay-1");
+    CHECK(d1["stable"].get<bool>());
+    CHECK(num(d1, "final_error_m") <= 1e-3);
+    int stable_up_to = 0;
+    for (int d = 1; d <= 5; ++d) {
+      if (figures("delay-" + std::to_string(d))["stable"].get<bool>() && stable_up_to == d - 1) stable_up_to = d;
+    }
+    CHECK(s["stable_up_to_delay_cycles"].get<int>() == stable_up_to);
+    CHECK(stable_up_to >= 1);
+  }
 }

@@ -85,12 +85,14 @@ void SimBus::run_until(double t_s) {
     ++stats_.transmitted;
     if (config_.loss_probability > 0.0 && uniform() < config_.loss_probability) {
       ++stats_.lost;
+      if (fault_monitor_) fault_monitor_(frame, Fault::kLost, end);
       continue;
     }
     if (config_.corruption_probability > 0.0 && uniform() < config_.corruption_probability && frame.len > 0) {
       const int bit = static_cast<int>(uniform() * 8.0 * frame.len) % (8 * frame.len);
       frame.data[bit / 8] = static_cast<std::uint8_t>(frame.data[bit / 8] ^ (1u << (bit % 8)));
       ++stats_.corrupted;
+      if (fault_monitor_) fault_monitor_(frame, Fault::kCorrupted, end);
     }
     if (monitor_) monitor_(frame, end);  // what a listener on the bus (candump) would log, and when
     for (std::size_t si = 0; si < stations_.size(); ++si) {

@@ -1,5 +1,6 @@
-// Pieces of the `faults` table shared by its parts (faults.cpp, board_faults.cpp): an entry,
-// number formatting, the tip's excursion over a run, the boards' states and rejections.
+// Pieces of the `faults` table shared by its parts (faults.cpp, board_faults.cpp,
+// stiffness_online.cpp): an entry (verdict or report), number formatting, the tip's excursion and
+// the node's stop over a run, the boards' states and rejections.
 #pragma once
 
 #include <sstream>
@@ -17,22 +18,50 @@ inline std::string fixed(double v, int digits) {
   return s.str();
 }
 
-inline nlohmann::json entry(const std::string& name, const std::string& expected, const std::string& measured, bool passed) {
-  return {{"name", name}, {"expected", expected}, {"measured", measured}, {"passed", passed}};
+// The node's supervision (flex/node/node_core.hpp): a joint's states missing twice in a row stop
+// every joint, in at most 3 node cycles from the joint's failure on, counted as the node counts
+// its cycles (the cycle that stops included; joint-silent's detection_cycles).
+inline constexpr int kSupervisionCycles = 3;
+
+// A verdict: `passed` says whether the measured `figures` (SI units in their keys) are within the
+// bounds the `expected` text states. all_passed is the conjunction of the verdicts.
+inline nlohmann::json entry(const std::string& name, const std::string& expected, const std::string& measured, bool passed,
+                            nlohmann::json figures = nlohmann::json::object()) {
+  return {{"name", name}, {"kind", "verdict"}, {"expected", expected}, {"measured", measured}, {"passed", passed},
+          {"figures", std::move(figures)}};
 }
 
-// The largest distance of the link tip from where it started, over a run.
+// A report: a measurement the design promises nothing about (passed is null, all_passed leaves it
+// out).
+inline nlohmann::json report(const std::string& name, const std::string& expected, const std::string& measured,
+                             nlohmann::json figures) {
+  return {{"name", name}, {"kind", "report"}, {"expected", expected}, {"measured", measured}, {"passed", nullptr},
+          {"figures", std::move(figures)}};
+}
+
+// The largest distance of the link tip from where it started over a run, and when the node
+// ordered its stop: the start of the node cycle in which it did (the node decides at its cycle
+// start; -1: not yet).
 struct Hold {
   closedloop::ClosedLoop& loop;
   Eigen::Vector3d start;
   double max_m = 0.0;
-  explicit Hold(closedloop::ClosedLoop& l) : loop(l), start(link_tip(l).translation()) {}
+  double node_stop_s = -1.0;
+  explicit Hold(closedloop::ClosedLoop& l) : loop(l), start(link_tip(l).translation()), cycle_start_s_(l.time_s()) {}
+  // Once per node cycle, before it runs (run_for's hook), and after the last.
+  void observe(closedloop::ClosedLoop& c, bool track = true) {
+    if (track) max_m = std::max(max_m, now_m());
+    if (node_stop_s < 0.0 && c.node_stats().stopped) node_stop_s = cycle_start_s_;
+    cycle_start_s_ = c.time_s();
+  }
   void run(double seconds, Recorder& trace, bool track = true) {
-    run_for(loop, seconds, trace, "faults", [&](closedloop::ClosedLoop& c) {
-      if (track) max_m = std::max(max_m, (link_tip(c).translation() - start).norm());
-    });
+    run_for(loop, seconds, trace, "faults", [&](closedloop::ClosedLoop& c) { observe(c, track); });
+    observe(loop, track);
   }
   double now_m() { return (link_tip(loop).translation() - start).norm(); }
+
+ private:
+  double cycle_start_s_;
 };
 
 inline bool all_in(const closedloop::ClosedLoop& loop, int n, protocol::JointState s) {

@@ -3,13 +3,20 @@
 // down onto a stiff board 1 cm below its tip and holds there; at 2 s the operator doubles every
 // translational stiffness, at 3.5 s asks for the original back. The change goes through
 // control::StiffnessTransition (rate limit 1/s, energy tank of 1 J).
-// Measured from the first request on: the excess of V of (15) over the work the external force
-// did, max over t of V(t) - V(t_c) - W_ext(t_c, t) with W_ext the integral of F . v at the link
-// tip (trapezoid per node cycle), against the bound: what the tank paid out, itself at most its
-// content at t_c plus what it took in since (its income counts the damping power of the measured
-// theta', encoder noise included);
-// how far the stiffening got (the tank pays for it), the fastest step of s (the rate limit) and
-// how long the softening took (free: only the rate limit holds it).
+// Measured from the first request on (t_c), independently of the transition's own accounting:
+//   W_ext(t)   the external force's work, the integral of F . v at the link tip (trapezoid per
+//              node cycle);
+//   E_K(t)     the energy the stiffness changes put into V of (15): at every cycle whose K_x
+//              differs from the last, V at the same state with the new K_x minus V with the old
+//              (1/2 x~^T dK x~ on the true pose), summed: positive for the stiffening, negative
+//              for the softening;
+//   the excess V(t) - V(t_c) - W_ext(t) - E_K(t): what is left is the closed loop's own energy
+//              balance at constant stiffness, which passivity keeps at or below 0 (the damping
+//              dissipates), within the discretization (kTolerance_J);
+//   and V(t) - V(t_c) - W_ext(t) against the stiffening's injection (the positive part of E_K).
+// The transition's injected_J (what the tank paid out, from the node's x~ on measured theta) is
+// reported beside E_K as a cross-check. The rate limit from the applied K_x: the largest change
+// in one cycle as a fraction of K1 - K0, the time the softening took to reach K0 exactly.
 #include "fault_table.hpp"
 #include "flex/control/stiffness_transition.hpp"
 #include "flex/sim/contacts.hpp"
@@ -29,10 +36,12 @@ nlohmann::json stiffness_online(const robot::Robot& robot, closedloop::ClosedLoo
   const model::Matrix6 original = loop.params().stiffness;
   model::Matrix6 stiffer = original;
   stiffer.topLeftCorner<3, 3>() *= 2.0;
+  const double span = (stiffer - original).norm();  // |K1 - K0|: s of the applied K_x is |K - K0| / span
   constexpr double kMove_s = 1.0, kStiffenAt_s = 2.0, kSoftenAt_s = 3.5, kEnd_s = 5.0;
-  const double t0 = loop.time_s();
-  double v_start = 0.0, work_J = 0.0, max_excess_J = -1e300, tank_at_start_J = 0.0, income_at_start_J = 0.0, max_step = 0.0,
-         progress_at_soften = 0.0, softened_after_s = -1.0;
+  const double t0 = loop.time_s(), dt = loop.params().period_s;
+  double v_start = 0.0, work_J = 0.0, injected_J = 0.0, stiffening_J = 0.0, softening_J = 0.0;
+  double max_excess_J = -1e300, max_balance_J = -1e300, max_step = 0.0, reached = 0.0, softened_after_s = -1.0;
+  double tank_at_start_J = 0.0, income_at_start_J = 0.0;
   bool started = false, softened = false;
   Eigen::Vector3d last_tip = link_tip(loop).translation();
   Eigen::Vector3d last_force = loop.plant().tip_wrench().head<3>();
@@ -46,46 +55,74 @@ nlohmann::json stiffness_online(const robot::Robot& robot, closedloop::ClosedLoo
       v_start = l.energy().total();
       tank_at_start_J = transition.tank_J();
       income_at_start_J = transition.income_J();
-      work_J = 0.0;
     }
     if (started && !softened && t >= kSoftenAt_s - 1e-9) {
       softened = true;
-      progress_at_soften = transition.progress();
+      reached = (l.params().stiffness - original).norm() / span;
       transition.request(original);
     }
-    const double before = transition.progress();
+    const model::Matrix6 before = l.params().stiffness;
+    const double v_before = started ? l.energy().total() : 0.0;
     transition.update(l.controller(), l.plant().state().theta_d, l.params());
-    max_step = std::max(max_step, std::abs(transition.progress() - before));
-    if (softened && softened_after_s < 0.0 && transition.done()) softened_after_s = t - kSoftenAt_s;
-    // The external force's work since the request and the excess of V over it.
-    const Eigen::Vector3d tip = link_tip(l).translation(), force = l.plant().tip_wrench().head<3>();
-    if (started) {
-      work_J += 0.5 * (force + last_force).dot(tip - last_tip);
-      max_excess_J = std::max(max_excess_J, l.energy().total() - v_start - work_J);
+    const model::Matrix6& after = l.params().stiffness;
+    max_step = std::max(max_step, (after - before).norm() / span);
+    if (softened && softened_after_s < 0.0 && after == original) softened_after_s = t - kSoftenAt_s;
+    if (!started) {
+      last_tip = link_tip(l).translation();
+      last_force = l.plant().tip_wrench().head<3>();
+      return;
     }
+    const double v = l.energy().total();
+    // The stiffness change's energy: V at this state, with the new K_x against the old.
+    if (after != before) {
+      const double step_J = v - v_before;
+      injected_J += step_J;
+      (step_J > 0.0 ? stiffening_J : softening_J) += step_J;
+    }
+    // The external force's work since the request.
+    const Eigen::Vector3d tip = link_tip(l).translation(), force = l.plant().tip_wrench().head<3>();
+    work_J += 0.5 * (force + last_force).dot(tip - last_tip);
     last_tip = tip;
     last_force = force;
+    max_excess_J = std::max(max_excess_J, v - v_start - work_J);
+    max_balance_J = std::max(max_balance_J, v - v_start - work_J - injected_J);
   });
-  // V can grow beyond W_ext by what the tank paid out, which it held (at t_c) or took in since.
-  const double bound_J = transition.injected_J();
-  const double income_J = transition.income_J() - income_at_start_J;
   // Discretization of V and of the work integral at 1 kHz on a 1e6 N/m contact: 1 mJ.
   constexpr double kTolerance_J = 1e-3;
+  const double tank_paid_J = transition.injected_J(), income_J = transition.income_J() - income_at_start_J;
   const bool in_contact = loop.plant().tip_wrench()[2] > 0.0;
-  const bool rate_ok = max_step <= options.max_rate_per_s * loop.params().period_s + 1e-12;
+  const double rate_limit = options.max_rate_per_s * dt;  // of s per cycle
+  const bool rate_ok = max_step <= rate_limit * (1.0 + 1e-9);
+  const bool softening_ok = softened_after_s >= 1.0 / options.max_rate_per_s - 2.0 * dt;
+  const nlohmann::json figures = {{"max_excess_J", max_excess_J},
+                                  {"stiffening_injected_J", stiffening_J},
+                                  {"softening_returned_J", -softening_J},
+                                  {"max_balance_J", max_balance_J},
+                                  {"tolerance_J", kTolerance_J},
+                                  {"tank_paid_out_J", tank_paid_J},
+                                  {"tank_at_request_J", tank_at_start_J},
+                                  {"tank_income_since_J", income_J},
+                                  {"stiffening_reached", reached},
+                                  {"max_step_per_cycle", max_step},
+                                  {"rate_limit_per_cycle", rate_limit},
+                                  {"softening_took_s", softened_after_s},
+                                  {"in_contact", in_contact}};
   const std::string measured =
-      "V - V(t_c) - W_ext at most " + fixed(max_excess_J * 1e3, 3) + " mJ against the bound " + fixed(bound_J * 1e3, 3) +
-      " mJ, the energy the tank paid out for the stiffening (it held " + fixed(tank_at_start_J * 1e3, 3) + " mJ at t_c and took in " +
-      fixed(income_J * 1e3, 3) + " mJ since, the softening's included); the stiffening reached s = " + fixed(progress_at_soften, 3) +
-      " in 1.5 s, the softening took " + fixed(softened_after_s, 3) +
-      " s; fastest step " + fixed(max_step * 1e3, 3) + " x 1e-3 per cycle; " + (in_contact ? "in contact" : "NOT in contact") +
-      " at the end";
+      "V - V(t_c) - W_ext at most " + fixed(max_excess_J * 1e3, 3) + " mJ against the stiffening's injection " +
+      fixed(stiffening_J * 1e3, 3) + " mJ (measured: V's jumps at the changes of K_x; the softening returned " +
+      fixed(-softening_J * 1e3, 3) + " mJ); V - V(t_c) - W_ext - E_K at most " + fixed(max_balance_J * 1e3, 3) +
+      " mJ; the tank paid out " + fixed(tank_paid_J * 1e3, 3) + " mJ (it held " + fixed(tank_at_start_J * 1e3, 3) +
+      " mJ at t_c and took in " + fixed(income_J * 1e3, 3) + " mJ since); the stiffening reached s = " + fixed(reached, 3) +
+      " in 1.5 s, the softening took " + fixed(softened_after_s, 3) + " s; largest step " + fixed(max_step * 1e3, 3) +
+      " x 1e-3 of K1 - K0 per cycle; " + (in_contact ? "in contact" : "NOT in contact") + " at the end";
   return entry("stiffness-online",
-               "rate limited (s at most 1 per s: the softening takes 1 s); V grows by no more than the external force's work "
-               "plus what the energy tank paid out (the bound; at most its content at the first request and its income since), within 1 mJ",
+               "rate limited (K_x moves at most 1/s of K1 - K0: the softening takes 1 s); V grows by no more than the "
+               "external force's work plus the energy the stiffening put into V (both measured), within 1 mJ, and that "
+               "at every instant: V - V(t_c) - W_ext - E_K <= 1 mJ; the tank paid out at least what the stiffening put in",
                measured,
-               started && softened && in_contact && rate_ok && softened_after_s >= 1.0 / options.max_rate_per_s - 2e-3 &&
-                   max_excess_J <= bound_J + kTolerance_J);
+               started && softened && in_contact && rate_ok && softening_ok && max_excess_J <= stiffening_J + kTolerance_J &&
+                   max_balance_J <= kTolerance_J && stiffening_J <= tank_paid_J + kTolerance_J,
+               figures);
 }
 
 }  // namespace flex::scenarios

@@ -49,6 +49,12 @@ class SimBus {
   // transmission: a bus listener's log. Empty: none.
   using Monitor = std::function<void(const protocol::CanFrame& frame, double end_s)>;
   void set_monitor(Monitor m) { monitor_ = std::move(m); }
+  // Called with every frame the bus lost (as sent) or corrupted (as the stations receive it) and
+  // the end of its transmission: the injected faults frame by frame, for a fault scenario to
+  // count who must notice each (stats() has only the totals). Empty: none.
+  enum class Fault : std::uint8_t { kLost, kCorrupted };
+  using FaultMonitor = std::function<void(const protocol::CanFrame& frame, Fault fault, double end_s)>;
+  void set_fault_monitor(FaultMonitor m) { fault_monitor_ = std::move(m); }
   const SimBusStats& stats() const { return stats_; }
   // Changes loss and corruption from now on (fault injection: bursts); throws
   // std::invalid_argument outside [0, 1].
@@ -78,6 +84,7 @@ class SimBus {
   std::uint64_t rng_;
   SimBusStats stats_;
   Monitor monitor_;
+  FaultMonitor fault_monitor_;
 };
 
 // One station's CanPort view of the bus (hal::CanPort), at the time its owner sets.
