@@ -68,6 +68,7 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   app.window_step_limit_ = config.encoder_step_limit_rad.raw() * kCheckTicks;
   app.was_bus_off_ = false;
   app.bus_off_count_ = 0;
+  app.frames_dropped_ = 0;
   app.inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap, config.counter_sync_frames);
   app.state_ = protocol::JointState::kBoot;
   app.fault_ = protocol::FaultCode::kNone;
@@ -84,7 +85,11 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
 }
 
 void JointApp::emit(const protocol::CanFrame& f, JointOutputs& out) {
-  if (out.frame_count < static_cast<int>(sizeof out.frames / sizeof out.frames[0])) out.frames[out.frame_count++] = f;
+  if (out.frame_count < static_cast<int>(sizeof out.frames / sizeof out.frames[0])) {
+    out.frames[out.frame_count++] = f;
+  } else {
+    ++frames_dropped_;  // more frames than a tick's slots (several acks at once): counted, never silent
+  }
 }
 
 void JointApp::enter_safe_stop(FaultCode why, JointOutputs& out) {

@@ -356,14 +356,14 @@ TEST_CASE("joint safety: each board sends its heartbeat every heartbeat_ticks at
     INFO("joint " << joint);
     Bench b(joint);
     b.tick({b.heartbeat()});
-    std::vector<std::uint32_t> ticks;
+    std::vector<std::uint32_t> ticks;  // counted as calls of tick() since create: the board's own clock is not trusted here
     std::vector<HeartbeatMsg> beats;
-    for (int k = 0; k < 900; ++k) {  // 3 beats for every joint's phase (at most 7 x 37 ticks)
+    for (std::uint32_t call = 2; call <= 900; ++call) {  // 3 beats for every joint's phase (at most 7 x 37 ticks)
       b.tick();
       for (int i = 0; i < b.last.frame_count; ++i) {
         HeartbeatMsg h;
         if (decode_joint_heartbeat(b.last.frames[i], joint, h) == DecodeStatus::kOk) {
-          ticks.push_back(b.app.now_ticks());
+          ticks.push_back(call);
           beats.push_back(h);
         }
       }
@@ -433,17 +433,27 @@ TEST_CASE("joint safety: create refuses every configuration outside its rules, a
 }
 
 TEST_CASE("joint safety: create on a used board starts it afresh: the same outputs as a new board", "[joint-app]") {
-  // A board driven through enable, a fault, a bus-off, a scope capture and a parameter staging...
-  Bench used(2, false, fw::JointAppConfig{});
-  used.to_enabled();
-  for (int k = 0; k < 20; ++k) used.tick({used.command(10.0)}, at_torque(3.0));
-  JointInputs off = at_torque(3.0);
-  off.bus_off = true;
-  off.theta = ThetaWire::from_double(0.3);
-  for (int k = 0; k < 100; ++k) used.tick({}, off);
-  used.tick({encode_scope_request({ScopeOp::kArm, 8, ScopeTrigger::kNow, 0}, 2)});
-  used.tick({used.param(TorqueLoopField::kStiffness, ParamOp::kStage, 123.0f)});
-  REQUIRE(used.app.state() == JointState::kFault);
+  // A board with other parameters, driven through a bus-off, a staging, a scope armed for the
+  // enable, an enable with the encoder moving, a disable, and a command kept in ready...
+  fw::JointAppConfig first;
+  first.params.desired_motor_inertia_kgm2 = 0.2;
+  Bench used(2, false, first);
+  JointInputs moving = at_torque(3.0);
+  moving.bus_off = true;
+  for (int k = 0; k < 8; ++k) used.tick({}, moving);
+  moving.bus_off = false;
+  used.tick({used.heartbeat()}, moving);
+  used.tick({used.param(TorqueLoopField::kStiffness, ParamOp::kStage, 123.0f)}, moving);
+  used.tick({encode_scope_request({ScopeOp::kArm, 8, ScopeTrigger::kEnable, 0}, 2)}, moving);
+  used.tick({used.command(10.0), used.control(ControlCommand::kEnable)}, moving);
+  for (int k = 0; k < 20; ++k) {
+    moving.theta = ThetaWire::from_raw(moving.theta.raw() + 40);
+    moving.theta_dot = ThetaDotWire::from_raw(300);
+    used.tick({used.command(10.0)}, moving);
+  }
+  used.tick({used.control(ControlCommand::kDisable), used.command(10.0)}, moving);
+  REQUIRE(used.app.state() == JointState::kReady);
+  REQUIRE(used.app.bus_off_count() == 1);
   // ...created again, then run side by side with a new board on the same frames and inputs.
   fw::JointAppConfig c;
   c.joint = 2;
@@ -452,39 +462,69 @@ TEST_CASE("joint safety: create on a used board starts it afresh: the same outpu
   c.residual_limit_Nm = TorqueQ::from_double(5.0);
   REQUIRE(JointApp::create(c, used.app));
   Bench fresh(2, false, c);
-  std::uint8_t hb = 0, ctl = 0, cmd = 0, prm = 0;
+  CHECK(std::memcmp(&used.app.params(), &fresh.app.params(), sizeof(TorqueLoopParams)) == 0);
+  std::uint8_t hb = 0, ctl = 0, cmd = 0, prm = 0, scope = 0;
+  bool first_status_seen = false;
   for (int k = 0; k < 1200; ++k) {
     std::vector<CanFrame> rx;
-    if (k % 100 == 0) {
+    if (k % 100 == 1) {
       HeartbeatMsg h;
       h.counter = hb++;
       rx.push_back(encode_node_heartbeat(h));
     }
+    if (k == 3) rx.push_back(encode_scope_request({ScopeOp::kUpload, 1, ScopeTrigger::kNow, scope++}, 2));  // nothing captured
     if (k == 5) rx.push_back(encode_param_write({static_cast<std::uint8_t>(TorqueLoopField::kStiffness), ParamOp::kCommit, 0, prm++}, 2));
-    if (k == 10) rx.push_back(encode_control({0, ControlCommand::kEnable, ctl++}));
-    if (k == 12) rx.push_back(encode_scope_request({ScopeOp::kArm, 16, ScopeTrigger::kNow, 0}, 2));
-    if (k >= 8 && k % 3 == 0 && k < 900) {
+    if (k == 10) rx.push_back(encode_control({0, ControlCommand::kEnable, ctl++}));  // before any command: u from 0
+    if (k == 20) rx.push_back(encode_scope_request({ScopeOp::kArm, 16, ScopeTrigger::kNow, scope++}, 2));
+    if (k >= 12 && k % 3 == 0 && k < 900) {
       CommandMsg m;
       m.counter = cmd++;
       for (auto& u : m.u) u = TorqueWire::from_double(5.0 + 0.01 * k);
       rx.push_back(encode_command(m));
     }
-    if (k == 1000) rx.push_back(encode_scope_request({ScopeOp::kUpload, 1, ScopeTrigger::kNow, 1}, 2));
+    if (k == 1000) rx.push_back(encode_scope_request({ScopeOp::kUpload, 1, ScopeTrigger::kNow, scope++}, 2));
     JointInputs in = at_torque(4.0 + 0.002 * k);
     in.theta = ThetaWire::from_raw(5 * k);
     in.theta_dot = ThetaDotWire::from_raw(100);
-    in.bus_off = k >= 600 && k < 640;
+    in.bus_off = k < 8 || (k >= 600 && k < 640);
     used.tick(rx, in);
     fresh.tick(rx, in);
     INFO("tick " << k);
+    REQUIRE(used.app.state() == fresh.app.state());
+    REQUIRE(used.app.command_Nm() == fresh.app.command_Nm());
     REQUIRE(used.last.motor_torque_Nm == fresh.last.motor_torque_Nm);
     REQUIRE(used.last.brake == fresh.last.brake);
     REQUIRE(used.last.frame_count == fresh.last.frame_count);
     for (int i = 0; i < used.last.frame_count; ++i) {
       REQUIRE(used.last.frames[i].id == fresh.last.frames[i].id);
       REQUIRE(std::memcmp(used.last.frames[i].data, fresh.last.frames[i].data, used.last.frames[i].len) == 0);
+      ScopeStatusMsg st;
+      if (!first_status_seen && decode_scope_status(fresh.last.frames[i], 2, st) == DecodeStatus::kOk) {
+        first_status_seen = true;  // a new board's first status: nothing captured, counter 0, no start state
+        CHECK(st.phase == ScopePhase::kIdle);
+        CHECK(st.captured == 0);
+        CHECK(st.counter == 0);
+        CHECK_FALSE(st.has_previous);
+      }
     }
   }
-  CHECK(used.app.bus_off_count() == fresh.app.bus_off_count());
-  CHECK(fresh.app.state() != JointState::kBoot);
+  CHECK(first_status_seen);
+  CHECK(used.app.bus_off_count() == 2);
+  CHECK(fresh.app.bus_off_count() == 2);
+}
+
+TEST_CASE("joint safety: a tick with more frames to send than its slots keeps the first ones and counts the rest", "[joint-app]") {
+  Bench b;
+  b.tick({b.heartbeat()});
+  std::vector<CanFrame> writes;
+  for (int k = 0; k < 8; ++k) writes.push_back(b.param(TorqueLoopField::kStiffness, ParamOp::kStage, 1000.0f + static_cast<float>(k)));
+  b.tick(writes);  // eight acks for six slots
+  constexpr int kSlots = static_cast<int>(sizeof b.last.frames / sizeof b.last.frames[0]);
+  CHECK(b.last.frame_count == kSlots);
+  CHECK(b.app.frames_dropped() == 8 - kSlots);
+  for (int i = 0; i < kSlots; ++i) {
+    ParamAckMsg a;
+    REQUIRE(decode_param_ack(b.last.frames[i], 2, a) == DecodeStatus::kOk);
+    CHECK(a.counter == i);  // the first six, in order
+  }
 }

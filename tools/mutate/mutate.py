@@ -10,7 +10,7 @@ the one changed file needs), and the mutant is killed when a test fails, crashes
 A mutant that does not compile is stillborn (counted, not a survivor). Survivors listed in
 tools/mutate/equivalent.txt with a reason are reported as equivalent.
 
-  tools/mutate/mutate.py [--jobs N] [--only FILE[:LINE]] [--list]
+  tools/mutate/mutate.py [--jobs N] [--only FILE[:LINE]] [--list] [--rerun PREVIOUS.json]
   prints one JSON object: mutants, killed, survived (file:line, what), equivalent, stillborn
 """
 import argparse
@@ -164,6 +164,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--only", help="FILE or FILE:LINE")
     ap.add_argument("--list", action="store_true", help="list the mutants, run nothing")
+    ap.add_argument("--rerun", help="a previous run's JSON: test only its survivors and equivalents again")
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "mutate"))
     a = ap.parse_args()
     only = None
@@ -171,6 +172,10 @@ def main():
         f, _, line = a.only.partition(":")
         only = (f, int(line) if line else None)
     mutants = list(all_mutants(only))
+    if a.rerun:
+        previous = json.load(open(a.rerun))
+        again = {(e["at"], e["what"], e["mutant"]) for e in previous["survived"] + previous["equivalent"]}
+        mutants = [m for m in mutants if (f"{m['file']}:{m['line']}", m["what"], m["mutant"]) in again]
     if a.list:
         for m in mutants:
             print(f"{m['file']}:{m['line']}: {m['what']}: {m['mutant']}")

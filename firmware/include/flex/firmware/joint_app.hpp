@@ -107,6 +107,7 @@ class JointApp {
   protocol::ScopePhase scope_phase() const { return scope_phase_; }
   int scope_captured() const { return scope_count_; }
   std::uint32_t bus_off_count() const { return bus_off_count_; }  // bus-off events seen (rising edges)
+  std::uint32_t frames_dropped() const { return frames_dropped_; }  // frames past a tick's output slots
   TorqueQ motor_residual_Nm() const { return residual_.value(); }
 
  private:
@@ -133,6 +134,7 @@ class JointApp {
   std::int32_t window_step_limit_ = 0;   // encoder_step_limit_rad over kCheckTicks
   bool was_bus_off_ = false;
   std::uint32_t bus_off_count_ = 0;
+  std::uint32_t frames_dropped_ = 0;
   protocol::JointInbox inbox_{1, false};
   protocol::JointState state_ = protocol::JointState::kBoot;
   protocol::FaultCode fault_ = protocol::FaultCode::kNone;
