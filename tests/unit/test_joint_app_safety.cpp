@@ -4,6 +4,7 @@
 // refused), parameter writes outside ready, the counters' resynchronization at a reset, and the
 // board's heartbeat schedule. tests/unit/test_joint_app.cpp has the behaviour around them.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstring>
 #include <vector>
 
@@ -527,4 +528,70 @@ TEST_CASE("joint safety: a tick with more frames to send than its slots keeps th
     REQUIRE(decode_param_ack(b.last.frames[i], 2, a) == DecodeStatus::kOk);
     CHECK(a.counter == i);  // the first six, in order
   }
+}
+
+TEST_CASE("joint safety: an abort and a commit each end the staging: a second commit finds nothing staged", "[joint-app]") {
+  Bench b;
+  b.tick({b.heartbeat()});
+  const auto before = b.app.params();
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kStage, 30.0f)});
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kAbort)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kAborted));
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kCommit)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNothingStaged));
+  const auto after_abort = b.app.params();
+  CHECK(std::memcmp(&before, &after_abort, sizeof before) == 0);
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kStage, 30.0f)});
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kCommit)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kApplied));
+  CHECK(b.app.params().damping_Nms_per_rad == 30.0);
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kCommit)});
+  CHECK(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kNothingStaged));
+  // A new staging starts from the set in force (30), not from what an earlier staging left.
+  b.tick({b.param(TorqueLoopField::kStiffness, ParamOp::kStage, 12000.0f)});
+  b.tick({b.param(TorqueLoopField::kStiffness, ParamOp::kCommit)});
+  CHECK(b.app.params().damping_Nms_per_rad == 30.0);
+  CHECK(b.app.params().stiffness_Nm_per_rad == 12000.0);
+}
+
+TEST_CASE("joint safety: a committed set drives the loop and the residual exactly as a board created with it", "[joint-app]") {
+  fw::JointAppConfig target;
+  target.params.motor_inertia_kgm2 = 1.0;
+  target.params.desired_motor_inertia_kgm2 = static_cast<double>(0.2f);  // the value a binary32 frame carries
+  target.params.damping_Nms_per_rad = 30.0;
+  Bench committed, created(2, false, target);
+  committed.tick({committed.heartbeat()});
+  committed.tick({committed.param(TorqueLoopField::kMotorInertia, ParamOp::kStage, 1.0f)});
+  committed.tick({committed.param(TorqueLoopField::kDesiredMotorInertia, ParamOp::kStage, 0.2f)});
+  committed.tick({committed.param(TorqueLoopField::kDamping, ParamOp::kStage, 30.0f)});
+  committed.tick({committed.param(TorqueLoopField::kDamping, ParamOp::kCommit)});
+  REQUIRE(committed.last_ack().status == static_cast<std::uint8_t>(AckStatus::kApplied));
+  created.tick({created.heartbeat()});
+  for (Bench* b : {&committed, &created}) b->tick({b->command(10.0), b->control(ControlCommand::kEnable)});
+  bool residual_moved = false;
+  for (int k = 0; k < 200; ++k) {
+    JointInputs in = at_torque(2.0 + 0.05 * k);
+    in.theta_dot = ThetaDotWire::from_double(0.3 * std::sin(0.05 * k));
+    for (Bench* b : {&committed, &created}) b->tick({b->command(12.0)}, in);
+    INFO("tick " << k);
+    REQUIRE(committed.last.motor_torque_Nm == created.last.motor_torque_Nm);
+    REQUIRE(committed.app.motor_residual_Nm() == created.app.motor_residual_Nm());
+    residual_moved = residual_moved || committed.app.motor_residual_Nm().raw() != 0;
+  }
+  CHECK(residual_moved);
+  // And not what the boot set gives: a = 5 there, 5 here too, but D differs (the tau' term).
+  Bench boot_set;
+  boot_set.to_enabled();
+  JointInputs ramp = at_torque(0.0);
+  for (int k = 0; k < 5; ++k) {
+    ramp.tau_Nm = TorqueQ::from_double(0.5 * k);
+    boot_set.tick({boot_set.command(0.0)}, ramp);
+  }
+  Bench ramped(2, false, target);
+  ramped.to_enabled();
+  for (int k = 0; k < 5; ++k) {
+    ramp.tau_Nm = TorqueQ::from_double(0.5 * k);
+    ramped.tick({ramped.command(0.0)}, ramp);
+  }
+  CHECK(boot_set.last.motor_torque_Nm != ramped.last.motor_torque_Nm);
 }

@@ -8,7 +8,8 @@ false swapped. The mutant is built in a copy of the tree (build/mutate/src, so t
 tree is never changed), only the tests that cover the code are built and run (ninja rebuilds what
 the one changed file needs), and the mutant is killed when a test fails, crashes or times out.
 A mutant that does not compile is stillborn (counted, not a survivor). Survivors listed in
-tools/mutate/equivalent.txt with a reason are reported as equivalent.
+tools/mutate/equivalent.txt (by file, mutation and the original line's text) with a reason are
+reported as equivalent.
 
   tools/mutate/mutate.py [--jobs N] [--only FILE[:LINE]] [--list] [--rerun PREVIOUS.json]
   prints one JSON object: mutants, killed, survived (file:line, what), equivalent, stillborn
@@ -118,15 +119,16 @@ def all_mutants(only):
 
 
 def load_equivalent():
-    """file:line: what: reason, one a line (# comments)."""
+    """FILE | WHAT | THE ORIGINAL LINE | REASON, one a line (# comments); keyed by the line's text,
+    not its number, so that edits elsewhere in the file keep the list valid."""
     eq = {}
     p = os.path.join(ROOT, "tools", "mutate", "equivalent.txt")
     for raw in open(p) if os.path.exists(p) else []:
         raw = raw.strip()
         if not raw or raw.startswith("#"):
             continue
-        loc, what, reason = [s.strip() for s in raw.split(": ", 2)]
-        eq[(loc, what)] = reason
+        path, what, original, reason = [s.strip() for s in raw.split(" | ", 3)]
+        eq[(path, what, original)] = reason
     return eq
 
 
@@ -174,8 +176,9 @@ def main():
     mutants = list(all_mutants(only))
     if a.rerun:
         previous = json.load(open(a.rerun))
-        again = {(e["at"], e["what"], e["mutant"]) for e in previous["survived"] + previous["equivalent"]}
-        mutants = [m for m in mutants if (f"{m['file']}:{m['line']}", m["what"], m["mutant"]) in again]
+        # By file, mutation and the mutated text: line numbers move when the file is edited.
+        again = {(e["at"].rsplit(":", 1)[0], e["what"], e["mutant"]) for e in previous["survived"] + previous["equivalent"]}
+        mutants = [m for m in mutants if (m["file"], m["what"], m["mutant"]) in again]
     if a.list:
         for m in mutants:
             print(f"{m['file']}:{m['line']}: {m['what']}: {m['mutant']}")
@@ -214,8 +217,8 @@ def main():
         if verdict == "killed":
             result["killed"] += 1
         elif verdict == "survived":
-            entry = {"at": loc, "what": m["what"], "mutant": m["mutant"]}
-            reason = equivalent.get((loc, m["what"]))
+            entry = {"at": loc, "what": m["what"], "original": m["original"], "mutant": m["mutant"]}
+            reason = equivalent.get((m["file"], m["what"], m["original"]))
             if reason:
                 entry["reason"] = reason
                 result["equivalent"].append(entry)
