@@ -231,8 +231,7 @@ void JointApp::handle(const protocol::JointInbox::Message& m, JointOutputs& out)
       if (m.control.command == ControlCommand::kEnable && state_ == JointState::kReady) {
         state_ = JointState::kEnabled;
         watchdog_deadline_ = now_ + config_.watchdog_ticks;  // armed at enable
-        bumpless_ = true;  // u starts from the torque the joint carries now (tick())
-        loop_.reset();
+        bumpless_ = true;  // u starts from the torque the joint carries now (tick()); the loop is at rest (reset every tick not enabled)
       } else if (m.control.command == ControlCommand::kDisable && state_ == JointState::kEnabled) {
         state_ = JointState::kReady;
       } else if (m.control.command == ControlCommand::kStop &&
@@ -348,7 +347,7 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
     default:
       out.motor_torque_Nm = TorqueQ::zero();
       out.brake = true;
-      loop_.reset();
+      loop_.reset();  // every tick the motor is off: an enable starts the loop (and its tau' estimator) from rest
       if (scope_phase_ == protocol::ScopePhase::kCapturing) {  // the loop stopped: the capture ends here
         scope_phase_ = protocol::ScopePhase::kComplete;
         emit_scope_status(scope_phase_, out);

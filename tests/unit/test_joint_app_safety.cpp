@@ -595,3 +595,192 @@ TEST_CASE("joint safety: a committed set drives the loop and the residual exactl
   }
   CHECK(boot_set.last.motor_torque_Nm != ramped.last.motor_torque_Nm);
 }
+
+TEST_CASE("joint safety: each board takes its own joint's u from the command", "[joint-app]") {
+  for (int joint = 1; joint <= kMaxJoints; ++joint) {
+    INFO("joint " << joint);
+    Bench b(joint);
+    b.to_enabled();
+    CommandMsg m;
+    m.counter = b.command_counter++;
+    for (int j = 0; j < kMaxJoints; ++j) m.u[j] = TorqueWire::from_double(1.0 + j);  // joint j + 1: 1 + j Nm
+    b.tick({encode_command(m)});
+    CHECK(b.app.command_Nm() == TorqueQ::from_double(joint));
+  }
+}
+
+TEST_CASE("joint safety: an enable after a disable starts the torque loop from rest, as on a new board", "[joint-app]") {
+  Bench again, fresh;
+  again.to_enabled();
+  for (int k = 0; k < 20; ++k) again.tick({again.command(5.0)}, at_torque(0.5 * k));  // tau' far from 0
+  again.tick({again.control(ControlCommand::kDisable)}, at_torque(10.0));
+  again.tick({}, at_torque(10.0));
+  fresh.tick({fresh.heartbeat()}, at_torque(10.0));
+  for (Bench* b : {&again, &fresh}) b->tick({b->command(12.0), b->control(ControlCommand::kEnable)}, at_torque(20.0));
+  REQUIRE(again.app.state() == JointState::kEnabled);
+  for (int k = 0; k < 5; ++k) {
+    for (Bench* b : {&again, &fresh}) b->tick({b->command(12.0)}, at_torque(20.0 + k));
+    CHECK(again.last.motor_torque_Nm == fresh.last.motor_torque_Nm);
+  }
+}
+
+TEST_CASE("joint safety: supervision runs on exactly every kCheckTicks-th tick of the board's clock", "[joint-app]") {
+  for (std::uint32_t offset = 0; offset < 2 * fw::JointApp::kCheckTicks; ++offset) {
+    INFO("over-speed from tick " << offset << " after the enable");
+    Bench b;
+    b.to_enabled();
+    for (std::uint32_t k = 0; k < offset; ++k) b.tick({b.command(0.0)});
+    JointInputs fast;
+    fast.theta_dot = ThetaDotWire::from_double(5.0);
+    const std::uint32_t from = b.app.now_ticks() + 1;
+    const std::uint32_t expected = (from + fw::JointApp::kCheckTicks - 1) / fw::JointApp::kCheckTicks * fw::JointApp::kCheckTicks;
+    while (b.app.state() == JointState::kEnabled && b.app.now_ticks() < from + 10) b.tick({b.command(0.0)}, fast);
+    CHECK(b.app.fault() == FaultCode::kOverSpeed);
+    CHECK(b.app.now_ticks() == expected);
+  }
+}
+
+TEST_CASE("joint safety: a check set to 0 is off, one count above 0 is on", "[joint-app]") {
+  // Off: the encoder moving, the torque at 900 Nm, the residual far from 0: no stop.
+  JointInputs moving = at_torque(900.0);
+  moving.theta = ThetaWire::from_double(1.0);
+  CHECK(run_checks(kDefaults, at_torque(900.0), moving, kTicks) == FaultCode::kNone);
+  // On at 1 count each: any reading at or past it stops the joint.
+  fw::JointAppConfig tau_on;
+  tau_on.torque_sensor_limit_Nm = TorqueQ::from_raw(1);
+  CHECK(run_checks(tau_on, JointInputs{}, at_torque(0.001), kTicks) == FaultCode::kTorqueSensor);
+  fw::JointAppConfig encoder_on;
+  encoder_on.encoder_step_limit_rad = ThetaWire::from_raw(1);
+  JointInputs step;
+  step.theta = ThetaWire::from_raw(static_cast<std::int32_t>(fw::JointApp::kCheckTicks) + 1);
+  CHECK(run_checks(encoder_on, JointInputs{}, step, kTicks) == FaultCode::kEncoder);
+  fw::JointAppConfig residual_on;
+  residual_on.residual_limit_Nm = TorqueQ::from_raw(1);
+  CHECK(run_checks(residual_on, at_torque(10.0), at_torque(11.0), kTicks) == FaultCode::kTorqueSensor);
+}
+
+TEST_CASE("joint safety: the motor residual's limit on both signs: exactly at it is no fault, one count inside it is", "[joint-app]") {
+  // The residual after the first check, measured on a board with the check off; then boards
+  // whose limit is exactly |r| (no stop at that check) and |r| - 1 count (a stop at it).
+  for (const double offset_Nm : {8.0, -8.0}) {
+    INFO("torque reading off by " << offset_Nm << " Nm");
+    const auto first_check = [&](const fw::JointAppConfig& c, TorqueQ* r) {
+      Bench b(2, false, c);
+      enable_at(b, at_torque(30.0));
+      const JointInputs off = at_torque(30.0 + offset_Nm);
+      do {
+        b.tick({b.command(30.0)}, off);
+      } while (b.app.now_ticks() % fw::JointApp::kCheckTicks != 0);
+      if (r != nullptr) *r = b.app.motor_residual_Nm();
+      return b.app.state();
+    };
+    TorqueQ r;
+    REQUIRE(first_check(kDefaults, &r) == JointState::kEnabled);
+    REQUIRE(r.raw() != 0);
+    CHECK((r.raw() > 0) == (offset_Nm > 0));  // the unexplained torque's sign
+    fw::JointAppConfig at, inside;
+    at.residual_limit_Nm = TorqueQ::from_raw(r.raw() > 0 ? r.raw() : -r.raw());
+    inside.residual_limit_Nm = TorqueQ::from_raw(at.residual_limit_Nm.raw() - 1);
+    CHECK(first_check(at, nullptr) == JointState::kEnabled);
+    CHECK(first_check(inside, nullptr) == JointState::kSafeStop);
+  }
+}
+
+TEST_CASE("joint safety: a re-enable restarts the checks' window and the residual where the joint is now", "[joint-app]") {
+  fw::JointAppConfig c;
+  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
+  c.residual_limit_Nm = TorqueQ::from_double(5.0);
+  Bench again(2, false, c), fresh(2, false, c);
+  JointInputs in = at_torque(10.0);
+  in.theta_dot = ThetaDotWire::from_double(0.2);  // moving steadily from the enable on: nothing unexplained
+  enable_at(again, in);
+  for (int k = 0; k < 30; ++k) again.tick({again.command(10.0)}, in);
+  REQUIRE(again.app.state() == JointState::kEnabled);
+  again.tick({again.control(ControlCommand::kDisable)}, in);
+  // Moved by hand while ready (motor off, brake released by the service switch): 50 mrad.
+  JointInputs moved = at_torque(12.0);
+  moved.theta = ThetaWire::from_double(0.05);
+  moved.theta_dot = ThetaDotWire::from_double(-0.1);
+  for (int k = 0; k < 7; ++k) again.tick({}, moved);
+  fresh.tick({fresh.heartbeat()}, moved);
+  while (fresh.app.now_ticks() < again.app.now_ticks()) fresh.tick({}, moved);  // the same clock phase
+  for (Bench* b : {&again, &fresh}) b->tick({b->command(12.0), b->control(ControlCommand::kEnable)}, moved);
+  for (int k = 0; k < 40; ++k) {
+    for (Bench* b : {&again, &fresh}) b->tick({b->command(12.0)}, moved);
+    INFO("tick " << k << " after the re-enable");
+    REQUIRE(again.app.state() == JointState::kEnabled);
+    REQUIRE(again.app.motor_residual_Nm() == fresh.app.motor_residual_Nm());
+    REQUIRE(again.last.motor_torque_Nm == fresh.last.motor_torque_Nm);
+  }
+}
+
+TEST_CASE("joint safety: the in-place tick starts each tick's outputs afresh", "[joint-app]") {
+  Bench b;
+  fw::JointOutputs out;
+  const CanFrame hb = b.heartbeat();
+  b.app.tick(&hb, 1, JointInputs{}, out);
+  const CanFrame writes[] = {b.param(TorqueLoopField::kStiffness, ParamOp::kStage, 1.0f),
+                             b.param(TorqueLoopField::kStiffness, ParamOp::kAbort)};
+  b.app.tick(writes, 2, JointInputs{}, out);
+  REQUIRE(out.frame_count >= 2);
+  b.app.tick(nullptr, 0, JointInputs{}, out);  // tick 3: a state frame, nothing else
+  CHECK(out.frame_count == 1);
+  CHECK(out.brake);
+  CHECK(out.motor_torque_Nm.raw() == 0);
+}
+
+TEST_CASE("joint safety: a scope capture records the loop's inputs and output and uploads them only when not enabled",
+          "[joint-app]") {
+  Bench b;
+  enable_at(b, at_torque(1.0));
+  std::uint8_t scope = 0;
+  const auto request = [&](ScopeOp op, std::uint16_t ticks) { return encode_scope_request({op, ticks, ScopeTrigger::kNow, scope++}, 2); };
+  const auto statuses = [&]() {
+    std::vector<ScopeStatusMsg> v;
+    for (int i = 0; i < b.last.frame_count; ++i) {
+      ScopeStatusMsg st;
+      if (decode_scope_status(b.last.frames[i], 2, st) == DecodeStatus::kOk) v.push_back(st);
+    }
+    return v;
+  };
+  b.tick({request(ScopeOp::kArm, 4), b.command(3.0)}, at_torque(1.5));
+  auto st = statuses();
+  REQUIRE(st.size() == 2);  // armed, then capturing in the same tick (trigger: now)
+  CHECK(st[0].phase == ScopePhase::kArmed);
+  CHECK(st[1].phase == ScopePhase::kCapturing);
+  std::vector<ScopeRecord> seen = {{TorqueQ::from_double(1.5).raw(), b.app.command_Nm().raw(), b.last.motor_torque_Nm.raw()}};
+  for (int k = 0; k < 3; ++k) {
+    const TorqueQ tau = TorqueQ::from_double(2.0 + k);
+    b.tick({b.command(3.0)}, at_torque(2.0 + k));
+    seen.push_back({tau.raw(), b.app.command_Nm().raw(), b.last.motor_torque_Nm.raw()});
+  }
+  st = statuses();
+  REQUIRE(st.size() == 1);
+  CHECK(st[0].phase == ScopePhase::kComplete);
+  CHECK(st[0].captured == 4);
+  b.tick({request(ScopeOp::kUpload, 1), b.command(3.0)});
+  st = statuses();
+  REQUIRE(st.size() == 1);
+  CHECK(st[0].phase == ScopePhase::kRefusedEnabled);
+  b.tick({b.control(ControlCommand::kDisable)});
+  b.tick({request(ScopeOp::kUpload, 1)});
+  st = statuses();
+  REQUIRE(st.size() == 1);
+  CHECK(st[0].phase == ScopePhase::kComplete);
+  ScopeDataMsg d;
+  bool got = false;
+  for (int i = 0; i < b.last.frame_count; ++i) got = got || decode_scope_data(b.last.frames[i], 2, d) == DecodeStatus::kOk;
+  REQUIRE(got);
+  CHECK(d.index == 0);
+  for (int r = 0; r < 4; ++r) {
+    INFO("record " << r);
+    CHECK(d.records[r].tau_raw == seen[static_cast<std::size_t>(r)].tau_raw);
+    CHECK(d.records[r].u_raw == seen[static_cast<std::size_t>(r)].u_raw);
+    CHECK(d.records[r].tau_m_raw == seen[static_cast<std::size_t>(r)].tau_m_raw);
+  }
+  b.tick({request(ScopeOp::kAbort, 1)});
+  st = statuses();
+  REQUIRE(st.size() == 1);
+  CHECK(st[0].phase == ScopePhase::kIdle);
+  CHECK(st[0].captured == 0);
+}
