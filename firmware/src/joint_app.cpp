@@ -289,8 +289,6 @@ JointOutputs JointApp::tick(const protocol::CanFrame* received, int count, const
 }
 
 void JointApp::tick(const protocol::CanFrame* received, int count, const JointInputs& in, JointOutputs& out) {
-  out.motor_torque_Nm = TorqueQ::zero();
-  out.brake = true;
   out.frame_count = 0;  // the frames beyond the count are stale: not cleared (the tick's budget)
   ++now_;
   for (int i = 0; i < count; ++i) {
@@ -319,7 +317,7 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
     state_ = JointState::kFault;  // the brake holds: the reaction is complete, the fault latched
   }
 
-  switch (state_) {
+  switch (state_) {  // every state sets the motor torque and the brake
     case JointState::kEnabled: {
       if (bumpless_) {  // from the torque the brake was holding, not from zero: no jolt at enable
         u_applied_ = clamp(in.tau_Nm, -config_.torque_limit_Nm, config_.torque_limit_Nm);

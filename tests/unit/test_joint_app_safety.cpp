@@ -82,13 +82,19 @@ TEST_CASE("joint safety: the safe stop holds the measured tau (not the last u) w
   CHECK(b.last.motor_torque_Nm == expected);
   CHECK(b.last.brake);
   CHECK(b.app.command_Nm() == in.tau_Nm);
-  for (std::uint32_t k = 1; k < kDefaults.brake_engage_ticks; ++k) {
+  for (std::uint32_t k = 1; k + 1 < kDefaults.brake_engage_ticks; ++k) {
     b.tick({b.command(50.0)}, in);  // commands in a safe stop change nothing
     INFO("tick " << k << " of the safe stop");
     REQUIRE(b.app.state() == JointState::kSafeStop);
     REQUIRE(b.last.motor_torque_Nm == expected);
     REQUIRE(b.last.brake);
   }
+  // The hold is the torque at the stop, not what the sensor reads later.
+  JointInputs later = in;
+  later.tau_Nm = TorqueQ::from_double(14.0);
+  b.tick({}, later);
+  CHECK(b.app.command_Nm() == in.tau_Nm);
+  CHECK(b.last.motor_torque_Nm != expected);  // the loop sees the new tau (and tau')
   b.tick({}, in);
   CHECK(b.app.now_ticks() == since + kDefaults.brake_engage_ticks);
   CHECK(b.app.state() == JointState::kFault);
@@ -783,4 +789,82 @@ TEST_CASE("joint safety: a scope capture records the loop's inputs and output an
   REQUIRE(st.size() == 1);
   CHECK(st[0].phase == ScopePhase::kIdle);
   CHECK(st[0].captured == 0);
+}
+
+TEST_CASE("joint safety: state frames carry the readings, the state, the fault and a running counter, FD and classic", "[joint-app]") {
+  for (const bool classic : {false, true}) {
+    INFO((classic ? "classic" : "FD"));
+    Bench b(2, classic);
+    b.tick({b.heartbeat()});
+    std::uint8_t expected_counter = 0;
+    for (int k = 0; k < 12; ++k) {
+      JointInputs in = at_torque(-3.25 + k);
+      in.theta = ThetaWire::from_raw(-123456 + 1000 * k);
+      in.theta_dot = ThetaDotWire::from_raw(7777 - 100 * k);
+      if (k == 6) b.tick({b.control(ControlCommand::kStop)}, in);
+      else b.tick({}, in);
+      int halves = 0;
+      for (int i = 0; i < b.last.frame_count; ++i) {
+        StateMsg s;
+        const CanFrame& f = b.last.frames[i];
+        const bool a = classic && decode_state_a(f, 2, s) == DecodeStatus::kOk;
+        const bool bb = classic && decode_state_b(f, 2, s) == DecodeStatus::kOk;
+        const bool fd = !classic && decode_state(f, 2, s) == DecodeStatus::kOk;
+        if (!(a || bb || fd)) continue;
+        ++halves;
+        CHECK(s.counter == expected_counter);
+        if (a || fd) {
+          CHECK(s.theta == in.theta);
+          CHECK(s.theta_dot == in.theta_dot);
+        }
+        if (bb || fd) {
+          CHECK(s.tau == fx::convert<kTorqueFrac>(in.tau_Nm));
+          CHECK(s.state == b.app.state());
+          CHECK(s.fault == b.app.fault());
+        }
+      }
+      const bool due = b.app.now_ticks() % kDefaults.state_period_ticks == 0;
+      CHECK(halves == (due ? (classic ? 2 : 1) : 0));
+      if (due) ++expected_counter;
+    }
+    CHECK(expected_counter == 4);
+  }
+}
+
+TEST_CASE("joint safety: a capture longer than a frame uploads in order, and ends when the loop stops", "[joint-app]") {
+  Bench b;
+  enable_at(b, at_torque(1.0));
+  std::uint8_t scope = 0;
+  const auto request = [&](ScopeOp op, std::uint16_t ticks) { return encode_scope_request({op, ticks, ScopeTrigger::kNow, scope++}, 2); };
+  b.tick({request(ScopeOp::kArm, 16), b.command(2.0)}, at_torque(1.0));
+  std::vector<std::int32_t> taus = {TorqueQ::from_double(1.0).raw()};
+  for (int k = 1; k < 6; ++k) {
+    b.tick({b.command(2.0)}, at_torque(1.0 + k));
+    taus.push_back(TorqueQ::from_double(1.0 + k).raw());
+  }
+  b.tick({b.control(ControlCommand::kDisable)});  // the loop stops after 6 captured ticks
+  ScopeStatusMsg st;
+  bool ended = false;
+  for (int i = 0; i < b.last.frame_count; ++i) ended = ended || decode_scope_status(b.last.frames[i], 2, st) == DecodeStatus::kOk;
+  REQUIRE(ended);
+  CHECK(st.phase == ScopePhase::kComplete);
+  CHECK(st.captured == 6);
+  b.tick({request(ScopeOp::kUpload, 1)});
+  std::vector<ScopeDataMsg> data;
+  for (int t = 0; t < 4; ++t) {
+    for (int i = 0; i < b.last.frame_count; ++i) {
+      ScopeDataMsg d;
+      if (decode_scope_data(b.last.frames[i], 2, d) == DecodeStatus::kOk) data.push_back(d);
+    }
+    b.tick();
+  }
+  REQUIRE(data.size() == 2);  // 6 records: two frames of 4, then the upload is over
+  for (std::size_t f = 0; f < data.size(); ++f) {
+    CHECK(data[f].index == 4 * f);
+    CHECK(data[f].counter == f);
+    for (int r = 0; r < kScopeRecordsPerFrame; ++r) {
+      const std::size_t k = 4 * f + static_cast<std::size_t>(r);
+      CHECK(data[f].records[r].tau_raw == (k < taus.size() ? taus[k] : 0));
+    }
+  }
 }
