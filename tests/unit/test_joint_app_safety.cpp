@@ -868,3 +868,34 @@ TEST_CASE("joint safety: a capture longer than a frame uploads in order, and end
     }
   }
 }
+
+TEST_CASE("joint safety: the heartbeat reports a latched fault", "[joint-app]") {
+  Bench b;
+  reach(b, JointState::kFault);
+  HeartbeatMsg h;
+  bool beat = false;
+  for (std::uint32_t k = 0; k <= kDefaults.heartbeat_ticks && !beat; ++k) {
+    b.tick();
+    for (int i = 0; i < b.last.frame_count; ++i) beat = beat || decode_joint_heartbeat(b.last.frames[i], 2, h) == DecodeStatus::kOk;
+  }
+  REQUIRE(beat);
+  CHECK(h.state == JointState::kFault);
+  CHECK(h.fault == FaultCode::kNodeRequest);
+}
+
+TEST_CASE("motor residual design: every input outside its rule is refused", "[joint-app]") {
+  fw::MotorResidualCoefficients c;
+  CHECK(fw::design_motor_residual(50.0, 0.5, 3000.0, c));
+  CHECK_FALSE(fw::design_motor_residual(0.0, 0.5, 3000.0, c));
+  CHECK_FALSE(fw::design_motor_residual(-50.0, 0.5, 3000.0, c));
+  CHECK_FALSE(fw::design_motor_residual(50.0, 0.0, 3000.0, c));
+  CHECK_FALSE(fw::design_motor_residual(50.0, -0.5, 3000.0, c));
+  CHECK_FALSE(fw::design_motor_residual(50.0, 0.5, 0.0, c));
+  CHECK_FALSE(fw::design_motor_residual(50.0, 0.5, -3000.0, c));
+  CHECK_FALSE(fw::design_motor_residual(3000.0, 0.5, 3000.0, c));  // K_O dt = 1
+  CHECK(fw::design_motor_residual(2999.0, 0.001, 3000.0, c));
+  CHECK_FALSE(fw::design_motor_residual(100.0, 41.0, 3000.0, c));  // K_O B = 4100 past Q12.19
+  CHECK(fw::design_motor_residual(100.0, 40.0, 3000.0, c));
+  CHECK(c.gain_inertia == fw::MomentumGainQ::from_double(4000.0));
+  CHECK(c.gain_dt == fw::PoleQ::from_double(100.0 / 3000.0));
+}
