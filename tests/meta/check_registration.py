@@ -11,8 +11,12 @@ and rejects a name holding a ';'. It fails when it is given no executable or fin
 """
 import argparse
 import json
+import os
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
 
 
 def test_cases(path):
@@ -35,31 +39,23 @@ def main():
             executables[name] = path
     shown = subprocess.run([a.ctest, "--test-dir", a.build, "--show-only=json-v1"], capture_output=True, text=True, check=True)
     entries = json.loads(shown.stdout)["tests"]
-    failures, passed = [], 0
-    if not executables:
-        failures.append("no Catch2 executable listed in " + a.list)
+    c = Checks()
+    c.check(executables, "Catch2 executables listed in " + a.list)
     for name, path in sorted(executables.items()):
+        if not c.check(os.access(path, os.X_OK), f"{name}: built ({path})"):
+            continue
         cases = test_cases(path)
         prefix = name + ":"  # TEST_PREFIX "NAME: " reaches ctest without its trailing space
         registered = [e["name"][len(prefix):] for e in entries if e.get("command", [""])[0] == path]
-        bad = [c for c in cases if ";" in c]
-        if bad:
-            failures.append(f"{name}: a test case name holds ';' (ctest would split it): {bad}")
-        if not cases:
-            failures.append(f"{name}: lists no test case")
-        if sorted(registered) != sorted(cases):
-            missing = sorted(set(cases) - set(registered))
-            extra = sorted(set(registered) - set(cases))
-            failures.append(f"{name}: {len(cases)} test cases, {len(registered)} ctest entries; "
-                            f"not registered: {missing}; entries matching no test case: {extra}")
-        else:
-            passed += 1
+        bad = [t for t in cases if ";" in t]
+        c.check(not bad, f"{name}: no test case name holds ';' (ctest would split it): {bad}")
+        c.check(cases, f"{name}: lists test cases")
+        missing = sorted(set(cases) - set(registered))
+        extra = sorted(set(registered) - set(cases))
+        if c.check(sorted(registered) == sorted(cases), f"{name}: {len(cases)} test cases, {len(registered)} ctest entries; "
+                   f"not registered: {missing}; entries matching no test case: {extra}"):
             print(f"{name}: {len(cases)} test cases = {len(registered)} ctest entries")
-    for f in failures:
-        print("FAIL:", f)
-    print(f"{passed} passed, {len(failures)} failed")
-    return 1 if failures or passed == 0 else 0
-
+    c.finish()
 
 if __name__ == "__main__":
     sys.exit(main())
