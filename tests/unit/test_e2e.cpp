@@ -135,3 +135,118 @@ TEST_CASE("e2e: replayed commands do not feed the board's watchdog: the stop com
   CHECK(app.now_ticks() == last_valid + config.watchdog_ticks + 1);  // the deadline passed: one tick after it
   CHECK(app.counts().rejected[static_cast<int>(DecodeStatus::kCounterStale)] == config.watchdog_ticks + 1);
 }
+
+namespace {
+
+// One frame of each stream a board follows, with a given counter (joint 3).
+CanFrame board_stream_frame(int stream, std::uint8_t counter) {
+  switch (stream) {
+    case 0: return command_frame(counter, false, 3);
+    case 1: return encode_control({0, ControlCommand::kDisable, counter});
+    case 2: return encode_param_write({1, ParamOp::kAbort, 0, counter}, 3);
+    case 3: {
+      HeartbeatMsg h;
+      h.counter = counter;
+      return encode_node_heartbeat(h);
+    }
+    default: return encode_scope_request({ScopeOp::kAbort, 1, ScopeTrigger::kNow, counter}, 3);
+  }
+}
+
+// One frame of each stream the node follows, from joint 4.
+CanFrame node_stream_frame(int stream, std::uint8_t counter) {
+  switch (stream) {
+    case 0: {
+      StateMsg s;
+      s.counter = counter;
+      return encode_state(s, 4);
+    }
+    case 1: return encode_emergency({FaultCode::kEncoder, JointState::kSafeStop, counter}, 4);
+    case 2: return encode_param_ack({1, ParamOp::kAbort, 0, counter}, 4);
+    default: {
+      HeartbeatMsg h;
+      h.counter = counter;
+      return encode_joint_heartbeat(h, 4);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("e2e: every stream of a board and of the node counts its own 8 bits, wraps, and resynchronizes at a reset", "[e2e]") {
+  const std::uint8_t counters[] = {254, 255, 0, 128};  // in order, the wrap, then half the range ahead: a jump
+  const bool delivered[] = {true, true, true, false};
+  for (int stream = 0; stream < 5; ++stream) {
+    INFO("board stream " << stream);
+    JointInbox inbox(3, false);
+    for (int k = 0; k < 4; ++k) CHECK((inbox.receive(board_stream_frame(stream, counters[k])).kind != JointInbox::Kind::kNone) == delivered[k]);
+    CHECK(inbox.counts().rejected[static_cast<int>(DecodeStatus::kCounterSkipped)] == 1);
+    CHECK(inbox.receive(board_stream_frame(stream, 1)).kind != JointInbox::Kind::kNone);  // the stream goes on
+    inbox.reset_counters();
+    CHECK(inbox.receive(board_stream_frame(stream, 77)).kind != JointInbox::Kind::kNone);  // any counter after a reset
+    CanFrame bad = board_stream_frame(stream, 78);
+    bad.data[0] ^= 0x01;
+    CHECK(inbox.receive(bad).kind == JointInbox::Kind::kNone);  // every stream's frames decoded and checked
+    CHECK(inbox.counts().rejected[static_cast<int>(DecodeStatus::kBadCrc)] == 1);
+  }
+  for (int stream = 0; stream < 4; ++stream) {
+    INFO("node stream " << stream);
+    NodeInbox inbox(7, false);
+    for (int k = 0; k < 4; ++k) CHECK((inbox.receive(node_stream_frame(stream, counters[k])).kind != NodeInbox::Kind::kNone) == delivered[k]);
+    CHECK(inbox.counts().rejected[static_cast<int>(DecodeStatus::kCounterSkipped)] == 1);
+    inbox.reset_counters();
+    CHECK(inbox.receive(node_stream_frame(stream, 77)).kind != NodeInbox::Kind::kNone);
+  }
+  // Scope uploads tolerate any gap (a cut upload is retried), but not a repeat.
+  NodeInbox node(7, false);
+  ScopeDataMsg d;
+  d.counter = 3;
+  CHECK(node.receive(encode_scope_data(d, 4)).kind == NodeInbox::Kind::kScopeData);
+  d.counter = 200;
+  CHECK(node.receive(encode_scope_data(d, 4)).kind == NodeInbox::Kind::kScopeData);
+  CHECK(node.receive(encode_scope_data(d, 4)).kind == NodeInbox::Kind::kNone);
+  ScopeStatusMsg st;
+  st.counter = 9;
+  CHECK(node.receive(encode_scope_status(st, 4)).kind == NodeInbox::Kind::kScopeStatus);
+  st.counter = 100;
+  CHECK(node.receive(encode_scope_status(st, 4)).kind == NodeInbox::Kind::kScopeStatus);
+  node.reset_counters();
+  d.counter = 200;
+  CHECK(node.receive(encode_scope_data(d, 4)).kind == NodeInbox::Kind::kScopeData);  // synchronizes again after a reset
+  st.counter = 100;
+  CHECK(node.receive(encode_scope_status(st, 4)).kind == NodeInbox::Kind::kScopeStatus);
+}
+
+TEST_CASE("e2e: the node pairs classic state halves of one counter only, each B once, and a reset drops a waiting A", "[e2e]") {
+  NodeInbox node(7, true);
+  StateMsg s;
+  s.theta = ThetaWire::from_raw(4242);
+  s.tau = TorqueWire::from_raw(-77);
+  s.state = JointState::kEnabled;
+  s.counter = 10;
+  CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kNone);  // a B with no A
+  CHECK(node.counts().rejected[static_cast<int>(DecodeStatus::kCounterSkipped)] == 1);
+  CHECK(node.receive(encode_state_a(s, 2)).kind == NodeInbox::Kind::kNone);  // waits
+  const auto m = node.receive(encode_state_b(s, 2));
+  REQUIRE(m.kind == NodeInbox::Kind::kState);
+  CHECK(m.joint == 2);
+  CHECK(m.state.theta == s.theta);
+  CHECK(m.state.tau == s.tau);
+  CHECK(m.state.state == s.state);
+  CHECK(m.state.counter == 10);
+  CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kNone);  // its A was used
+  s.counter = 11;
+  node.receive(encode_state_a(s, 2));
+  node.reset_counters();
+  CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kNone);  // the A before the reset is gone
+  node.receive(encode_state_a(s, 2));
+  CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kState);  // first after the reset: synchronizes
+  // An FD state on a classic node, a joint this robot lacks, and the node's own frames.
+  CHECK(node.receive(encode_state(s, 2)).kind == NodeInbox::Kind::kNone);
+  NodeInbox five(5, false);
+  CHECK(five.receive(encode_state(s, 6)).kind == NodeInbox::Kind::kNone);
+  CHECK(five.receive(encode_command(CommandMsg{})).kind == NodeInbox::Kind::kNone);
+  CHECK(five.counts().total_rejected() == 0);
+  CHECK(five.counts().accepted == 0);
+  CHECK(five.receive(encode_state(s, 5)).kind == NodeInbox::Kind::kState);
+}
