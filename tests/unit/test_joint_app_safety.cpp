@@ -451,13 +451,17 @@ TEST_CASE("joint safety: create on a used board starts it afresh: the same outpu
   moving.bus_off = false;
   used.tick({used.heartbeat()}, moving);
   used.tick({used.param(TorqueLoopField::kStiffness, ParamOp::kStage, 123.0f)}, moving);
-  used.tick({encode_scope_request({ScopeOp::kArm, 8, ScopeTrigger::kEnable, 0}, 2)}, moving);
   used.tick({used.command(10.0), used.control(ControlCommand::kEnable)}, moving);
   for (int k = 0; k < 20; ++k) {
     moving.theta = ThetaWire::from_raw(moving.theta.raw() + 40);
     moving.theta_dot = ThetaDotWire::from_raw(300);
-    used.tick({used.command(10.0)}, moving);
+    moving.tau_Nm = TorqueQ::from_double(3.0 + 0.1 * k);
+    // A capture started mid-run: its start state holds a previous tau and a tau' (not a reset estimator).
+    std::vector<CanFrame> rx = {used.command(10.0)};
+    if (k == 10) rx.push_back(encode_scope_request({ScopeOp::kArm, 8, ScopeTrigger::kNow, 0}, 2));
+    used.tick(rx, moving);
   }
+  REQUIRE(used.app.scope_phase() == ScopePhase::kComplete);
   used.tick({used.control(ControlCommand::kDisable), used.command(10.0)}, moving);
   REQUIRE(used.app.state() == JointState::kReady);
   REQUIRE(used.app.bus_off_count() == 1);

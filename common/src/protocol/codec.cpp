@@ -280,9 +280,8 @@ DecodeStatus decode_joint_heartbeat(const CanFrame& f, int joint, HeartbeatMsg& 
 
 DecodeStatus AliveCounter::check(std::uint32_t counter) {
   counter %= modulus_;
-  if (!synced_) {
+  if (!synced_) {  // (never resynchronizing here: reset() clears that too)
     synced_ = true;
-    resyncing_ = false;
     last_ = counter;
     return DecodeStatus::kOk;
   }
