@@ -1,6 +1,8 @@
 find_package(yaml-cpp REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
+# The URDF's XML is checked with tinyxml2 before urdfdom's TinyXML 2.6.2 sees it (urdf_loader.cpp).
+find_package(tinyxml2 REQUIRED)
 
 add_library(flex_io STATIC io/src/input_error.cpp io/src/numbers.cpp io/src/atomic_file.cpp io/src/numeric_csv.cpp
                            io/src/joint_params_yaml.cpp io/src/yaml_fields.cpp io/src/robot_config.cpp
@@ -19,7 +21,7 @@ flex_warnings(flex_offline)
 add_library(flex_model STATIC model/src/urdf_loader.cpp model/src/data.cpp model/src/algorithms.cpp
                        model/src/equilibrium.cpp)
 target_include_directories(flex_model PUBLIC model/include)
-target_link_libraries(flex_model PUBLIC Eigen3::Eigen flex_io PRIVATE urdfdom::urdfdom_model console_bridge)
+target_link_libraries(flex_model PUBLIC Eigen3::Eigen flex_io PRIVATE urdfdom::urdfdom_model console_bridge tinyxml2::tinyxml2)
 flex_warnings(flex_model)
 
 add_library(flex_sim STATIC sim/src/plant.cpp sim/src/contacts.cpp sim/src/sensors.cpp)
@@ -76,6 +78,6 @@ flex_warnings(flex_canbus)
 add_library(flex_trace STATIC trace/src/candump_log.cpp trace/src/decode.cpp trace/src/node_replay.cpp trace/src/joint_replay.cpp
                        trace/src/scope.cpp)
 target_include_directories(flex_trace PUBLIC trace/include)
-target_link_libraries(flex_trace PUBLIC flex_common flex_robot PRIVATE flex_node flex_closedloop flex_firmware flex_io
+target_link_libraries(flex_trace PUBLIC flex_common flex_robot flex_io PRIVATE flex_node flex_closedloop flex_firmware
                                                        nlohmann_json::nlohmann_json)
 flex_warnings(flex_trace)

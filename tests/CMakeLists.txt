@@ -102,6 +102,11 @@ add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"
 set_tests_properties("firmware: OpenOCD accepts the MPS2 AN386 board configuration" PROPERTIES LABELS firmware
                      PASS_REGULAR_EXPRESSION "flex-config-parsed")
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
+flex_test(test_atomic_file unit SOURCES unit/test_atomic_file.cpp LIBS flex_io)
+add_test(NAME "cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_output_files_cli.py $<TARGET_FILE:flexctl>)
+set_tests_properties("cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"
+                     PROPERTIES LABELS sim)
 
 # Every Catch2 executable: its ctest entries are exactly its test cases (catch_discover_tests
 # splits a name at ';' into entries that match nothing), and no name holds a ';'.

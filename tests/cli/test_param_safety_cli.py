@@ -10,14 +10,11 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
+
 flexctl = sys.argv[1]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
-
+c = Checks()
 
 violations = [
     ("controller.link_stiffness_N_per_m=[-800,5000,5000]", "values must be > 0"),
@@ -32,35 +29,31 @@ violations = [
 
 for override, message in violations:
     r = subprocess.run([flexctl, "design", "--json", "--set", override], capture_output=True, text=True)
-    check(r.returncode == 1 and message in r.stderr and r.stdout == "", f"design --set {override}: rc {r.returncode}, {r.stderr!r}")
+    c.check(r.returncode == 1 and message in r.stderr and r.stdout == "", f"design --set {override}: rc {r.returncode}, {r.stderr!r}")
 
     out = os.path.join(tempfile.mkdtemp(), "run")
     r = subprocess.run([flexctl, "sim", "--scenario", "free-motion", "--no-plots", "--out", out, "--set", override],
                        capture_output=True, text=True)
-    check(r.returncode == 1 and message in r.stderr, f"sim --set {override}: rc {r.returncode}, {r.stderr!r}")
-    check(not os.path.exists(out), f"sim --set {override}: wrote {out} although refused")
+    c.check(r.returncode == 1 and message in r.stderr, f"sim --set {override}: rc {r.returncode}, {r.stderr!r}")
+    c.check(not os.path.exists(out), f"sim --set {override}: wrote {out} although refused")
 
     for command in ("node", "virtual-robot"):
         # An interface that does not exist: the parameters must be refused before it is opened.
         r = subprocess.run([flexctl, command, "--iface", "flexnone0", "--no-realtime", "--duration", "0.01", "--set", override],
                            capture_output=True, text=True, timeout=60)
-        check(r.returncode == 1 and message in r.stderr and "flexnone0" not in r.stderr,
+        c.check(r.returncode == 1 and message in r.stderr and "flexnone0" not in r.stderr,
               f"{command} --set {override}: rc {r.returncode}, {r.stderr!r}")
 
 # A valid override applies: design reports the damping ratio asked for, on every axis.
 r = subprocess.run([flexctl, "design", "--json", "--set", "controller.damping_ratio=[0.7,0.7,0.7,0.7,0.7,0.7]",
                     "--set", "controller.link_stiffness_N_per_m=[1000,5000,5000]"], capture_output=True, text=True)
-check(r.returncode == 0, "design with valid overrides: " + r.stderr)
+c.check(r.returncode == 0, "design with valid overrides: " + r.stderr)
 if r.returncode == 0:
     report = json.loads(r.stdout)
-    check(report.get("damping_ratio_commanded") == [0.7] * 6,
+    c.check(report.get("damping_ratio_commanded") == [0.7] * 6,
           f"design: damping_ratio_commanded is {report.get('damping_ratio_commanded')}")
     requested = report.get("requested_link_stiffness")
-    check(requested is not None and abs(requested[0][0] - 1000.0) < 1e-9,
+    c.check(requested is not None and abs(requested[0][0] - 1000.0) < 1e-9,
           f"design: requested link stiffness x is {requested and requested[0][0]}, not 1000")
 
-if failures:
-    print("\n".join("FAIL: " + f for f in failures))
-    sys.exit(1)
-print(f"parameter safety on the command line: {len(violations)} violations refused by name on design, sim, node and "
-      "virtual-robot, nothing applied; valid overrides applied")
+c.finish()

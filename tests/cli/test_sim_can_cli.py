@@ -7,13 +7,11 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
+
 flexctl = sys.argv[1]
-failures = []
-
-
-def check(cond, what):
-    if not cond:
-        failures.append(what)
+c = Checks()
 
 
 def scenario_file(text):
@@ -26,39 +24,36 @@ def scenario_file(text):
 out = tempfile.mkdtemp()
 path = scenario_file("scenario: free-motion\ntransport: can\nbus_loss_probability: 0.001\nseed: 3\n")
 r = subprocess.run([flexctl, "sim", "--scenario", path, "--out", out, "--no-plots"], capture_output=True, text=True)
-check(r.returncode == 0, "free-motion over CAN: " + r.stderr)
+c.check(r.returncode == 0, "free-motion over CAN: " + r.stderr)
 if r.returncode == 0:
     s = json.load(open(os.path.join(out, "summary.json")))
-    check(s["options"]["transport"] == "can", "transport recorded")
-    check(s["options"]["bus"]["loss_probability"] == 0.001, "loss recorded")
-    check(s["loop"]["faulted_cycles"] == 0, "one lost frame in a thousand does not stop the node")
-    check(s["max_energy_increase_J"] <= 1e-6 * s["initial_energy_J"], "V does not rise over CAN")
+    c.check(s["options"]["transport"] == "can", "transport recorded")
+    c.check(s["options"]["bus"]["loss_probability"] == 0.001, "loss recorded")
+    c.check(s["loop"]["faulted_cycles"] == 0, "one lost frame in a thousand does not stop the node")
+    c.check(s["max_energy_increase_J"] <= 1e-6 * s["initial_energy_J"], "V does not rise over CAN")
 
 # The default transport is the simulated bus; --transport direct (or the file's key) runs in process.
 for args, expected in (([], "can"), (["--transport", "direct"], "direct")):
     out = tempfile.mkdtemp()
     r = subprocess.run([flexctl, "sim", "--scenario", "free-motion", "--out", out,
                         "--no-plots"] + args, capture_output=True, text=True)
-    check(r.returncode == 0, f"flexctl sim {args}: " + r.stderr)
+    c.check(r.returncode == 0, f"flexctl sim {args}: " + r.stderr)
     if r.returncode == 0:
         s = json.load(open(os.path.join(out, "summary.json")))
-        check(s["options"]["transport"] == expected, f"transport {expected} by {args}: {s['options']['transport']}")
+        c.check(s["options"]["transport"] == expected, f"transport {expected} by {args}: {s['options']['transport']}")
 path = scenario_file("scenario: free-motion\n")
 out = tempfile.mkdtemp()
 r = subprocess.run([flexctl, "sim", "--scenario", path, "--out", out, "--no-plots"], capture_output=True, text=True)
-check(r.returncode == 0 and json.load(open(os.path.join(out, "summary.json")))["options"]["transport"] == "can",
+c.check(r.returncode == 0 and json.load(open(os.path.join(out, "summary.json")))["options"]["transport"] == "can",
       "a scenario file without transport runs over the bus")
 r = subprocess.run([flexctl, "sim", "--scenario", "impact", "--out", tempfile.mkdtemp(), "--transport", "ethercat"],
                    capture_output=True, text=True)
-check(r.returncode != 0 and "--transport" in r.stderr, "a bad --transport is refused: " + r.stderr)
+c.check(r.returncode != 0 and "--transport" in r.stderr, "a bad --transport is refused: " + r.stderr)
 
 for text, key in (("scenario: impact\ntransport: ethercat\n", "'transport' must be direct or can"),
                   ("scenario: impact\nbus_loss_probability: 2\n", "'bus_loss_probability' must be in [0, 1]")):
     bad = scenario_file(text)
     r = subprocess.run([flexctl, "sim", "--scenario", bad, "--out", tempfile.mkdtemp()], capture_output=True, text=True)
-    check(r.returncode != 0 and key in r.stderr and bad in r.stderr, "error names file and key: " + r.stderr)
+    c.check(r.returncode != 0 and key in r.stderr and bad in r.stderr, "error names file and key: " + r.stderr)
 
-if failures:
-    print("\n".join("FAIL: " + f for f in failures))
-    sys.exit(1)
-print("flexctl sim over CAN: all checks passed")
+c.finish()

@@ -7,6 +7,9 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
+
 FLEXCTL = sys.argv[1]
 JOINT = """joint:
   rate_hz: 3000
@@ -18,13 +21,7 @@ JOINT = """joint:
   tau_dot_cutoff_hz: 300
   motor_torque_limit_Nm: 500
 """
-failures = []
-
-
-def check(condition, what):
-    if not condition:
-        failures.append(what)
-        print("FAIL:", what)
+c = Checks()
 
 
 def run(workdir, params_text, input_text, extra=()):
@@ -52,28 +49,28 @@ def sine_csv(n=600, rate=3000.0, freq=60.0):
 with tempfile.TemporaryDirectory() as work:
     # Good input.
     result, out = run(work, JOINT, sine_csv())
-    check(result.returncode == 0, f"good input exits 0 (stderr: {result.stderr})")
+    c.check(result.returncode == 0, f"good input exits 0 (stderr: {result.stderr})")
     with open(out) as f:
         lines = f.read().splitlines()
-    check(lines[0] == "t_s,tau_dot_Nm_per_s,tau_m_Nm", "output header")
-    check(len(lines) == 601, f"one output row per input row ({len(lines) - 1})")
+    c.check(lines[0] == "t_s,tau_dot_Nm_per_s,tau_m_Nm", "output header")
+    c.check(len(lines) == 601, f"one output row per input row ({len(lines) - 1})")
     values = [list(map(float, line.split(","))) for line in lines[1:]]
     peak = max(abs(v[1]) for v in values[200:])
     ideal = 10 * 2 * math.pi * 60 / math.sqrt(1 + (60 / 300) ** 2)
-    check(abs(peak / ideal - 1) < 0.01, f"tau' peak {peak} against ideal {ideal}")
-    check(values[0][1] == 0.0, "first tick has tau' = 0")
+    c.check(abs(peak / ideal - 1) < 0.01, f"tau' peak {peak} against ideal {ideal}")
+    c.check(values[0][1] == 0.0, "first tick has tau' = 0")
     # u = tau: tau_m = tau + c tau' with c = -3 ms.
-    check(all(abs(v[2] - (10 * math.sin(2 * math.pi * 60 * v[0]) - 0.003 * v[1])) < 1e-5 for v in values),
+    c.check(all(abs(v[2] - (10 * math.sin(2 * math.pi * 60 * v[0]) - 0.003 * v[1])) < 1e-5 for v in values),
           "tau_m = tau + c tau' when u = tau")
 
     def expect_error(name, params_text, input_text, fragment):
         with tempfile.TemporaryDirectory() as d:
             result, out = run(d, params_text, input_text)
-            check(result.returncode != 0, f"{name}: non-zero exit")
-            check(fragment in result.stderr, f"{name}: message contains {fragment!r}: {result.stderr!r}")
-            check(not os.path.exists(out), f"{name}: no output file")
+            c.check(result.returncode != 0, f"{name}: non-zero exit")
+            c.check(fragment in result.stderr, f"{name}: message contains {fragment!r}: {result.stderr!r}")
+            c.check(not os.path.exists(out), f"{name}: no output file")
             leftovers = [p for p in os.listdir(d) if p not in ("JOINT.yaml", "IN.csv")]
-            check(not leftovers, f"{name}: nothing left behind ({leftovers})")
+            c.check(not leftovers, f"{name}: nothing left behind ({leftovers})")
 
     good = sine_csv(10)
     expect_error("missing key", JOINT.replace("  rate_hz: 3000\n", ""), good,
@@ -105,15 +102,27 @@ with tempfile.TemporaryDirectory() as work:
         with open(out, "w") as f:
             f.write("previous\n")
         result, _ = run(d, JOINT, "t_s,tau_Nm,theta_rad,u_Nm\n0,x,0,0\n")
-        check(result.returncode != 0, "failed run over an existing output: non-zero exit")
-        check(open(out).read() == "previous\n", "existing output untouched by a failed run")
+        c.check(result.returncode != 0, "failed run over an existing output: non-zero exit")
+        c.check(open(out).read() == "previous\n", "existing output untouched by a failed run")
 
     # A missing option is a usage error.
     result = subprocess.run([FLEXCTL, "torque-loop", "--params", "x.yaml"], capture_output=True, text=True)
-    check(result.returncode != 0 and "--input" in result.stderr, f"missing --input is reported: {result.stderr!r}")
+    c.check(result.returncode != 0 and "--input" in result.stderr, f"missing --input is reported: {result.stderr!r}")
     result = subprocess.run([FLEXCTL, "torque-loop", "--params", "/nonexistent.yaml", "--input", "a", "--output", "b"],
                             capture_output=True, text=True)
-    check(result.returncode != 0 and "/nonexistent.yaml: cannot open" in result.stderr, "missing params file")
+    c.check(result.returncode != 0 and "/nonexistent.yaml: cannot open" in result.stderr, "missing params file")
 
-print(f"{len(failures)} failed")
-sys.exit(1 if failures else 0)
+    # A fuzz finding as a user meets it: a YAML complex key (yaml-cpp's TypedBadConversion once
+    # escaped as "yaml-cpp: error at line 9, column 4: bad conversion") names the file and line.
+    complex_key = os.path.join(sys.argv[2], "fuzz", "regressions", "config_yaml", "complex-key.yaml")
+    with tempfile.TemporaryDirectory() as d:
+        inp, out = os.path.join(d, "IN.csv"), os.path.join(d, "OUT.csv")
+        with open(inp, "w") as f:
+            f.write(sine_csv(10))
+        result = subprocess.run([FLEXCTL, "torque-loop", "--params", complex_key, "--input", inp, "--output", out],
+                                capture_output=True, text=True)
+        c.check(result.returncode == 1 and f"{complex_key}:9: a key at the top level is not a plain name" in result.stderr
+                and "yaml-cpp" not in result.stderr, f"complex key: rc {result.returncode}, {result.stderr!r}")
+        c.check(not os.path.exists(out), "complex key: no output file")
+
+c.finish()

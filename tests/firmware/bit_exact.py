@@ -11,6 +11,9 @@ import struct
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
+
 
 def ticks(motor, can_tx):
     """Per tick: (tau_m raw, brake, state, fault), [frames as (id, len, flags, data)]."""
@@ -49,29 +52,29 @@ def main():
     ap.add_argument("--work", required=True)
     ap.add_argument("--joints", default="1,2,3,4,5,6,7")
     a = ap.parse_args()
-    if not os.path.exists(a.image):
-        print(f"FAIL: no joint-board image at {a.image}: build the m4 preset first (tools/run build)")
-        return 1
-    failures, report = [], []
-    for joint in [int(j) for j in a.joints.split(",")]:
+    c = Checks()
+    if not c.check(os.path.exists(a.image), f"no joint-board image at {a.image}: build the m4 preset first (tools/run build)"):
+        c.finish()
+    joints = [int(j) for j in a.joints.split(",") if j.strip()]
+    c.check(len(joints) > 0, f"no joints to check in --joints {a.joints!r}")
+    report = []
+    for joint in joints:
         d = os.path.join(a.work, f"joint{joint}")
         os.makedirs(d, exist_ok=True)
         rec = subprocess.run([a.joint_vector, "record", d, str(joint)], capture_output=True, text=True)
-        if rec.returncode != 0:
-            failures.append(f"joint {joint}: record failed: {rec.stderr}")
+        if not c.check(rec.returncode == 0, f"joint {joint}: record failed: {rec.stderr}"):
             continue
         recorded = json.loads(rec.stdout)
         host = subprocess.run([a.joint_vector, "replay", d, "host_"], capture_output=True, text=True)
         image = subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none",
                                 "-semihosting-config", "enable=on,target=native", "-kernel", a.image,
                                 "-append", f"replay {d} {d}/m4_"], capture_output=True, text=True, timeout=600)
-        if host.returncode != 0 or image.returncode != 0:
-            failures.append(f"joint {joint}: host rc {host.returncode} {host.stdout}{host.stderr} / image rc "
-                            f"{image.returncode} {image.stdout}{image.stderr}")
+        if not c.check(host.returncode == 0 and image.returncode == 0,
+                       f"joint {joint}: host rc {host.returncode} {host.stdout}{host.stderr} / image rc "
+                       f"{image.returncode} {image.stdout}{image.stderr}"):
             continue
         missing = [f for f in (f"{d}/m4_motor.bin", f"{d}/m4_can_tx.bin") if not os.path.exists(f)]
-        if missing:
-            failures.append(f"joint {joint}: the image wrote no {missing}: {image.stdout}{image.stderr}")
+        if not c.check(not missing, f"joint {joint}: the image wrote no {missing}: {image.stdout}{image.stderr}"):
             continue
         lines = [l for l in (image.stdout + image.stderr).splitlines() if l.startswith("{")]
         image_summary = json.loads(lines[-1]) if lines else {}
@@ -85,15 +88,12 @@ def main():
                  "frames_rejected_in_sim": recorded["frames_rejected"], "bit_exact": diff is None and h_ok and m_ok,
                  "image_stack_used_bytes": image_summary.get("stack_used_bytes")}
         report.append(entry)
-        if diff is not None or not (h_ok and m_ok):
-            failures.append(f"joint {joint}: first difference: {diff or 'a truncated can_tx stream'}")
+        c.check(diff is None and h_ok and m_ok, f"joint {joint}: first difference: {diff or 'a truncated can_tx stream'}")
         # The vector must exercise what the issue names: enable, a watchdog expiry, a fault, rejects.
-        if len(h) < 3000 or not {2, 3, 4}.issubset(set(states)) or not {1, 7}.issubset(set(faults)) or recorded["frames_rejected"] == 0:
-            failures.append(f"joint {joint}: the vector does not cover enable, safe stop, fault, rejects: {entry}")
+        c.check(len(h) >= 3000 and {2, 3, 4}.issubset(set(states)) and {1, 7}.issubset(set(faults))
+                and recorded["frames_rejected"] > 0, f"joint {joint}: the vector does not cover enable, safe stop, fault, rejects: {entry}")
     print(json.dumps({"vectors": report}))
-    for f in failures:
-        print("FAIL: " + f)
-    return 1 if failures else 0
+    c.finish()
 
 
 if __name__ == "__main__":

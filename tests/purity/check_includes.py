@@ -1,9 +1,14 @@
 #!/usr/bin/env python3
 """common/ and firmware/ must build freestanding: only these standard headers, no OS headers,
-nothing that allocates, throws or needs RTTI (the architecture's purity rules)."""
+nothing that allocates, throws or needs RTTI (the architecture's purity rules). One check per
+source file; a folder without sources fails (a wrong root would otherwise check nothing)."""
+import os
 import pathlib
 import re
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
 
 ALLOWED_STD = {"cstdint", "cstddef", "climits", "limits", "type_traits", "array", "utility",
                "concepts", "bit", "span"}
@@ -11,11 +16,12 @@ FORBIDDEN_CALLS = re.compile(r"\b(new|delete|malloc|free|calloc|realloc|throw|tr
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 
 root = pathlib.Path(sys.argv[1])
-problems = []
+c = Checks()
 for folder in ("common", "firmware"):
-    for path in sorted((root / folder).rglob("*")):
-        if path.suffix not in (".hpp", ".cpp", ".h"):
-            continue
+    sources = [p for p in sorted((root / folder).rglob("*")) if p.suffix in (".hpp", ".cpp", ".h")]
+    c.check(len(sources) > 0, f"no sources under {root / folder}")
+    for path in sources:
+        problems = []
         for number, line in enumerate(path.read_text().splitlines(), 1):
             code = line.split("//", 1)[0]
             match = INCLUDE.match(code)
@@ -27,7 +33,5 @@ for folder in ("common", "firmware"):
                     problems.append(f"{path}:{number}: \"{name}\": include project headers as flex/...")
             if FORBIDDEN_CALLS.search(code) and "= delete" not in code:
                 problems.append(f"{path}:{number}: heap, exception or RTTI use: {code.strip()}")
-for p in problems:
-    print(p)
-print(f"checked common/ and firmware/: {len(problems)} problems")
-sys.exit(1 if problems else 0)
+        c.check(not problems, "\n      ".join(problems))
+c.finish()

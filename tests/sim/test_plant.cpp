@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <iomanip>
 
 #include "flex/model/equilibrium.hpp"
 #include "flex/robot/robot.hpp"
@@ -128,22 +129,83 @@ TEST_CASE("plant: deterministic, the same inputs give the same bits", "[plant]")
 }
 
 TEST_CASE("plant: a stiff surface pushes, never pulls, and holds the tip at its stiffness", "[plant][contact]") {
+  // The motors braked at theta0 = q0, the springs unloaded at the start; a floor (1e6 N/m,
+  // 2000 Ns/m) at the tip's height there. Gravity pulls the links down through the springs and
+  // the floor stops the tip: at rest the floor carries the force F* of the static balance
+  //   K (theta0 - q) = g(q) - J_v(q)^T n F,   F = k_s d(q),   d = n . (floor - tip(q)),
+  // solved here from the model alone (no plant): for a given F the links settle by the
+  // contraction q <- theta0 - K^-1 (g(q) - J_v^T n F), and F is the root of k_s d(q(F)) - F.
   const auto& robot = lwr7();
-  Plant plant(robot.model, flex::robot::plant_params(robot.config));
-  plant.reset(at_rest(release_pose()));
-  const Eigen::Vector3d tip = plant.tip_pose().translation();
-  // A floor 2 cm below the tip, 1e6 N/m; motors braked so that only the links move.
-  flex::sim::StiffSurface floor(tip - Eigen::Vector3d(0, 0, 0.02), Eigen::Vector3d::UnitZ(), 1e6, 2000.0);
+  const auto params = flex::robot::plant_params(robot.config);
+  Plant plant(robot.model, params);
+  const VectorJ theta0 = release_pose();
+  plant.reset(at_rest(theta0));
+  for (int i = 0; i < robot.model.n; ++i) plant.set_brake(i, true);
+  const Eigen::Vector3d floor_point = plant.tip_pose().translation();
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  constexpr double kSurface_N_per_m = 1e6, kSurfaceDamping_Ns_per_m = 2000.0;
+  flex::sim::StiffSurface floor(floor_point, n, kSurface_N_per_m, kSurfaceDamping_Ns_per_m);
   plant.set_tip_force(&floor);
+
+  VectorJ K(robot.model.n);
+  for (int i = 0; i < robot.model.n; ++i) K[i] = params.joints[static_cast<std::size_t>(i)].stiffness_Nm_per_rad;
+  flex::model::Data data(robot.model);
+  const auto links_under = [&](double force_N) {
+    VectorJ q = theta0;
+    for (int it = 0; it < 200; ++it) {
+      const VectorJ tau = flex::model::gravity(robot.model, data, q) -
+                          flex::model::jacobian(robot.model, data, q).topRows<3>().transpose() * n * force_N;
+      const VectorJ next = theta0 - tau.cwiseQuotient(K);
+      const double step = (next - q).cwiseAbs().maxCoeff();
+      q = next;
+      if (step < 1e-15) break;
+    }
+    return q;
+  };
+  const auto depth_under = [&](double force_N) {
+    return n.dot(floor_point - flex::model::forward_kinematics(robot.model, data, links_under(force_N)).translation());
+  };
+  // Without the floor the tip would sink below it: the floor must carry something.
+  REQUIRE(depth_under(0.0) > 0.0);
+  double f0 = 0.0, r0 = kSurface_N_per_m * depth_under(f0) - f0;
+  double f1 = 10.0, r1 = kSurface_N_per_m * depth_under(f1) - f1;
+  for (int it = 0; it < 50 && r1 != r0 && std::abs(r1) > 1e-12; ++it) {  // secant: r is nearly linear in F
+    const double f2 = f1 - r1 * (f1 - f0) / (r1 - r0);
+    f0 = f1, r0 = r1, f1 = f2, r1 = kSurface_N_per_m * depth_under(f1) - f1;
+  }
+  const double force_static_N = f1;
+  const double depth_static_m = force_static_N / kSurface_N_per_m;
+
   const double h = 1.0 / (4.0 * robot.config.joint_rate_hz);
   double min_force = 1e300;
-  for (int k = 0; k < static_cast<int>(2.0 / h); ++k) {
+  bool touched = false;
+  for (int k = 0; k < static_cast<int>(4.0 / h); ++k) {
     plant.step(h);
-    if (floor.in_contact()) min_force = std::min(min_force, plant.tip_wrench()[2]);
+    if (floor.in_contact()) {
+      touched = true;
+      min_force = std::min(min_force, plant.tip_wrench()[2]);
+    }
     CHECK(std::isfinite(plant.state().q.norm()));
   }
-  CHECK(min_force >= 0.0);
+  REQUIRE(touched);
+  CHECK(min_force >= 0.0);  // never pulls
+  CHECK(floor.in_contact());
   CHECK(plant.tip_wrench().head<2>().norm() == 0.0);
+  CHECK(plant.tip_wrench().tail<3>().norm() == 0.0);
+  const double force_N = plant.tip_wrench()[2];
+  const double depth_m = n.dot(floor_point - plant.tip_pose().translation());
+  const double speed_m_per_s = n.dot(plant.tip_twist().head<3>());
+  INFO(std::setprecision(12) << "static F* " << force_static_N << " N, d* " << depth_static_m << " m; plant F " << force_N
+                             << " N, d " << depth_m << " m, tip speed " << speed_m_per_s << " m/s");
+  // At rest after 4 s (the joint dampers and the floor's damper have taken the motion out).
+  REQUIRE(plant.state().qd.norm() < 1e-5);
+  // Held at the surface's stiffness: d = F / k_s; at rest the damper adds only D_s |v| to F
+  // (1 pm of slack for the rounding of the tip's coordinates, ~0.5 m).
+  CHECK(std::abs(depth_m - force_N / kSurface_N_per_m) <= kSurfaceDamping_Ns_per_m * std::abs(speed_m_per_s) / kSurface_N_per_m + 1e-12);
+  // And F is the static balance of springs, gravity and floor: the residual motion (|q'| below
+  // 1e-5 rad/s through dampers of a few Nms/rad) leaves dynamic forces below 1e-6 of F*.
+  CHECK(force_N == Approx(force_static_N).epsilon(1e-6));
+  CHECK(depth_m == Approx(depth_static_m).epsilon(1e-6));
 }
 
 TEST_CASE("contact models: hand profile and grasp", "[contact]") {

@@ -15,6 +15,9 @@ import time
 import can
 from can.io.canutils import CanutilsLogReader, CanutilsLogWriter
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
+
 
 def frames_of(path):
     """(id, is_fd, brs, data) of every data frame in a candump -L log, read by python-can."""
@@ -50,11 +53,8 @@ def main():
     ap.add_argument("--out", required=True)
     ap.add_argument("--replay-lines", type=int, default=8000, help="the first lines replayed onto the bus")
     a = ap.parse_args()
-    failures, figures = [], {}
-
-    def expect(ok, what):
-        if not ok:
-            failures.append(what)
+    c, figures = Checks(), {}
+    expect = c.check
 
     recorded = frames_of(a.recorded)
     dumped = frames_of(a.candump)
@@ -106,11 +106,11 @@ def main():
     figures["flexctl_replay"] = result
     expect(got == expected, f"flexctl replay: candump received {len(got)} frames, the file has {len(expected)} (or they differ)")
 
-    out = {"passed": not failures, "failures": failures, **figures}
+    out = {"passed": c.ok(), "failures": c.failures, **figures}
     with open(a.out, "w") as f:
         json.dump(out, f, indent=1)
     print(json.dumps(out))
-    return 0 if not failures else 1
+    c.finish()
 
 
 if __name__ == "__main__":

@@ -12,6 +12,9 @@ import os
 import re
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
+
 LINE = re.compile(r"^\((\d+\.\d+)\)\s+(\S+)\s+([0-9A-Fa-f]{3,8})(##?)([0-9A-Fa-f]*)$")
 COMMAND_ID, STATE_BASE, JOINTS = 0x020, 0x100, 7
 
@@ -44,10 +47,8 @@ def main():
     ap.add_argument("--config", help="ROBOT.yaml (default: the project's lwr7), for the scope's JOINT.yaml")
     a = ap.parse_args()
 
-    failures = []
-    def expect(ok, what):
-        if not ok:
-            failures.append(what)
+    c = Checks()
+    expect = c.check
 
     node = json.loads(open(a.node).read().strip().splitlines()[-1])
     robot = json.loads(open(a.robot).read().strip().splitlines()[-1])
@@ -91,6 +92,7 @@ def main():
     expect(len(commands) == robot.get("commands_received"),
            f"the trace holds {len(commands)} commands, the robot received {robot.get('commands_received')}")
     checked_cycles = 0 if first is None else len(states_per_interval) - 1 - first
+    expect(checked_cycles > 0, f"no cycle of the trace was checked ({len(frames)} frames, {len(commands)} commands)")
 
     expect(node.get("started") is True, "the node never started the robot")
     expect(node.get("stopped") is False, f"the node stopped the robot (joint {node.get('stopped_for_joint')})")
@@ -101,7 +103,14 @@ def main():
     expect(robot.get("robot_time_s", 0) >= a.duration - 1e-9, f"robot time {robot.get('robot_time_s')} s < {a.duration} s")
     expect(robot.get("max_tip_error_m", 1) <= a.tolerance_m, f"tip moved {robot.get('max_tip_error_m')} m > {a.tolerance_m} m")
     expect(node.get("max_tip_error_m", 1) <= a.tolerance_m, f"node's tip error {node.get('max_tip_error_m')} m > {a.tolerance_m} m")
-    expect(all(b["state"] != 4 and b["fault"] == 0 for b in robot.get("boards", [])), "a board ended in fault")
+    # Every joint's board reports, once, and none ended in fault (state 4) or with a fault code.
+    boards = robot.get("boards")
+    expect(isinstance(boards, list) and sorted(b.get("joint") for b in boards) == list(range(1, JOINTS + 1)),
+           f"the robot's summary lists the boards of joints 1 to {JOINTS}: {boards}")
+    for b in boards if isinstance(boards, list) else []:
+        expect(isinstance(b.get("state"), int) and isinstance(b.get("fault"), int) and b["state"] != 4 and b["fault"] == 0,
+               f"board {b.get('joint')} ended in state {b.get('state')}, fault {b.get('fault')}")
+        expect(b.get("frames_rejected") == 0, f"board {b.get('joint')} rejected {b.get('frames_rejected')} frames")
 
     replays = {}
     if a.flexctl:
@@ -132,11 +141,11 @@ def main():
                f"replay-scope of the capture: {scope_replay}")
 
     result = {
-        "passed": not failures,
+        "passed": c.ok(),
         "scope": scope,
         "scope_replay": scope_replay,
         "replays": replays,
-        "failures": failures,
+        "failures": c.failures,
         "trace_frames": len(frames),
         "trace_commands": len(commands),
         "checked_cycles": checked_cycles,
@@ -151,7 +160,7 @@ def main():
     with open(a.out, "w") as f:
         json.dump(result, f, indent=1)
     print(json.dumps(result))
-    return 0 if not failures else 1
+    c.finish()
 
 
 if __name__ == "__main__":

@@ -126,7 +126,7 @@ CONFIG=${4:-}
 [ -n "$CONFIG" ] && CONFIG=$(readlink -f "$CONFIG")
 HERE=$(dirname "$(readlink -f "$0")")
 SELF="$HERE/vcan_robot.sh"
-rm -f "$OUT/check.rc" "$OUT/result.json"
+rm -f "$OUT/check.rc" "$OUT/check.txt" "$OUT/result.json" "$OUT/trace_tools.json"
 export FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" \
   FLEX_TRACE_CHECK="$HERE/check_trace_tools.py"
 
@@ -151,4 +151,14 @@ if [ ! -f "$OUT/check.rc" ]; then
   exit 1
 fi
 cat "$OUT/check.txt"
+# A check that checked nothing must not pass: both checkers must have written their report and
+# their count line (tests/support/checks.py) with something checked and nothing failed.
+for report in result.json trace_tools.json; do
+  [ -s "$OUT/$report" ] || { echo "vcan_robot: no $report: a checker produced no result"; exit 1; }
+done
+counted=$(grep -cE '^[1-9][0-9]* passed, 0 failed$' "$OUT/check.txt" || true)
+if [ "$counted" != 2 ]; then
+  echo "vcan_robot: $counted of the 2 checkers reported 'N passed, 0 failed' with N > 0"
+  exit 1
+fi
 exit "$(cat "$OUT/check.rc")"

@@ -18,6 +18,7 @@
 #include "flex/trace/joint_replay.hpp"
 #include "flex/trace/node_replay.hpp"
 #include "flex/trace/scope.hpp"
+#include "flex/trace/sim_log_time.hpp"
 
 using namespace flex;
 
@@ -82,18 +83,21 @@ std::vector<trace::TraceFrame> lockstep_trace(int cycles, bool fd = true) {
 }  // namespace
 
 TEST_CASE("candump -L lines: classic, FD, remote, 29-bit and error frames round trip", "[trace]") {
+  // Written as candump -L writes them: "(%010lu.%06lu)"; 9 decimals only for nanoseconds.
   for (const std::string line : {"(1700000000.123456) can0 123#DEADBEEF", "(1700000000.000001) vcan0 020##1" "00112233445566778899AABBCCDDEEFF00112233",
-                                 "(1.500000) can1 7FF#", "(2.000000) can0 12345678#01", "(3.000000) can0 123#R", "(3.000000) can0 123#R4",
-                                 "(4.000000) can0 20000080#0000000000000000", "(5.123456789) can0 101##3AA"}) {
+                                 "(0000000001.500000) can1 7FF#", "(0000000002.000000) can0 12345678#01", "(0000000003.000000) can0 123#R",
+                                 "(0000000003.000000) can0 123#R4", "(0000000004.000000) can0 20000080#0000000000000000",
+                                 "(0000000005.123456789) can0 101##3AA"}) {
     INFO(line);
     const auto f = trace::parse_line(line, "x.log", 1);
     CHECK(trace::format_line(f) == line);
   }
-  const auto fd = trace::parse_line("(1.000000) can0 020##5AABB", "x.log", 1);  // FDF set (newer kernels)
+  const auto fd = trace::parse_line("(1.000000) can0 020##5AABB", "x.log", 1);  // FDF set (newer kernels); seconds not padded
+  CHECK(fd.t_ns == 1000000000);
   CHECK(fd.frame.fd);
   CHECK(fd.frame.brs);
   CHECK(fd.frame.len == 2);
-  CHECK(trace::format_line(fd) == "(1.000000) can0 020##1AABB");
+  CHECK(trace::format_line(fd) == "(0000000001.000000) can0 020##1AABB");
   const auto dots = trace::parse_line("(1.000000) can0 123#DE.AD.BE.EF R", "x.log", 1);  // python-can's direction token
   CHECK(dots.frame.len == 4);
   CHECK(dots.frame.data[3] == 0xEF);
@@ -329,6 +333,64 @@ TEST_CASE("a trace of the simulator (interface sim0) replays into the node and e
     const auto joint = trace::replay_into_joint(lwr7(), log, true, j);
     INFO("joint " << j << ": " << joint.first_mismatch);
     CHECK(joint.bit_exact);
+  }
+}
+
+TEST_CASE("the simulator's log times: whole microseconds on the same side of every tick, replayed as the exact times", "[trace]") {
+  constexpr double kJoint_hz = 3000.0, kNode_hz = 1000.0;
+  // Ticks at 333333 ns, 666667 ns, cycles at 1000000 ns (as the replays compute them).
+  CHECK(trace::sim_log_time_ns(333333, kJoint_hz, kNode_hz) == 333000);  // at the tick: by it
+  CHECK(trace::sim_log_time_ns(333334, kJoint_hz, kNode_hz) == 334000);  // just after: not by it
+  CHECK(trace::sim_log_time_ns(333999, kJoint_hz, kNode_hz) == 333000 + 1000);
+  CHECK(trace::sim_log_time_ns(333332, kJoint_hz, kNode_hz) == 333000);
+  CHECK(trace::sim_log_time_ns(1000001, kJoint_hz, kNode_hz) == 1001000);  // just after a node cycle
+  CHECK(trace::sim_log_time_ns(999999, kJoint_hz, kNode_hz) == 999000);
+  CHECK(trace::sim_log_time_ns(500, kJoint_hz, kNode_hz) == 1000);  // not the start-up's t = 0
+  CHECK(trace::sim_log_time_ns(2000000, kJoint_hz, kNode_hz) == 2000000);
+
+  // A run over the bus (with corrupted frames), logged with exact and with rounded times: the
+  // replays into the node and into every board give the same results.
+  std::vector<trace::TraceFrame> exact, rounded;
+  closedloop::ClosedLoopOptions o;
+  o.can_bus = true;
+  o.bus.corruption_probability = 0.002;
+  o.bus_monitor = [&](const protocol::CanFrame& f, double t_s) {
+    const std::int64_t t_ns = std::llround(t_s * 1e9);
+    exact.push_back(trace::from_frame(f, t_ns, trace::kSimInterface));
+    rounded.push_back(trace::from_frame(f, trace::sim_log_time_ns(t_ns, kJoint_hz, kNode_hz), trace::kSimInterface));
+  };
+  REQUIRE(lwr7().config.joint_rate_hz == kJoint_hz);
+  REQUIRE(lwr7().config.node_rate_hz == kNode_hz);
+  closedloop::ClosedLoop loop(lwr7(), closedloop::node_params(lwr7()), o);
+  for (int k = 0; k < 500; ++k) loop.cycle();
+  REQUIRE(exact.size() > 3000);
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    const std::int64_t t = exact[i].t_ns, r = rounded[i].t_ns;
+    CHECK(r % 1000 == 0);
+    CHECK(std::abs(r - t) < 1000);
+    if (i > 0) CHECK(r >= rounded[i - 1].t_ns);
+    // The same side of the ticks and cycles around it.
+    for (const double rate_hz : {kJoint_hz, kNode_hz}) {
+      const auto k0 = static_cast<std::int64_t>(static_cast<double>(t) * 1e-9 * rate_hz);
+      for (std::int64_t k = k0 - 1; k <= k0 + 2; ++k) {
+        const auto at = static_cast<std::int64_t>(std::llround(static_cast<double>(k) * (1.0 / rate_hz) * 1e9));
+        if ((r <= at) != (t <= at)) FAIL_CHECK("frame " << i << " at " << t << " ns, logged " << r << ": crosses " << at);
+      }
+    }
+  }
+  const auto node_exact = trace::replay_into_node(lwr7(), exact, true), node_rounded = trace::replay_into_node(lwr7(), rounded, true);
+  CHECK(node_rounded.bit_exact == node_exact.bit_exact);
+  CHECK(node_rounded.cycles == node_exact.cycles);
+  CHECK(node_rounded.frames_compared == node_exact.frames_compared);
+  CHECK(node_rounded.first_mismatch == node_exact.first_mismatch);
+  CHECK(node_rounded.frames_compared > 0);
+  for (int j = 1; j <= 7; ++j) {
+    const auto a = trace::replay_into_joint(lwr7(), exact, true, j), b = trace::replay_into_joint(lwr7(), rounded, true, j);
+    INFO("joint " << j << ": " << a.first_mismatch << " / " << b.first_mismatch);
+    CHECK(b.bit_exact == a.bit_exact);
+    CHECK(b.steps == a.steps);
+    CHECK(b.frames_compared == a.frames_compared);
+    CHECK(b.first_mismatch == a.first_mismatch);
   }
 }
 

@@ -1,7 +1,9 @@
 #include <catch2/catch.hpp>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <complex>
+#include <vector>
 
 #include "flex/control/impedance_controller.hpp"
 #include "flex/design/condition18.hpp"
@@ -18,6 +20,30 @@ namespace {
 const flex::robot::Robot& lwr7() {
   static const auto r = flex::robot::load_robot();
   return r;
+}
+
+// The damping ratios of Lambda x'' + D x' + K x = 0, computed here and not by the design module:
+// (Lambda s^2 + D s + K) v = 0 as the generalized problem [0 I; -K -D] z = s [I 0; 0 Lambda] z
+// (Eigen's real QZ solver; Lambda is not inverted), zeta = -Re s / |s| of the root with Im s > 0
+// of each mode. Requires every mode underdamped (6 complex pairs), ascending.
+flex::model::Vector6 independent_damping_ratios(const Matrix6& lambda, const Matrix6& damping, const Matrix6& stiffness) {
+  using Matrix12 = Eigen::Matrix<double, 12, 12>;
+  Matrix12 a = Matrix12::Zero(), b = Matrix12::Zero();
+  a.topRightCorner<6, 6>().setIdentity();
+  a.bottomLeftCorner<6, 6>() = -stiffness;
+  a.bottomRightCorner<6, 6>() = -damping;
+  b.topLeftCorner<6, 6>().setIdentity();
+  b.bottomRightCorner<6, 6>() = lambda;
+  const Eigen::GeneralizedEigenSolver<Matrix12> qz(a, b, false);
+  REQUIRE(qz.info() == Eigen::Success);
+  std::vector<double> zeta;
+  for (int i = 0; i < 12; ++i) {
+    const std::complex<double> s = qz.eigenvalues()[i];
+    if (s.imag() > 0.0) zeta.push_back(-s.real() / std::abs(s));
+  }
+  REQUIRE(zeta.size() == 6);
+  std::sort(zeta.begin(), zeta.end());
+  return Eigen::Map<const flex::model::Vector6>(zeta.data());
 }
 
 }  // namespace
@@ -60,12 +86,50 @@ TEST_CASE("design: double diagonalization gives exactly the commanded ratios, fa
   const Matrix6 lambda = flex::design::cartesian_mass(flex::model::crba(robot.model, data, theta), params.desired_motor_inertia, J);
   for (const double xi : {0.3, 0.7, 0.95}) {
     const flex::model::Vector6 ratios = flex::model::Vector6::Constant(xi);
+    INFO("xi " << xi);
     const Matrix6 dd = flex::design::damping(flex::design::DampingDesign::kDoubleDiagonalization, lambda, params.stiffness, ratios);
-    const auto measured = flex::design::damping_ratios(lambda, dd, params.stiffness);
+    // (35) promises exactly xi in every mode: equal up to the rounding of two eigensolvers.
+    const auto measured = independent_damping_ratios(lambda, dd, params.stiffness);
     for (int i = 0; i < 6; ++i) CHECK(measured[i] == Approx(xi).margin(1e-9));
+    // And the module's own measurement agrees with this one.
+    CHECK((flex::design::damping_ratios(lambda, dd, params.stiffness) - measured).cwiseAbs().maxCoeff() < 1e-9);
+    // In the modes of (Lambda, K_x) (V^T Lambda V = I, V^T K_x V = diag(omega^2)), D_x is diag(2 xi omega).
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Matrix6> modes(params.stiffness, lambda);
+    const Matrix6 v = modes.eigenvectors();
+    const flex::model::Vector6 omega = modes.eigenvalues().cwiseSqrt();
+    const Matrix6 modal = v.transpose() * dd * v;
+    CHECK((modal - Matrix6(modal.diagonal().asDiagonal())).norm() < 1e-9 * modal.norm());
+    for (int i = 0; i < 6; ++i) CHECK(modal(i, i) / (2.0 * omega[i]) == Approx(xi).epsilon(1e-9));
+    // (34) is exact only where Lambda and K_x commute (below); otherwise it promises at most xi:
+    // in modal coordinates a root s with unit eigenvector w solves s^2 + c s + w^* Omega^2 w = 0,
+    // c = xi w^* (A K1 + K1 A) w <= 2 xi |A w| |K1 w| = 2 xi sqrt(w^* Omega^2 w) (Cauchy-Schwarz,
+    // A = Lambda^1/2, K1 = K_x^1/2), so zeta <= xi. How far below: each mode's own share,
+    // xi cos(angle(A v_i, K1 v_i)), computed here from the roots of Lambda and K_x; the coupled
+    // roots stay between the worst of these and xi.
     const Matrix6 f = flex::design::damping(flex::design::DampingDesign::kFactorization, lambda, params.stiffness, ratios);
-    const auto measured_f = flex::design::damping_ratios(lambda, f, params.stiffness);
-    for (int i = 0; i < 6; ++i) CHECK(measured_f[i] == Approx(xi).margin(0.1));
+    const auto measured_f = independent_damping_ratios(lambda, f, params.stiffness);
+    const Matrix6 root_lambda = Eigen::SelfAdjointEigenSolver<Matrix6>(lambda).operatorSqrt();
+    const Matrix6 root_stiffness = Eigen::SelfAdjointEigenSolver<Matrix6>(params.stiffness).operatorSqrt();
+    std::vector<double> predicted;
+    for (int i = 0; i < 6; ++i) {
+      const flex::model::Vector6 a = root_lambda * v.col(i), k = root_stiffness * v.col(i);
+      predicted.push_back(xi * a.dot(k) / (a.norm() * k.norm()));
+    }
+    const double worst_alignment = *std::min_element(predicted.begin(), predicted.end());
+    CHECK(worst_alignment < xi);  // these modes are not aligned: the bound below is not the exact case
+    for (int i = 0; i < 6; ++i) {
+      INFO("mode " << i << ": " << measured_f[i] << ", worst modal share " << worst_alignment);
+      CHECK(measured_f[i] <= xi + 1e-12);
+      CHECK(measured_f[i] >= worst_alignment - 1e-12);
+    }
+  }
+  // Where Lambda and K_x commute (K_x = c Lambda: A K1 = K1 A), (34) gives exactly xi too.
+  {
+    const Matrix6 commuting = 3.7e2 * lambda;  // any c > 0; 370 1/s^2 puts every mode at 19 rad/s, among the robot's
+    const flex::model::Vector6 ratios = flex::model::Vector6::Constant(0.7);
+    const Matrix6 f = flex::design::damping(flex::design::DampingDesign::kFactorization, lambda, commuting, ratios);
+    const auto measured_f = independent_damping_ratios(lambda, f, commuting);
+    for (int i = 0; i < 6; ++i) CHECK(measured_f[i] == Approx(0.7).margin(1e-9));
   }
   // The modal basis decouples both matrices.
   const auto basis = flex::design::modal_basis(lambda, params.stiffness);

@@ -2,14 +2,17 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <string>
 
 #include "flex/io/atomic_file.hpp"
+#include "flex/io/config_overrides.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/io/joint_params_yaml.hpp"
 #include "flex/io/numbers.hpp"
 #include "flex/io/numeric_csv.hpp"
+#include "flex/io/robot_config.hpp"
 
 namespace fs = std::filesystem;
 using flex::io::InputError;
@@ -36,6 +39,30 @@ std::string replaced(std::string text, const std::string& from, const std::strin
 std::string error_of(const std::string& yaml) {
   try {
     flex::io::parse_joint_params(yaml, "J.yaml");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// An input that once crashed a fuzz target (fuzz/regressions/TARGET/NAME), found from the
+// default robot's path (SOURCE/config/robots/lwr7/robot.yaml).
+std::string regression(const std::string& target, const std::string& name) {
+  const fs::path source = fs::path(flex::io::default_robot_config_path()).parent_path().parent_path().parent_path().parent_path();
+  const fs::path path = source / "fuzz" / "regressions" / target / name;
+  REQUIRE(fs::exists(path));
+  return path.string();
+}
+
+std::string text_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+template <class Load>
+std::string input_error_of(Load&& load) {
+  try {
+    load();
   } catch (const InputError& e) {
     return e.what();
   }
@@ -156,4 +183,38 @@ TEST_CASE("AtomicFile: the target appears only on commit", "[io]") {
   CHECK(text == "complete");
   CHECK_THROWS_AS(flex::io::AtomicFile((dir / "no" / "such" / "dir.csv").string()), InputError);
   fs::remove_all(dir);
+}
+
+TEST_CASE("YAML loaders: a key that is not a plain name is an InputError at its line (fuzz finding)", "[io]") {
+  // fuzz/regressions/config_yaml/complex-key.yaml: `?  motor_torque_limit_Nm: 500` on line 9 is a
+  // complex key (a map as the key) of the top-level map; yaml-cpp's TypedBadConversion escaped.
+  const std::string path = regression("config_yaml", "complex-key.yaml");
+  const std::string expected = path + ":9: a key at the top level is not a plain name (a YAML complex key, or a list, map or null as a key)";
+  CHECK(input_error_of([&] { flex::io::load_joint_params(path); }) == expected);
+  // The robot loader meets the unknown key 'joint' on line 1 first.
+  CHECK(input_error_of([&] { flex::io::load_robot_config(path); }) == path + ":1: unknown key 'joint'");
+  // Through an override: the rewritten text keeps the complex key, its loader names it.
+  const std::string rewritten = flex::io::apply_overrides(text_of(path), {"joint.rate_hz=1000"}, path);
+  const std::string through_set = input_error_of([&] { flex::io::parse_joint_params(rewritten, path); });
+  CHECK(through_set.rfind(path + ":", 0) == 0);
+  CHECK(through_set.find(": a key at the top level is not a plain name") != std::string::npos);
+  // Every kind of key without a name, in the joint map and at the top level.
+  CHECK(error_of(replaced(kJoint, "  rate_hz: 3000\n", "  [1, 2]: 3000\n")) ==
+        "J.yaml:2: a key in 'joint' is not a plain name (a YAML complex key, or a list, map or null as a key)");
+  CHECK(error_of(replaced(kJoint, "  rate_hz: 3000\n", "  ? {a: 1}\n  : 3000\n")).rfind("J.yaml:2: a key in 'joint' is not", 0) == 0);
+  CHECK(error_of(std::string(kJoint) + "~: 1\n").rfind("J.yaml:10: a key at the top level is not", 0) == 0);
+  CHECK(error_of(std::string(kJoint) + "? [a]\n").rfind("J.yaml:10: a key at the top level is not", 0) == 0);
+}
+
+TEST_CASE("config overrides (--set): whatever the text or the override, an InputError naming the file", "[io]") {
+  const std::string text = "robot:\n  name: r\njoints:\n  - name: a\n";
+  const auto error_of_set = [&](const std::string& yaml, const std::string& o) {
+    return input_error_of([&] { flex::io::apply_overrides(yaml, {o}, "R.yaml"); });
+  };
+  // An index with more digits than a size_t holds (std::stoul threw std::out_of_range).
+  CHECK(error_of_set(text, "joints.99999999999999999999999.name=b") ==
+        "R.yaml: --set joints.99999999999999999999999.name=b: 'joints.99999999999999999999999' is past the end of its list (1 entries)");
+  CHECK(error_of_set(text, "joints.0.name=b") == "");
+  CHECK(error_of_set("? [a]\n: 1\n", "a=1").rfind("R.yaml: --set a=1: the file has no key 'a'", 0) == 0);
+  CHECK(error_of_set("a: [1,\n", "a=1").rfind("R.yaml:", 0) == 0);
 }

@@ -94,10 +94,16 @@ TEST_CASE("tau' estimator: a ramp gives its exact slope, the first sample gives 
 TEST_CASE("tau' estimator: saturates at the TorqueRateQ range on full-scale steps", "[tau_dot]") {
   TauDotEstimator estimator = make_estimator(20000.0, 300.0);
   estimator.update(TorqueQ::min());
-  // +2048 Nm in one tick saturates the difference at +1024 Nm; tau' runs into its limit.
-  TorqueRateQ out{};
-  for (int k = 0; k < 50; ++k) out = estimator.update(k % 2 == 0 ? TorqueQ::max() : TorqueQ::min());
-  CHECK(out.to_double() >= TorqueRateQ::min_value());
+  // A full-scale step (2048 Nm) saturates the difference at +-1024 Nm. g times that exceeds twice
+  // the limit of tau', so p tau'[k-1] + g delta lies beyond it in the step's direction whatever
+  // tau'[k-1] was: alternating steps must give max, min, max, ... every tick (never a wrap).
+  const double gain_per_s = flex::fw::design_tau_dot(20000.0, 300.0).gain_per_s;
+  REQUIRE(gain_per_s * TorqueQ::max_value() > 2.0 * TorqueRateQ::max_value());
+  for (int k = 0; k < 50; ++k) {
+    const bool up = k % 2 == 0;
+    INFO("tick " << k);
+    CHECK(estimator.update(up ? TorqueQ::max() : TorqueQ::min()) == (up ? TorqueRateQ::max() : TorqueRateQ::min()));
+  }
   estimator.reset();
   estimator.update(TorqueQ::min());
   CHECK(estimator.update(TorqueQ::max()) == TorqueRateQ::max());

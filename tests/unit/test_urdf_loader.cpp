@@ -1,7 +1,13 @@
 #include <catch2/catch.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "flex/io/input_error.hpp"
+#include "flex/io/robot_config.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/model/urdf_loader.hpp"
 
@@ -96,7 +102,8 @@ TEST_CASE("URDF: the joint axis direction is honoured", "[urdf]") {
 }
 
 TEST_CASE("URDF: every unsupported or invalid input is a clear error", "[urdf]") {
-  CHECK(error_of("<robot") .find("r.urdf: not a valid URDF") == 0);
+  CHECK(error_of("<robot").find("r.urdf:1: not well-formed XML") == 0);  // tinyxml2's check, before urdfdom
+  CHECK(error_of("<robot name=\"r\"/>\n").find("r.urdf: not a valid URDF") == 0);
   CHECK(error_of(two_joint_robot(), "nope") == "r.urdf: unknown base link 'nope'");
   CHECK(error_of(two_joint_robot(), "", "nope") == "r.urdf: unknown tip link 'nope'");
   CHECK(error_of(two_joint_robot(), "l2", "l1") == "r.urdf: tip link 'l1' is not below base link 'l2'");
@@ -132,4 +139,53 @@ TEST_CASE("URDF: more joints than kMaxJoints are refused", "[urdf]") {
             link_xml("l" + std::to_string(i), inertial());
   }
   CHECK(error_of(robot(body)).find("more than 12 joints") != std::string::npos);
+}
+
+TEST_CASE("URDF: text TinyXML could over-read never reaches urdfdom, the error names the line (fuzz finding)", "[urdf]") {
+  // fuzz/regressions/urdf/tinyxml-overread.urdf drove TinyXML 2.6.2 past the end of its buffer.
+  // Its first byte above 0x7F (all ASCII before it) is a lead byte that the next byte does not
+  // continue: the error's line and column.
+  namespace fs = std::filesystem;
+  const fs::path source = fs::path(flex::io::default_robot_config_path()).parent_path().parent_path().parent_path().parent_path();
+  const std::string path = (source / "fuzz" / "regressions" / "urdf" / "tinyxml-overread.urdf").string();
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  REQUIRE(!text.empty());
+  std::size_t first_non_ascii = 0;
+  while (first_non_ascii < text.size() && static_cast<unsigned char>(text[first_non_ascii]) < 0x80) ++first_non_ascii;
+  REQUIRE(first_non_ascii < text.size());
+  const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(first_non_ascii), '\n');
+  const std::size_t column = first_non_ascii - text.rfind('\n', first_non_ascii);  // 1-based: the newline is column 0
+  char lead[8];
+  std::snprintf(lead, sizeof lead, "0x%02X", static_cast<unsigned>(static_cast<unsigned char>(text[first_non_ascii])));
+  std::string message;
+  try {
+    flex::model::load_urdf(path);
+  } catch (const flex::io::InputError& e) {
+    message = e.what();
+  }
+  INFO(message);
+  CHECK(message == path + ":" + std::to_string(line) + ": column " + std::to_string(column) + ": byte " + lead +
+                       " starts a truncated UTF-8 sequence");
+
+  // Each way a byte sequence can be malformed, at a known line and column.
+  const std::string head = "<robot name=\"r\">\n<!-- ";
+  CHECK(error_of(head + "\xE2\x82") == "r.urdf:2: column 6: byte 0xE2 starts a UTF-8 sequence that the text ends inside");
+  CHECK(error_of(head + "\xE2\x82 -->\n</robot>\n") == "r.urdf:2: column 6: byte 0xE2 starts a truncated UTF-8 sequence");
+  CHECK(error_of(head + "\xC0\xAF -->") == "r.urdf:2: column 6: byte 0xC0 is not well-formed UTF-8 (not a lead byte)");
+  CHECK(error_of(head + "\xE0\x80\xAF -->") == "r.urdf:2: column 6: byte 0xE0 starts an overlong, surrogate or out-of-range UTF-8 sequence");
+  CHECK(error_of(head + "\xED\xA0\x80 -->") == "r.urdf:2: column 6: byte 0xED starts an overlong, surrogate or out-of-range UTF-8 sequence");
+  CHECK(error_of(head + "\xF4\x90\x80\x80 -->") == "r.urdf:2: column 6: byte 0xF4 starts an overlong, surrogate or out-of-range UTF-8 sequence");
+  CHECK(error_of(head + std::string(1, '\0') + " -->") == "r.urdf:2: column 6: character U+0000 is not allowed in XML");
+  CHECK(error_of(head + "\x1B -->") == "r.urdf:2: column 6: character U+001B is not allowed in XML");
+  // Well-formed UTF-8 passes on: a comment with non-ASCII characters (2, 3 and 4 bytes).
+  const std::string robot_text = two_joint_robot();
+  CHECK(error_of(robot_text.substr(0, robot_text.size() - 9) + "<!-- \xC3\xA9 \xE2\x82\xAC \xF0\x9F\x94\xA7 -->\n</robot>\n") == "");
+  // Well-formed XML to tinyxml2 or refused with its line: unclosed elements, nesting past 100.
+  CHECK(error_of("<robot name=\"r\">\n<link name=\"a\">\n</robot>\n").rfind("r.urdf:", 0) == 0);
+  CHECK(error_of("<robot name=\"r\">\n<link name=\"a\">\n</robot>\n").find("not well-formed XML") != std::string::npos);
+  std::string deep = "<robot name=\"r\">\n";
+  for (int i = 0; i < 200; ++i) deep += "<a>";
+  for (int i = 0; i < 200; ++i) deep += "</a>";
+  CHECK(error_of(deep + "\n</robot>\n").find("r.urdf:2: not well-formed XML") == 0);
 }

@@ -17,7 +17,9 @@ def main():
     results = {}
     for scenario in ("human-interaction", "impact"):
         folder = os.path.join(args.out, scenario)
-        subprocess.run([args.flexctl, "sim", "--scenario", scenario, "--out", folder], check=True, stdout=subprocess.DEVNULL)
+        # --force: a second demo replaces its own earlier results (flexctl sim refuses a non-empty folder).
+        subprocess.run([args.flexctl, "sim", "--scenario", scenario, "--out", folder, "--force"], check=True,
+                       stdout=subprocess.DEVNULL)
         with open(os.path.join(folder, "summary.json")) as fh:
             results[scenario] = json.load(fh)
     h, i = results["human-interaction"], results["impact"]

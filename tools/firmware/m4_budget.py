@@ -20,6 +20,10 @@ import re
 import subprocess
 import sys
 
+# --check counts with the tests' shared helper (a check that checks nothing fails).
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "support"))
+from checks import Checks  # noqa: E402
+
 FORBIDDEN = {
     "malloc": "malloc", "free": "free", "calloc": "calloc", "realloc": "realloc", "_malloc_r": "malloc",
     "_free_r": "free", "_Znwj": "operator new", "_Znaj": "operator new[]", "_ZdlPv": "operator delete",
@@ -40,8 +44,12 @@ def main():
     ap.add_argument("--image", required=True)
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args()
+    c = Checks()
     if not os.path.exists(a.image):
         print(json.dumps({"error": f"no image at {a.image}: build the m4 preset (tools/run build)"}))
+        if a.check:
+            c.check(False, f"no image at {a.image}")
+            c.finish()
         return 1
     text, data, bss = map(int, run(["arm-none-eabi-size", a.image]).splitlines()[1].split()[:3])
     symbols = {}
@@ -59,6 +67,9 @@ def main():
     lines = [l for l in (p.stdout + p.stderr).splitlines() if l.startswith("{")]
     if p.returncode != 0 or not lines:
         print(json.dumps({"error": f"the image's budget run failed (rc {p.returncode}): {p.stdout}{p.stderr}"}))
+        if a.check:
+            c.check(False, f"the image's budget run failed (rc {p.returncode})")
+            c.finish()
         return 1
     b = json.loads(lines[-1])
     per_count = b["spin_instructions"] / b["spin_counts"]
@@ -92,9 +103,11 @@ def main():
     missed = [k for k, limit in GOALS.items() if result[k] > limit]
     result["goals_missed"] = missed
     print(json.dumps(result, indent=1))
-    if a.check and (missed or linked):
-        print(f"FAIL: goals missed {missed}, forbidden symbols {linked}", file=sys.stderr)
-        return 1
+    if a.check:
+        for k, limit in GOALS.items():
+            c.check(result[k] <= limit, f"{k} {result[k]} above its goal {limit}")
+        c.check(not linked, f"forbidden symbols linked: {linked}")
+        c.finish()
     return 0
 
 

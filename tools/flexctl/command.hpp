@@ -2,8 +2,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace flex::cli {
@@ -29,6 +32,20 @@ inline void add_set_option(CLI::App* cmd, std::vector<std::string>& sets) {
                   "repeatable; checked like the file, a violation runs nothing")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+}
+
+// Refuses, before anything is written, an output that is one of the inputs by any path (./x,
+// a symlink, a hard link: the same file, not only the same canonical path), which the output's
+// rename would replace. inputs: {option, path}; an empty or missing path is no input.
+inline void refuse_output_over_input(const std::string& output_option, const std::string& output,
+                                     const std::vector<std::pair<std::string, std::string>>& inputs) {
+  for (const auto& [option, input] : inputs) {
+    std::error_code missing;  // either absent: not the same file
+    if (!input.empty() && std::filesystem::equivalent(output, input, missing)) {
+      throw std::runtime_error(output_option + " " + output + " is the same file as " + option + " " + input +
+                               ": refused, writing it would replace the input; choose another " + output_option);
+    }
+  }
 }
 
 }  // namespace flex::cli

@@ -1,6 +1,14 @@
-#include <cstdlib>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 #include "command.hpp"
 #include "flex/io/input_error.hpp"
@@ -19,7 +27,7 @@ struct SimSetup {
 };
 
 // FILE.yaml: `scenario: NAME` plus optional overrides of the run.
-SimSetup read_scenario_file(const std::string& path) {
+SimSetup read_scenario_yaml(const std::string& path) {
   const YAML::Node root = io::load_yaml_text(io::read_text_file(path), path);
   io::check_keys(root, path, "",
                  {"scenario", "config", "plant_steps_per_tick", "transport_delay_cycles", "sensors", "seed",
@@ -34,7 +42,7 @@ SimSetup read_scenario_file(const std::string& path) {
   }
   const auto whole = [&](const char* key, int lo, int hi) {
     const double v = io::number_at(root, key, path, "");
-    if (v != static_cast<int>(v) || v < lo || v > hi) {
+    if (v < lo || v > hi || v != static_cast<int>(v)) {  // the range first: casting 1e300 to int is undefined
       throw io::InputError(path, io::line_of(root[key]), std::string("'") + key + "' must be a whole number from " +
                                                              std::to_string(lo) + " to " + std::to_string(hi));
     }
@@ -77,11 +85,104 @@ SimSetup read_scenario_file(const std::string& path) {
   return s;
 }
 
-void write_plots(const std::string& out_dir) {
-  const std::string command = std::string("/usr/bin/python3 '") + FLEX_PLOT_SCRIPT + "' '" + out_dir + "'";
-  if (std::system(command.c_str()) != 0) {
-    std::cerr << "flexctl sim: warning: plots not written (python3 with matplotlib needed: " << command << ")\n";
+// Only InputErrors with the file's name out of it, whatever yaml-cpp throws.
+SimSetup read_scenario_file(const std::string& path) {
+  return io::read_guarded(path, [&] { return read_scenario_yaml(path); });
+}
+
+// Names for a message: the first `most`, then how many more.
+std::string some_names(const std::vector<std::string>& names, std::size_t most = 6) {
+  std::string text;
+  for (std::size_t k = 0; k < names.size() && k < most; ++k) text += (k == 0 ? "" : ", ") + names[k];
+  if (names.size() > most) text += " and " + std::to_string(names.size() - most) + " more";
+  return text;
+}
+
+std::vector<std::string> entries_of(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// --out: a new or empty folder; a folder with anything in it only with --force (a new run's files
+// must not sit beside a previous run's stale can_N.log or plots). Checked before the run.
+void check_out_folder(const std::string& out, bool force) {
+  std::error_code error;
+  const auto status = std::filesystem::status(out, error);
+  if (!std::filesystem::exists(status)) return;  // created once the run succeeded
+  if (!std::filesystem::is_directory(status)) throw std::runtime_error("--out " + out + " exists and is not a folder");
+  const std::vector<std::string> names = entries_of(out);
+  if (names.empty() || force) return;
+  throw std::runtime_error("--out " + out + " is not empty (" + some_names(names) +
+                           "): give a new or empty folder, or --force to remove what a previous flexctl sim wrote there "
+                           "(trace.csv, summary.json, can.log, can_N.log, the PNG plots) and nothing else");
+}
+
+// --force: removes the files of a previous run (scenarios::written_by_a_run) and says which; the
+// rest stays. Called once the new run succeeded, just before its files are written.
+void clear_previous_run(const std::string& out) {
+  if (!std::filesystem::is_directory(out)) return;
+  std::vector<std::string> removed, kept;
+  for (const std::string& name : entries_of(out)) {
+    const std::filesystem::path path = std::filesystem::path(out) / name;
+    const bool file = std::filesystem::is_regular_file(std::filesystem::symlink_status(path));
+    if (file && scenarios::written_by_a_run(name)) {
+      std::filesystem::remove(path);
+      removed.push_back(name);
+    } else {
+      kept.push_back(name);
+    }
   }
+  std::cerr << "flexctl sim: --force: "
+            << (removed.empty() ? "nothing of a previous run in " + out : "removed from " + out + ": " + some_names(removed, removed.size()));
+  if (!kept.empty()) std::cerr << "; left alone (not written by flexctl sim): " << some_names(kept);
+  std::cerr << "\n";
+}
+
+// An input of the run that --force would remove or the run overwrite: refused before the run.
+void refuse_input_in_out_folder(const std::string& out, const std::vector<std::pair<std::string, std::string>>& inputs) {
+  for (const auto& [what, input] : inputs) {
+    const std::filesystem::path path(input);
+    std::error_code missing;
+    if (!input.empty() && scenarios::written_by_a_run(path.filename().string()) &&
+        std::filesystem::equivalent(path.parent_path().empty() ? "." : path.parent_path(), out, missing)) {
+      throw std::runtime_error(what + " " + input + " lies in --out " + out +
+                               " under a name flexctl sim writes: refused, the run would replace it");
+    }
+  }
+}
+
+// The plot script, its arguments passed as a vector (no shell: any character in a path is just a
+// character), its output on stderr (stdout is the summary's); waits for it. False if it could not
+// start or did not exit 0 (the reason is on stderr).
+bool write_plots(const std::string& out_dir) {
+  std::string python = "/usr/bin/python3", script = FLEX_PLOT_SCRIPT, folder = out_dir;
+  char* argv[] = {python.data(), script.data(), folder.data(), nullptr};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, STDERR_FILENO, STDOUT_FILENO);
+  pid_t pid = 0;
+  const int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  const std::string what = python + " " + script + " " + out_dir;
+  if (spawned != 0) {
+    std::cerr << "flexctl sim: cannot start " << what << ": " << std::strerror(spawned) << "\n";
+    return false;
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) {
+      std::cerr << "flexctl sim: lost the plot script " << what << ": " << std::strerror(errno) << "\n";
+      return false;
+    }
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return true;
+  std::cerr << "flexctl sim: the plot script " << what
+            << (WIFEXITED(status) ? " exited with status " + std::to_string(WEXITSTATUS(status))
+                                  : " was ended by signal " + std::to_string(WTERMSIG(status)))
+            << " (its message is above; it needs python3 with numpy and matplotlib)\n";
+  return false;
 }
 
 }  // namespace
@@ -91,13 +192,16 @@ void add_sim_command(CLI::App& app, Action& action) {
   struct Options {
     std::string scenario, out, config, transport;
     std::vector<std::string> sets;
-    bool no_plots = false;
+    bool no_plots = false, force = false;
   };
   auto o = std::make_shared<Options>();
   std::string names;
   for (const auto& s : scenarios::registry()) names += (names.empty() ? "" : ", ") + s.name;
   cmd->add_option("--scenario", o->scenario, "a scenario name (" + names + ") or a scenario FILE.yaml")->required();
-  cmd->add_option("--out", o->out, "output folder (created)")->required();
+  cmd->add_option("--out", o->out, "output folder: new or empty (created), or see --force")->required();
+  cmd->add_flag("--force", o->force,
+                "use a non-empty --out: remove what a previous flexctl sim wrote there (trace.csv, summary.json, can.log, "
+                "can_N.log, the PNG plots), leave everything else");
   cmd->add_option("--config", o->config, "ROBOT.yaml (default: the project's lwr7, or the scenario file's)");
   add_set_option(cmd, o->sets);
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
@@ -118,12 +222,18 @@ void add_sim_command(CLI::App& app, Action& action) {
       if (!o->config.empty()) setup.config = o->config;
       if (!o->transport.empty()) setup.options.can_bus = o->transport == "can";
       const robot::Robot robot = robot::load_robot(setup.config, o->sets);
+      check_out_folder(o->out, o->force);
+      refuse_input_in_out_folder(o->out, {{"--scenario", is_file ? o->scenario : ""},
+                                          {"the config", robot.config.source},
+                                          {"the config's URDF", robot.config.urdf_path}});
       setup.options.bus.fd = robot.config.bus.format == "fd";
       setup.options.bus.nominal_bitrate_bps = robot.config.bus.nominal_bitrate_bps;
       setup.options.bus.data_bitrate_bps = robot.config.bus.data_bitrate_bps;
       setup.options.bus.seed = setup.options.seed;
-      const nlohmann::json summary = scenarios::run_scenario(setup.scenario, robot, setup.options, o->out);
-      if (!o->no_plots) write_plots(o->out);
+      const nlohmann::json summary = scenarios::run_scenario(setup.scenario, robot, setup.options, o->out, [o] {
+        if (o->force) clear_previous_run(o->out);
+      });
+      const bool plotted = o->no_plots || write_plots(o->out);
       nlohmann::json figures = summary;
       for (const char* bulky : {"ideal_impedance", "robot", "options"}) figures.erase(bulky);
       std::cout << figures.dump() << "\n";
@@ -137,6 +247,10 @@ void add_sim_command(CLI::App& app, Action& action) {
       if (loop["limited_cycles"].get<std::size_t>() > 0) {
         std::cerr << "flexctl sim: note: u was limited (torque or torque rate) in " << loop["limited_cycles"].get<std::size_t>()
                   << " of " << loop["cycles"].get<std::size_t>() << " cycles: the energy argument holds only without limiting\n";
+      }
+      if (!plotted) {
+        std::cerr << "flexctl sim: error: the plots were not written (trace and summary were; --no-plots skips the plots)\n";
+        return 1;
       }
       return 0;
     };

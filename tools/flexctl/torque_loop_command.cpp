@@ -20,6 +20,7 @@ void add_torque_loop_command(CLI::App& app, Action& action) {
   cmd->add_option("--output", options->output, "OUT.csv: t_s,tau_dot_Nm_per_s,tau_m_Nm")->required();
   cmd->callback([options, &action] {
     action = [options] {
+      refuse_output_over_input("--output", options->output, {{"--input", options->input}, {"--params", options->params}});
       const TorqueLoopParams params = io::load_joint_params(options->params);
       const auto summary = offline::run_torque_loop_csv(params, options->input, options->output);
       for (const auto& warning : summary.warnings) std::cerr << "flexctl: warning: " << warning << "\n";

@@ -69,6 +69,7 @@ int record(const std::string& iface, const std::string& out_path, double duratio
 }
 
 int decode(const std::string& path, const std::string& csv_path, bool lenient) {
+  if (!csv_path.empty()) refuse_output_over_input("--csv", csv_path, {{"the trace", path}});
   const trace::ReadResult log = trace::read_log_file(path, lenient);
   trace::DecodeSummary s;
   if (csv_path.empty()) {

@@ -166,7 +166,7 @@ def main():
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--only", help="FILE or FILE:LINE")
     ap.add_argument("--list", action="store_true", help="list the mutants, run nothing")
-    ap.add_argument("--rerun", help="a previous run's JSON: test only its survivors and equivalents again")
+    ap.add_argument("--rerun", help="a previous run's JSON: test again every mutant it did not kill, and every mutant it did not have")
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "mutate"))
     a = ap.parse_args()
     only = None
@@ -177,18 +177,24 @@ def main():
     if a.rerun:
         previous = json.load(open(a.rerun))
         # By file, mutation and the mutated text: line numbers move when the file is edited.
-        again = {(e["at"].rsplit(":", 1)[0], e["what"], e["mutant"]) for e in previous["survived"] + previous["equivalent"]}
-        mutants = [m for m in mutants if (m["file"], m["what"], m["mutant"]) in again]
+        killed = {(e["at"].rsplit(":", 1)[0], e["what"], e["mutant"]) for e in previous["results"] if e["verdict"] == "killed"}
+        carried = [{"at": f"{m['file']}:{m['line']}", "what": m["what"], "mutant": m["mutant"], "verdict": "killed"}
+                   for m in mutants if (m["file"], m["what"], m["mutant"]) in killed]
+        mutants = [m for m in mutants if (m["file"], m["what"], m["mutant"]) not in killed]
     if a.list:
         for m in mutants:
             print(f"{m['file']}:{m['line']}: {m['what']}: {m['mutant']}")
         print(f"{len(mutants)} mutants")
         return 0
-    if not mutants:
+    if not mutants and not a.rerun:
         sys.exit("mutate: no mutant (nothing selected)")
     src, bld = prepare(a.work, a.jobs)
     equivalent = load_equivalent()
-    result = {"mutants": len(mutants), "killed": 0, "stillborn": 0, "survived": [], "equivalent": [], "seconds": 0.0}
+    result = {"mutants": len(mutants), "killed": 0, "stillborn": 0, "survived": [], "equivalent": [], "seconds": 0.0, "results": []}
+    if a.rerun:  # what the previous run killed, and the current code still has, counts as killed
+        result["mutants"] += len(carried)
+        result["killed"] = result["killed_in_previous_run"] = len(carried)
+        result["results"] = carried
     started = time.monotonic()
     for n, m in enumerate(mutants, 1):
         path = os.path.join(src, m["file"])
@@ -214,6 +220,7 @@ def main():
         finally:
             open(path, "w").write(original)
         loc = f"{m['file']}:{m['line']}"
+        result["results"].append({"at": loc, "what": m["what"], "mutant": m["mutant"], "verdict": verdict})
         if verdict == "killed":
             result["killed"] += 1
         elif verdict == "survived":

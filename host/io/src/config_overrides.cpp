@@ -1,6 +1,7 @@
 #include "flex/io/config_overrides.hpp"
 
 #include <cctype>
+#include <charconv>
 
 #include "flex/io/input_error.hpp"
 #include "flex/io/yaml_fields.hpp"
@@ -21,10 +22,7 @@ bool is_index(const std::string& s) {
   throw InputError(path + ": --set " + override_text + ": " + why);
 }
 
-}  // namespace
-
-std::string apply_overrides(const std::string& yaml_text, const std::vector<std::string>& overrides, const std::string& path) {
-  if (overrides.empty()) return yaml_text;
+std::string rewrite(const std::string& yaml_text, const std::vector<std::string>& overrides, const std::string& path) {
   YAML::Node root = load_yaml_text(yaml_text, path);
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
@@ -51,7 +49,9 @@ std::string apply_overrides(const std::string& yaml_text, const std::vector<std:
       so_far += (i == 0 ? "" : ".") + part;
       YAML::Node next;
       if (node.IsSequence() && is_index(part)) {
-        const std::size_t index = std::stoul(part);
+        // Digits only, but maybe more than a size_t holds (std::stoul would throw): past the end.
+        std::size_t index = 0;
+        if (std::from_chars(part.data(), part.data() + part.size(), index).ec != std::errc()) index = node.size();
         if (index >= node.size()) bad(path, o, "'" + so_far + "' is past the end of its list (" + std::to_string(node.size()) + " entries)");
         next = node[index];
       } else if (node.IsMap() && node[part]) {
@@ -69,6 +69,13 @@ std::string apply_overrides(const std::string& yaml_text, const std::vector<std:
   YAML::Emitter out;
   out << root;
   return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace
+
+std::string apply_overrides(const std::string& yaml_text, const std::vector<std::string>& overrides, const std::string& path) {
+  if (overrides.empty()) return yaml_text;
+  return read_guarded(path, [&] { return rewrite(yaml_text, overrides, path); });
 }
 
 }  // namespace flex::io

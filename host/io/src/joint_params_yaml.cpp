@@ -46,10 +46,12 @@ TorqueLoopParams read_torque_loop_params(const YAML::Node& map, const std::strin
 }
 
 TorqueLoopParams parse_joint_params(const std::string& text, const std::string& name) {
-  const YAML::Node root = load_yaml_text(text, name);
-  if (!root.IsMap() || !root["joint"]) throw InputError(name, 1, "expected a top-level 'joint:' map");
-  check_keys(root, name, "", {"joint"}, {"joint"});
-  return read_torque_loop_params(root["joint"], name, "joint", {});
+  return read_guarded(name, [&] {
+    const YAML::Node root = load_yaml_text(text, name);
+    if (!root.IsMap() || !root["joint"]) throw InputError(name, 1, "expected a top-level 'joint:' map");
+    check_keys(root, name, "", {"joint"}, {"joint"});
+    return read_torque_loop_params(root["joint"], name, "joint", {});
+  });
 }
 
 TorqueLoopParams load_joint_params(const std::string& path) {

@@ -34,9 +34,9 @@ const ExtraKey kExtraKeys[] = {
 
 }  // namespace
 
-RobotConfig load_robot_config(const std::string& path) { return parse_robot_config(read_text_file(path), path); }
+namespace {
 
-RobotConfig parse_robot_config(const std::string& text, const std::string& path) {
+RobotConfig read_robot_config(const std::string& text, const std::string& path) {
   const YAML::Node root = load_yaml_text(text, path);
   if (!root.IsMap()) throw InputError(path, 1, "expected the top-level maps 'robot:' and 'joints:'");
   check_keys(root, path, "", {"robot", "joints", "controller", "bus"}, {"robot", "joints", "controller"});
@@ -177,6 +177,14 @@ RobotConfig parse_robot_config(const std::string& text, const std::string& path)
     optional("load_limit", bs.load_limit, [](double v) { return v > 0 && v <= 1; }, "must be in (0, 1]");
   }
   return config;
+}
+
+}  // namespace
+
+RobotConfig load_robot_config(const std::string& path) { return parse_robot_config(read_text_file(path), path); }
+
+RobotConfig parse_robot_config(const std::string& text, const std::string& path) {
+  return read_guarded(path, [&] { return read_robot_config(text, path); });
 }
 
 std::string default_robot_config_path() { return FLEX_DEFAULT_ROBOT_CONFIG; }

@@ -17,7 +17,12 @@ std::string dotted(const std::string& path, const std::string& key) {
 
 }  // namespace
 
-int line_of(const YAML::Node& node) { return node.Mark().line + 1; }
+int line_of(const YAML::Node& node) {
+  // Mark() throws InvalidNode for a missing key's zombie node; a null mark is line -1.
+  if (!node.IsDefined()) return 0;
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? 0 : mark.line + 1;
+}
 
 YAML::Node load_yaml_text(const std::string& text, const std::string& file) {
   try {
@@ -42,8 +47,13 @@ void check_keys(const YAML::Node& map, const std::string& file, const std::strin
   }
   std::set<std::string> seen;
   for (const auto& entry : map) {
-    const std::string key = entry.first.as<std::string>();
     const int line = line_of(entry.first);
+    // A key in a config is a plain name; `? {a: 1}`, `[1, 2]: x` or `~: x` has no name to check.
+    if (!entry.first.IsScalar()) {
+      throw InputError(file, line, "a key " + (path.empty() ? std::string("at the top level") : "in '" + path + "'") +
+                                       " is not a plain name (a YAML complex key, or a list, map or null as a key)");
+    }
+    const std::string key = entry.first.Scalar();
     if (!seen.insert(key).second) throw InputError(file, line, "duplicate key '" + dotted(path, key) + "'");
     if (!allowed.count(key)) throw InputError(file, line, "unknown key '" + dotted(path, key) + "'");
   }

@@ -1,11 +1,16 @@
 #include "flex/model/urdf_loader.hpp"
 
 #include <console_bridge/console.h>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdint>
+#include <cstdio>
+#include <exception>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 #include "flex/io/input_error.hpp"
@@ -76,14 +81,118 @@ void check_inertial(const std::string& file, const urdf::Link& link) {
   }
 }
 
+// The text's first character that XML 1.0 does not allow, as (line, column, what), or nullopt:
+// every byte sequence must be well-formed UTF-8 (no overlong form, no surrogate, at most
+// U+10FFFF) and every character an XML Char (#x9, #xA, #xD, #x20-#xD7FF, #xE000-#xFFFD,
+// #x10000-#x10FFFF; so no NUL and no other control character).
+struct BadCharacter {
+  int line = 1, column = 1;
+  std::string what;
+};
+
+std::optional<BadCharacter> first_bad_character(const std::string& text) {
+  BadCharacter at;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    const auto byte = [&](std::size_t k) { return static_cast<std::uint8_t>(text[k]); };
+    const std::uint8_t lead = byte(i);
+    // Length and smallest code point of the sequence, from its lead byte (RFC 3629 table).
+    int length = 0;
+    std::uint32_t cp = 0, least = 0;
+    if (lead < 0x80) {
+      length = 1, cp = lead;
+    } else if (lead >= 0xC2 && lead <= 0xDF) {
+      length = 2, cp = lead & 0x1Fu, least = 0x80;
+    } else if (lead >= 0xE0 && lead <= 0xEF) {
+      length = 3, cp = lead & 0x0Fu, least = 0x800;
+    } else if (lead >= 0xF0 && lead <= 0xF4) {
+      length = 4, cp = lead & 0x07u, least = 0x10000;
+    }
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02X", lead);
+    if (length == 0) {
+      at.what = std::string("byte ") + hex + " is not well-formed UTF-8 (not a lead byte)";
+      return at;
+    }
+    if (i + static_cast<std::size_t>(length) > text.size()) {
+      at.what = std::string("byte ") + hex + " starts a UTF-8 sequence that the text ends inside";
+      return at;
+    }
+    for (int k = 1; k < length; ++k) {
+      const std::uint8_t next = byte(i + static_cast<std::size_t>(k));
+      if ((next & 0xC0u) != 0x80u) {
+        at.what = std::string("byte ") + hex + " starts a truncated UTF-8 sequence";
+        return at;
+      }
+      cp = (cp << 6) | (next & 0x3Fu);
+    }
+    if (cp < least || (cp >= 0xD800 && cp <= 0xDFFF) || cp > 0x10FFFF) {
+      at.what = std::string("byte ") + hex + " starts an overlong, surrogate or out-of-range UTF-8 sequence";
+      return at;
+    }
+    const bool xml_char = cp == 0x9 || cp == 0xA || cp == 0xD || (cp >= 0x20 && cp <= 0xD7FF) ||
+                          (cp >= 0xE000 && cp <= 0xFFFD) || cp >= 0x10000;
+    if (!xml_char) {
+      char code[16];
+      std::snprintf(code, sizeof code, "U+%04X", static_cast<unsigned>(cp));
+      at.what = std::string("character ") + code + " is not allowed in XML";
+      return at;
+    }
+    if (cp == '\n') {
+      ++at.line;
+      at.column = 1;
+    } else {
+      ++at.column;
+    }
+    i += static_cast<std::size_t>(length);
+  }
+  return std::nullopt;
+}
+
+// urdfdom 3.0 parses with TinyXML 2.6.2, unmaintained, which over-reads malformed input: it steps
+// over a UTF-8 character by its lead byte's length without looking for the terminator
+// (TiXmlBase::GetChar, TiXmlParsingData::Stamp), so a sequence the text ends inside carries it
+// past the end of the buffer (fuzz_urdf: a heap-buffer-overflow read in TiXmlBase::ReadName), and
+// it recurses once per nested element. So the text reaches urdfdom only when it is well-formed
+// UTF-8 of XML characters and well-formed XML to tinyxml2 (maintained, bounded by the length,
+// nesting limited to 100): then every multi-byte sequence is complete and the nesting shallow.
+void check_well_formed(const std::string& xml, const std::string& name) {
+  if (const auto bad = first_bad_character(xml)) {
+    throw InputError(name, bad->line, "column " + std::to_string(bad->column) + ": " + bad->what);
+  }
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.data(), xml.size()) != tinyxml2::XML_SUCCESS) {
+    // ErrorStr() repeats the name, ID and line ahead of the detail ("Line number=N: detail").
+    const std::string full = doc.ErrorStr();
+    const auto detail = full.find(": ", full.find("Line number="));
+    throw InputError(name, doc.ErrorLineNum(), std::string("not well-formed XML: ") + doc.ErrorName() +
+                                                   (detail == std::string::npos ? "" : " (" + full.substr(detail + 2) + ")"));
+  }
+}
+
+// What TinyXML gets: the checked text followed by NUL bytes. Validated text holds no NUL, so
+// TinyXML stops at the first; a step of a UTF-8 sequence's length (at most 4 bytes) from any
+// byte before it still lands on a NUL inside the buffer: a second line behind the check above.
+constexpr std::size_t kTinyXmlPadding = 4;
+
 }  // namespace
 
 Model parse_urdf(const std::string& xml, const std::string& name, const std::string& base_link,
                  const std::string& tip_link) {
+  check_well_formed(xml, name);
+  std::string padded = xml;
+  padded.append(kTinyXmlPadding, '\0');
   CollectingHandler handler;
   console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
   console_bridge::useOutputHandler(&handler);
-  const urdf::ModelInterfaceSharedPtr urdf = urdf::parseURDF(xml);
+  urdf::ModelInterfaceSharedPtr urdf;
+  try {
+    urdf = urdf::parseURDF(padded);
+  } catch (const std::exception& e) {
+    // urdfdom reports through console_bridge and a null model, but its number parsing may throw.
+    console_bridge::useOutputHandler(previous);
+    throw InputError(name, 0, std::string("not a valid URDF: ") + e.what());
+  }
   console_bridge::useOutputHandler(previous);
   if (!urdf) throw InputError(name, 0, "not a valid URDF: " + (handler.messages.empty() ? "parse failed" : handler.messages));
 

@@ -8,7 +8,8 @@
 //                 order every joint to a safe stop.
 // Figures: the largest link-side tip displacement after the failure, the time until the tip is at
 // rest (speed below 1 mm/s from then on), the boards' states and faults, and the displacement after
-// the node resumes (node-silent) or the cycles to detection (joint-silent).
+// the node resumes (node-silent) or the cycles to detection (joint-silent; negative: the node
+// stopped before the failure, null: it never stopped).
 #include "common.hpp"
 
 namespace flex::scenarios {
@@ -104,7 +105,11 @@ ScenarioResult joint_silent(const robot::Robot& robot, const closedloop::ClosedL
   r.summary["silent_joint"] = silent_joint;
   r.summary["node_stopped"] = node.stopped;
   r.summary["stopped_for_joint"] = node.stopped_for_joint;
-  r.summary["detection_cycles"] = node.stopped ? static_cast<double>(node.stop_cycle - failed_cycle) : -1.0;
+  // Signed: a node that stopped before the failure (a bus it cannot keep up with) gives a negative
+  // count, not an unsigned wrap-around to 1.8e19; null: it never stopped.
+  r.summary["detection_cycles"] =
+      node.stopped ? nlohmann::json(static_cast<std::int64_t>(node.stop_cycle) - static_cast<std::int64_t>(failed_cycle))
+                   : nlohmann::json();
   r.summary["max_tip_displacement_m"] = failure.max_displacement_m;
   r.summary["time_to_rest_s"] = failure.rest_after_s;
   r.summary["boards_at_end"] = boards_json(loop, robot.model.n);

@@ -326,17 +326,21 @@ ScenarioResult faults(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   }
   {
     const ScenarioResult s = joint_silent(robot, given);
-    const double cycles = s.summary["detection_cycles"];
     const bool stopped = s.summary["node_stopped"].get<bool>();
+    // null when the node never stopped; negative when it stopped before the joint fell silent.
+    const double cycles = stopped ? s.summary["detection_cycles"].get<double>() : -1.0;
     const int joint = s.summary["stopped_for_joint"].get<int>(), silent = s.summary["silent_joint"].get<int>();
+    const std::string measured = !stopped     ? std::string("did not stop")
+                                 : cycles < 0 ? "stopped " + fixed(-cycles, 0) + " cycles before the joint fell silent"
+                                              : "stopped after " + fixed(cycles, 0) + " cycles";
     table.push_back(entry("joint-silent", "the node stops every joint, for the silent joint, within 3 cycles of the joint's last state",
-                          "stopped after " + fixed(cycles, 0) + " cycles, for joint " + std::to_string(joint),
+                          stopped ? measured + ", for joint " + std::to_string(joint) : measured,
                           stopped && joint == silent && cycles >= 0 && cycles <= kSupervisionCycles,
                           {{"node_stopped", stopped},
                            {"silent_joint", silent},
                            {"stopped_for_joint", joint},
-                           {"detection_cycles", cycles},
-                           {"detection_s", cycles * cycle_s(robot)},
+                           {"detection_cycles", s.summary["detection_cycles"]},
+                           {"detection_s", stopped ? nlohmann::json(cycles * cycle_s(robot)) : nlohmann::json()},
                            {"tip_max_m", s.summary["max_tip_displacement_m"]}}));
   }
   table.push_back(corrupted_burst(robot, given, 1, r.trace));

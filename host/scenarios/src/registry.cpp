@@ -1,12 +1,16 @@
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <set>
 
 #include "flex/io/atomic_file.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/scenarios/scenario.hpp"
 #include "flex/trace/candump_log.hpp"
+#include "flex/trace/sim_log_time.hpp"
 
 namespace flex::scenarios {
 
@@ -33,19 +37,39 @@ const std::vector<ScenarioInfo>& registry() {
   return list;
 }
 
+bool written_by_a_run(const std::string& file_name) {
+  std::string name = file_name;
+  // An atomic writer's temporary: NAME.tmp- and 6 letters or digits (io::AtomicFile).
+  const std::size_t tmp = name.rfind(".tmp-");
+  if (tmp != std::string::npos && name.size() == tmp + 11 &&
+      std::all_of(name.begin() + static_cast<std::ptrdiff_t>(tmp + 5), name.end(), [](unsigned char c) { return std::isalnum(c) != 0; })) {
+    name.resize(tmp);
+  }
+  // Keep in step with the plot script's savefig names (tools/plots/plot_sim.py).
+  static const std::set<std::string> kFixed{"trace.csv",          "summary.json",         "can.log",     "overview.png",
+                                            "force_position_x.png", "force_position_y.png", "impact_z.png"};
+  if (kFixed.count(name) != 0) return true;
+  // can_N.log: one log per run of a multi-run scenario.
+  return name.size() > 8 && name.starts_with("can_") && name.ends_with(".log") &&
+         std::all_of(name.begin() + 4, name.end() - 4, [](unsigned char c) { return std::isdigit(c) != 0; });
+}
+
 nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
-                            const std::string& out_dir) {
+                            const std::string& out_dir, const std::function<void()>& before_writing) {
   for (const auto& s : registry()) {
     if (s.name != name) continue;
-    // Over CAN, the bus as a listener logs it (candump -L, interface sim0, the simulated time),
-    // one log per closed-loop run; kept in memory so that a failing run leaves no folder behind.
+    // Over CAN, the bus as a listener logs it (candump -L, interface sim0, the simulated time in
+    // whole microseconds, sim_log_time.hpp), one log per closed-loop run; kept in memory so that a
+    // failing run leaves no folder behind.
     auto logs = std::make_shared<std::vector<std::string>>();
     auto last_t = std::make_shared<double>(0.0);
     closedloop::ClosedLoopOptions run_options = options;
-    run_options.bus_monitor = [logs, last_t](const protocol::CanFrame& f, double t_s) {
+    const double joint_rate_hz = robot.config.joint_rate_hz, node_rate_hz = robot.config.node_rate_hz;
+    run_options.bus_monitor = [logs, last_t, joint_rate_hz, node_rate_hz](const protocol::CanFrame& f, double t_s) {
       if (logs->empty() || t_s < *last_t - 1e-12) logs->emplace_back();  // a new run starts at 0
       *last_t = t_s;
-      logs->back() += trace::format_line(trace::from_frame(f, std::llround(t_s * 1e9), "sim0"));
+      const std::int64_t t_ns = trace::sim_log_time_ns(std::llround(t_s * 1e9), joint_rate_hz, node_rate_hz);
+      logs->back() += trace::format_line(trace::from_frame(f, t_ns, "sim0"));
       logs->back() += '\n';
     };
     ScenarioResult result = s.run(robot, run_options);  // a failing run leaves no folder behind
@@ -54,6 +78,7 @@ nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, 
                               {"limited_cycles", st.limited_cycles},
                               {"faulted_cycles", st.faulted_cycles},
                               {"max_gravity_iterations", st.max_gravity_iterations}};
+    if (before_writing) before_writing();
     std::filesystem::create_directories(out_dir);
     result.summary["scenario"] = name;
     result.summary["robot"] = {{"config", robot.config.source}, {"name", robot.config.name},

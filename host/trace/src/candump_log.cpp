@@ -127,10 +127,12 @@ TraceFrame parse_line(const std::string& text, const std::string& file, int line
 std::string format_line(const TraceFrame& f) {
   char ts[48];
   const std::int64_t sec = f.t_ns / 1000000000LL, ns = f.t_ns % 1000000000LL;
+  // candump -L's own "(%010lu.%06lu)"; 9 decimals only for a time that has nanoseconds (read from
+  // another tool's log), so that nothing is lost.
   if (ns % 1000 == 0) {
-    std::snprintf(ts, sizeof ts, "(%lld.%06lld)", static_cast<long long>(sec), static_cast<long long>(ns / 1000));
+    std::snprintf(ts, sizeof ts, "(%010lld.%06lld)", static_cast<long long>(sec), static_cast<long long>(ns / 1000));
   } else {
-    std::snprintf(ts, sizeof ts, "(%lld.%09lld)", static_cast<long long>(sec), static_cast<long long>(ns));
+    std::snprintf(ts, sizeof ts, "(%010lld.%09lld)", static_cast<long long>(sec), static_cast<long long>(ns));
   }
   std::string s = std::string(ts) + " " + f.iface + " ";
   char id[16];
@@ -179,7 +181,7 @@ ReadResult read_log(std::istream& in, const std::string& file, bool lenient) {
 
 ReadResult read_log_file(const std::string& path, bool lenient) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read the trace " + path);
+  if (!in) throw TraceError(path, 0, "cannot open the trace for reading");
   return read_log(in, path, lenient);
 }
 

@@ -1,11 +1,15 @@
 #include "flex/trace/scope.hpp"
 
+#include <algorithm>
+#include <climits>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "flex/firmware/torque_loop.hpp"
 #include "flex/io/atomic_file.hpp"
+#include "flex/io/input_error.hpp"
 
 namespace flex::trace {
 
@@ -45,31 +49,58 @@ void write_scope_file(const std::string& path, const ScopeCapture& c) {
   out.commit();
 }
 
+namespace {
+
+// A raw value of the capture: an integer within int32 (a float or a larger number would be
+// narrowed by nlohmann's get<>, a double out of range even undefined behaviour).
+std::int32_t raw_at(const nlohmann::json& v, const std::string& what) {
+  const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT32_MAX)
+                    : v.is_number_integer() ? v.get<std::int64_t>() >= INT32_MIN && v.get<std::int64_t>() <= INT32_MAX
+                                            : false;
+  if (!fits) throw std::out_of_range("'" + what + "' must be an integer within int32, not " + v.dump());
+  return static_cast<std::int32_t>(v.get<std::int64_t>());
+}
+
+}  // namespace
+
 ScopeCapture read_scope_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read the scope capture " + path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw io::InputError(path, 0, "cannot open the scope capture for reading");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   nlohmann::json j;
   try {
-    in >> j;
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path + ": not JSON: " + e.what());
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    // The line of the byte where parsing stopped (e.byte is 1-based).
+    const auto end = text.begin() + static_cast<std::ptrdiff_t>(std::min<std::size_t>(e.byte, text.size()));
+    throw io::InputError(path, 1 + static_cast<int>(std::count(text.begin(), end, '\n')), std::string("not JSON: ") + e.what());
   }
-  const auto fail = [&](const std::string& what) -> ScopeCapture { throw std::runtime_error(path + ": " + what); };
-  if (!j.is_object() || j.value("format", "") != "flexjoint-scope-1") return fail("not a flexjoint-scope-1 capture (\"format\")");
+  const auto fail = [&](const std::string& what) -> ScopeCapture { throw io::InputError(path, 0, what); };
   ScopeCapture c;
   try {
-    c.joint = j.at("joint").get<int>();
+    if (!j.is_object() || !j.contains("format") || j["format"] != "flexjoint-scope-1") {
+      return fail("not a flexjoint-scope-1 capture (\"format\")");
+    }
+    c.joint = raw_at(j.at("joint"), "joint");
+    if (c.joint < 1 || c.joint > protocol::kMaxJoints) return fail("'joint' must be 1 to " + std::to_string(protocol::kMaxJoints));
     c.trigger = j.value("trigger", "now");
     const auto& e = j.at("estimator");
-    c.header.previous_tau_raw = e.at("previous_tau_raw").get<std::int32_t>();
-    c.header.tau_dot_raw = e.at("tau_dot_raw").get<std::int32_t>();
+    c.header.previous_tau_raw = raw_at(e.at("previous_tau_raw"), "estimator.previous_tau_raw");
+    c.header.tau_dot_raw = raw_at(e.at("tau_dot_raw"), "estimator.tau_dot_raw");
     c.header.has_previous = e.at("has_previous").get<bool>();
-    for (const auto& r : j.at("records")) {
+    const auto& records = j.at("records");
+    if (!records.is_array()) return fail("'records' must be a list");
+    if (records.size() > static_cast<std::size_t>(protocol::kScopeCapacity)) {
+      return fail("more records than a board captures (" + std::to_string(protocol::kScopeCapacity) + ")");
+    }
+    for (const auto& r : records) {
       if (!r.is_array() || r.size() != 3) return fail("every record is [tau_raw, u_raw, tau_m_raw]");
-      c.records.push_back({r[0].get<std::int32_t>(), r[1].get<std::int32_t>(), r[2].get<std::int32_t>()});
+      c.records.push_back({raw_at(r[0], "tau_raw"), raw_at(r[1], "u_raw"), raw_at(r[2], "tau_m_raw")});
     }
   } catch (const nlohmann::json::exception& e) {
     return fail(std::string("missing or wrong key: ") + e.what());
+  } catch (const std::out_of_range& e) {
+    return fail(e.what());
   }
   if (c.records.empty()) return fail("no records");
   c.header.captured = static_cast<std::uint16_t>(c.records.size());

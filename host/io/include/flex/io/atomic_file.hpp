@@ -1,6 +1,7 @@
 // Writes a file so that it appears complete or not at all: the text goes to a temporary file
 // next to the target, which commit() renames over the target. If commit() is never reached
-// (an error, an exception), the destructor removes the temporary file.
+// (an error, an exception), the destructor removes the temporary file. The file gets the mode
+// the umask gives (0666 & ~umask), as a file opened by name would.
 #pragma once
 
 #include <fstream>

@@ -58,8 +58,16 @@ struct ScenarioInfo {
 
 const std::vector<ScenarioInfo>& registry();
 
-// Runs a scenario by name and writes DIR/trace.csv, DIR/summary.json; returns the summary.
+// Runs a scenario by name and writes DIR/trace.csv, DIR/summary.json (and over CAN the logs);
+// returns the summary. before_writing, if given, is called once the run succeeded, before DIR is
+// created or written (flexctl sim --force clears a previous run's files there).
 nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
-                            const std::string& out_dir);
+                            const std::string& out_dir, const std::function<void()>& before_writing = {});
+
+// A file name that a run writes into its folder: trace.csv, summary.json, can.log, can_N.log,
+// the plots of tools/plots/plot_sim.py (overview.png, force_position_x.png, force_position_y.png,
+// impact_z.png), and the atomic writer's temporaries of these (NAME.tmp-XXXXXX, left by a killed
+// run). What `flexctl sim --force` may remove from a folder, and nothing else.
+bool written_by_a_run(const std::string& file_name);
 
 }  // namespace flex::scenarios

@@ -4,8 +4,9 @@
 //   (SECONDS.FRACTION) IFACE ID##FDATA          CAN FD; F one hex flag digit (1 BRS, 2 ESI, 4 FDF)
 //   (SECONDS.FRACTION) IFACE ID#R[DLC]          remote request
 // DATA is hex byte pairs (dots between bytes allowed); a trailing direction token R or T
-// (python-can) is accepted. Timestamps are kept exactly in nanoseconds; written with 6 decimals
-// (microseconds, as the kernel's SO_TIMESTAMP gives them), 9 when they carry more.
+// (python-can) is accepted. Timestamps are kept exactly in nanoseconds; written as candump -L
+// writes them, "(%010lu.%06lu)" (microseconds, as the kernel's SO_TIMESTAMP gives them), with 9
+// decimals only when they carry more.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "flex/io/input_error.hpp"
 #include "flex/protocol/can_frame.hpp"
 
 namespace flex::trace {
@@ -29,11 +31,11 @@ struct TraceFrame {
   double t_s() const { return 1e-9 * static_cast<double>(t_ns); }
 };
 
-// A malformed line: what and where (1-based line number).
-class TraceError : public std::runtime_error {
+// A malformed line: what and where (1-based line number; 0: the file as a whole, e.g. unreadable).
+// An io::InputError like every loader's error ("FILE:LINE: problem"), so a caller needs one catch.
+class TraceError : public io::InputError {
  public:
-  TraceError(const std::string& file, int line, const std::string& what)
-      : std::runtime_error(file + ":" + std::to_string(line) + ": " + what), line_(line) {}
+  TraceError(const std::string& file, int line, const std::string& what) : io::InputError(file, line, what), line_(line) {}
   int line() const { return line_; }
 
  private:
@@ -52,7 +54,7 @@ struct ReadResult {
 };
 // Reads a whole log. Strict: the first malformed line throws TraceError. Lenient: skipped, counted.
 ReadResult read_log(std::istream& in, const std::string& file, bool lenient = false);
-ReadResult read_log_file(const std::string& path, bool lenient = false);  // throws if unreadable
+ReadResult read_log_file(const std::string& path, bool lenient = false);  // TraceError (line 0) if unreadable
 
 // A frame on the wire -> TraceFrame (classic or FD, 11-bit).
 TraceFrame from_frame(const protocol::CanFrame& f, std::int64_t t_ns, const std::string& iface);

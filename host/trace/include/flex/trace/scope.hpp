@@ -42,7 +42,7 @@ class ScopeAssembler {
 };
 
 void write_scope_file(const std::string& path, const ScopeCapture& c);
-ScopeCapture read_scope_file(const std::string& path);  // throws std::runtime_error naming the file and the problem
+ScopeCapture read_scope_file(const std::string& path);  // throws io::InputError naming the file and the problem
 
 struct ScopeReplayResult {
   std::uint64_t ticks = 0;
