@@ -250,3 +250,94 @@ TEST_CASE("e2e: the node pairs classic state halves of one counter only, each B 
   CHECK(five.counts().accepted == 0);
   CHECK(five.receive(encode_state(s, 5)).kind == NodeInbox::Kind::kState);
 }
+
+namespace {
+
+// A CRC computed bit by bit from its parameters (the Rocksoft model), independent of crc.hpp.
+std::uint32_t reference_crc(const std::vector<std::uint8_t>& bytes, int width, std::uint32_t poly, std::uint32_t init, bool reflected,
+                            std::uint32_t xorout) {
+  const std::uint32_t top = 1u << (width - 1), mask = width == 32 ? 0xFFFFFFFFu : (1u << width) - 1u;
+  std::uint32_t reg = init;
+  for (std::uint8_t byte : bytes) {
+    for (int i = 0; i < 8; ++i) {
+      const int bit = reflected ? (byte >> i) & 1 : (byte >> (7 - i)) & 1;
+      const bool feedback = ((reg & top) != 0) != (bit != 0);
+      reg = (reg << 1) & mask;
+      if (feedback) reg ^= poly;
+    }
+  }
+  if (reflected) {
+    std::uint32_t r = 0;
+    for (int i = 0; i < width; ++i) r |= ((reg >> i) & 1u) << (width - 1 - i);
+    reg = r;
+  }
+  return (reg ^ xorout) & mask;
+}
+
+// The frame's E2E CRC as the DBC describes it: over the identifier (2 bytes, little-endian) and
+// every payload byte outside the CRC's own.
+std::uint32_t reference_e2e_crc(const Layout& l, const CanFrame& f) {
+  std::vector<std::uint8_t> bytes = {static_cast<std::uint8_t>(f.id & 0xFF), static_cast<std::uint8_t>(f.id >> 8)};
+  const int width = l.crc == CrcKind::kCrc32P4 ? 32 : l.crc == CrcKind::kCrc16Ccitt ? 16 : 8;
+  for (int k = 0; k < l.length; ++k) {
+    if (k < l.crc_byte || k >= l.crc_byte + width / 8) bytes.push_back(f.data[k]);
+  }
+  switch (l.crc) {
+    case CrcKind::kCrc32P4: return reference_crc(bytes, 32, 0xF4ACFB13u, 0xFFFFFFFFu, true, 0xFFFFFFFFu);
+    case CrcKind::kCrc16Ccitt: return reference_crc(bytes, 16, 0x1021u, 0xFFFFu, false, 0);
+    default: return reference_crc(bytes, 8, 0x1Du, 0xFFu, false, 0xFFu);
+  }
+}
+
+void sign(const Layout& l, CanFrame& f) {
+  const std::uint32_t crc = reference_e2e_crc(l, f);
+  const int n = l.crc == CrcKind::kCrc32P4 ? 4 : l.crc == CrcKind::kCrc16Ccitt ? 2 : 1;
+  for (int k = 0; k < n; ++k) f.data[l.crc_byte + k] = static_cast<std::uint8_t>(crc >> (8 * k));
+}
+
+bool used(const Layout& l, int b) {
+  const int n = l.crc == CrcKind::kCrc32P4 ? 4 : l.crc == CrcKind::kCrc16Ccitt ? 2 : 1;
+  if (b >= 8 * l.crc_byte && b < 8 * (l.crc_byte + n)) return true;
+  for (int i = 0; i < l.signal_count; ++i) {
+    if (b >= l.signals[i].start_bit && b < l.signals[i].start_bit + l.signals[i].length) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("e2e: every frame's CRC is the one an independent implementation computes; every padding bit is refused", "[e2e]") {
+  const std::vector<std::uint8_t> check = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  REQUIRE(reference_crc(check, 32, 0xF4ACFB13u, 0xFFFFFFFFu, true, 0xFFFFFFFFu) == 0x1697D06Au);  // CRC-32/AUTOSAR
+  REQUIRE(reference_crc(check, 16, 0x1021u, 0xFFFFu, false, 0) == 0x29B1u);                      // CRC-16/CCITT-FALSE
+  REQUIRE(reference_crc(check, 8, 0x1Du, 0xFFu, false, 0xFFu) == 0x4Bu);                        // CRC-8/SAE-J1850
+  for (const Layout* l : kAllLayouts) {
+    INFO(l->name);
+    CHECK(l->signal_count < kMaxSignals);  // the decoder's arrays have a spare, zero element (tools/mutate/equivalent.txt)
+    CHECK(used(*l, 0));                     // bit 0 is a signal's (the padding check may start anywhere before it)
+    std::int32_t raw[kMaxSignals] = {};
+    for (int i = 0; i < l->signal_count; ++i) raw[i] = l->signals[i].min_raw < 0 ? -1 : l->signals[i].max_raw;  // bits set
+    CanFrame f;
+    REQUIRE(encode_raw(*l, 2, raw, f));
+    const std::uint32_t crc = reference_e2e_crc(*l, f);
+    std::uint32_t carried = 0;
+    const int n = l->crc == CrcKind::kCrc32P4 ? 4 : l->crc == CrcKind::kCrc16Ccitt ? 2 : 1;
+    for (int k = 0; k < n; ++k) carried |= static_cast<std::uint32_t>(f.data[l->crc_byte + k]) << (8 * k);
+    CHECK(carried == crc);
+    std::int32_t out[kMaxSignals];
+    CanFrame beyond = f;  // bytes past the frame's length are not the frame's: ignored
+    for (int k = l->length; k < static_cast<int>(sizeof beyond.data); ++k) beyond.data[k] = 0xFF;
+    CHECK(decode_raw(*l, 2, beyond, out) == DecodeStatus::kOk);
+    int padding = 0;
+    for (int b = 0; b < 8 * l->length; ++b) {
+      if (used(*l, b)) continue;
+      ++padding;
+      CanFrame p = f;
+      p.data[b / 8] = static_cast<std::uint8_t>(p.data[b / 8] | (1u << (b % 8)));
+      sign(*l, p);  // a correct CRC over the wrong padding: the padding check must refuse it
+      INFO("padding bit " << b);
+      CHECK(decode_raw(*l, 2, p, out) == DecodeStatus::kBadPadding);
+    }
+    INFO(padding << " padding bits");
+  }
+}
