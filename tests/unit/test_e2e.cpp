@@ -306,7 +306,7 @@ bool used(const Layout& l, int b) {
 
 }  // namespace
 
-TEST_CASE("e2e: every frame's CRC is the one an independent implementation computes; every padding bit is refused", "[e2e]") {
+TEST_CASE("e2e: every frame's CRC is the one an independent implementation computes, every padding bit is refused", "[e2e]") {
   const std::vector<std::uint8_t> check = {'1', '2', '3', '4', '5', '6', '7', '8', '9'};
   REQUIRE(reference_crc(check, 32, 0xF4ACFB13u, 0xFFFFFFFFu, true, 0xFFFFFFFFu) == 0x1697D06Au);  // CRC-32/AUTOSAR
   REQUIRE(reference_crc(check, 16, 0x1021u, 0xFFFFu, false, 0) == 0x29B1u);                      // CRC-16/CCITT-FALSE

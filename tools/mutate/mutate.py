@@ -146,7 +146,7 @@ def prepare(work, jobs):
             dst = os.path.join(src, f)
             os.makedirs(os.path.dirname(dst), exist_ok=True)
             if not os.path.exists(dst) or open(dst, "rb").read() != open(os.path.join(ROOT, f), "rb").read():
-                shutil.copy2(os.path.join(ROOT, f), dst)
+                shutil.copy(os.path.join(ROOT, f), dst)  # a new mtime: the copy is newer than every object built before
     bld = os.path.join(work, "build")
     if not os.path.exists(os.path.join(bld, "CMakeCache.txt")):
         # ASan + UBSan: a mutant that reads past a buffer or overflows is killed, not a survivor.
