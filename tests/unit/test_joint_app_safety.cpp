@@ -464,16 +464,26 @@ TEST_CASE("joint safety: create on a used board starts it afresh: the same outpu
   REQUIRE(used.app.scope_phase() == ScopePhase::kComplete);
   used.tick({used.control(ControlCommand::kDisable), used.command(10.0)}, moving);
   REQUIRE(used.app.state() == JointState::kReady);
-  REQUIRE(used.app.bus_off_count() == 1);
+  std::vector<CanFrame> writes;  // eight acks in one tick: some dropped
+  for (int k = 0; k < 8; ++k) writes.push_back(used.param(TorqueLoopField::kStiffness, ParamOp::kStage, 123.0f));
+  used.tick(writes, moving);
+  REQUIRE(used.app.frames_dropped() > 0);
+  moving.bus_off = true;  // ends in a bus-off: a new board must count the next one
+  for (int k = 0; k < 8; ++k) used.tick({}, moving);
+  REQUIRE(used.app.bus_off_count() == 2);
   // ...created again, then run side by side with a new board on the same frames and inputs.
   fw::JointAppConfig c;
   c.joint = 2;
   c.torque_sensor_limit_Nm = TorqueQ::from_double(80.0);
   c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
   c.residual_limit_Nm = TorqueQ::from_double(5.0);
+  c.params.damping_Nms_per_rad = 25.0;  // neither the boot default nor the used board's
   REQUIRE(JointApp::create(c, used.app));
   Bench fresh(2, false, c);
-  CHECK(std::memcmp(&used.app.params(), &fresh.app.params(), sizeof(TorqueLoopParams)) == 0);
+  CHECK(std::memcmp(&used.app.params(), &c.params, sizeof(TorqueLoopParams)) == 0);
+  CHECK(std::memcmp(&fresh.app.params(), &c.params, sizeof(TorqueLoopParams)) == 0);
+  CHECK(used.app.frames_dropped() == 0);
+  CHECK(used.app.bus_off_count() == 0);
   std::uint8_t hb = 0, ctl = 0, cmd = 0, prm = 0, scope = 0;
   bool first_status_seen = false;
   for (int k = 0; k < 1200; ++k) {
@@ -520,8 +530,9 @@ TEST_CASE("joint safety: create on a used board starts it afresh: the same outpu
     }
   }
   CHECK(first_status_seen);
-  CHECK(used.app.bus_off_count() == 2);
+  CHECK(used.app.bus_off_count() == 2);  // the one at the start and the one at 600 ticks
   CHECK(fresh.app.bus_off_count() == 2);
+  CHECK(used.app.frames_dropped() == fresh.app.frames_dropped());
 }
 
 TEST_CASE("joint safety: a tick with more frames to send than its slots keeps the first ones and counts the rest", "[joint-app]") {
