@@ -748,6 +748,29 @@ TEST_CASE("joint safety: the in-place tick starts each tick's outputs afresh", "
   CHECK(out.frame_count == 1);
   CHECK(out.brake);
   CHECK(out.motor_torque_Nm.raw() == 0);
+  // Through enabled (brake off, torque on), a safe stop and the fault, on the same outputs.
+  const CanFrame enable[] = {b.command(40.0), b.control(ControlCommand::kEnable)};
+  b.app.tick(enable, 2, at_torque(40.0), out);
+  REQUIRE(b.app.state() == JointState::kEnabled);
+  CHECK_FALSE(out.brake);
+  CHECK(out.motor_torque_Nm.raw() != 0);
+  const CanFrame disable = b.control(ControlCommand::kDisable);
+  b.app.tick(&disable, 1, at_torque(40.0), out);  // ready straight after enabled: brake on, motor off
+  REQUIRE(b.app.state() == JointState::kReady);
+  CHECK(out.brake);
+  CHECK(out.motor_torque_Nm.raw() == 0);
+  const CanFrame again[] = {b.command(40.0), b.control(ControlCommand::kEnable)};
+  b.app.tick(again, 2, at_torque(40.0), out);
+  REQUIRE(b.app.state() == JointState::kEnabled);
+  const CanFrame stop = b.control(ControlCommand::kStop);
+  b.app.tick(&stop, 1, at_torque(40.0), out);
+  REQUIRE(b.app.state() == JointState::kSafeStop);
+  CHECK(out.brake);
+  CHECK(out.motor_torque_Nm.raw() != 0);  // the hold
+  for (std::uint32_t k = 0; k < kDefaults.brake_engage_ticks; ++k) b.app.tick(nullptr, 0, at_torque(40.0), out);
+  REQUIRE(b.app.state() == JointState::kFault);
+  CHECK(out.brake);
+  CHECK(out.motor_torque_Nm.raw() == 0);
 }
 
 TEST_CASE("joint safety: a scope capture records the loop's inputs and output and uploads them only when not enabled",
@@ -848,38 +871,42 @@ TEST_CASE("joint safety: state frames carry the readings, the state, the fault a
 
 TEST_CASE("joint safety: a capture longer than a frame uploads in order, and ends when the loop stops", "[joint-app]") {
   Bench b;
-  enable_at(b, at_torque(1.0));
   std::uint8_t scope = 0;
   const auto request = [&](ScopeOp op, std::uint16_t ticks) { return encode_scope_request({op, ticks, ScopeTrigger::kNow, scope++}, 2); };
-  b.tick({request(ScopeOp::kArm, 16), b.command(2.0)}, at_torque(1.0));
-  std::vector<std::int32_t> taus = {TorqueQ::from_double(1.0).raw()};
-  for (int k = 1; k < 6; ++k) {
-    b.tick({b.command(2.0)}, at_torque(1.0 + k));
-    taus.push_back(TorqueQ::from_double(1.0 + k).raw());
-  }
-  b.tick({b.control(ControlCommand::kDisable)});  // the loop stops after 6 captured ticks
-  ScopeStatusMsg st;
-  bool ended = false;
-  for (int i = 0; i < b.last.frame_count; ++i) ended = ended || decode_scope_status(b.last.frames[i], 2, st) == DecodeStatus::kOk;
-  REQUIRE(ended);
-  CHECK(st.phase == ScopePhase::kComplete);
-  CHECK(st.captured == 6);
-  b.tick({request(ScopeOp::kUpload, 1)});
-  std::vector<ScopeDataMsg> data;
-  for (int t = 0; t < 4; ++t) {
-    for (int i = 0; i < b.last.frame_count; ++i) {
-      ScopeDataMsg d;
-      if (decode_scope_data(b.last.frames[i], 2, d) == DecodeStatus::kOk) data.push_back(d);
+  // Captures of 8 ticks (exactly two frames) and then 6 (the second frame half full, over the
+  // first capture's records): the upload sends what was captured, nothing past it.
+  for (const int ticks : {8, 6}) {
+    INFO(ticks << " ticks captured");
+    enable_at(b, at_torque(1.0));
+    b.tick({request(ScopeOp::kArm, 16), b.command(2.0)}, at_torque(1.0 + 0.25 * ticks));
+    std::vector<std::int32_t> taus = {TorqueQ::from_double(1.0 + 0.25 * ticks).raw()};
+    for (int k = 1; k < ticks; ++k) {
+      b.tick({b.command(2.0)}, at_torque(1.0 + k));
+      taus.push_back(TorqueQ::from_double(1.0 + k).raw());
     }
-    b.tick();
-  }
-  REQUIRE(data.size() == 2);  // 6 records: two frames of 4, then the upload is over
-  for (std::size_t f = 0; f < data.size(); ++f) {
-    CHECK(data[f].index == 4 * f);
-    CHECK(data[f].counter == f);
-    for (int r = 0; r < kScopeRecordsPerFrame; ++r) {
-      const std::size_t k = 4 * f + static_cast<std::size_t>(r);
-      CHECK(data[f].records[r].tau_raw == (k < taus.size() ? taus[k] : 0));
+    b.tick({b.control(ControlCommand::kDisable)});  // the loop stops: the capture ends
+    ScopeStatusMsg st;
+    bool ended = false;
+    for (int i = 0; i < b.last.frame_count; ++i) ended = ended || decode_scope_status(b.last.frames[i], 2, st) == DecodeStatus::kOk;
+    REQUIRE(ended);
+    CHECK(st.phase == ScopePhase::kComplete);
+    CHECK(st.captured == ticks);
+    b.tick({request(ScopeOp::kUpload, 1)});
+    std::vector<ScopeDataMsg> data;
+    for (int t = 0; t < 4; ++t) {
+      for (int i = 0; i < b.last.frame_count; ++i) {
+        ScopeDataMsg d;
+        if (decode_scope_data(b.last.frames[i], 2, d) == DecodeStatus::kOk) data.push_back(d);
+      }
+      b.tick();
+    }
+    REQUIRE(data.size() == 2);  // two frames of 4 records, then the upload is over
+    for (std::size_t f = 0; f < data.size(); ++f) {
+      CHECK(data[f].index == 4 * f);
+      for (int r = 0; r < kScopeRecordsPerFrame; ++r) {
+        const std::size_t k = 4 * f + static_cast<std::size_t>(r);
+        CHECK(data[f].records[r].tau_raw == (k < taus.size() ? taus[k] : 0));
+      }
     }
   }
 }
