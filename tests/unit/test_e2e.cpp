@@ -210,6 +210,7 @@ TEST_CASE("e2e: every stream of a board and of the node counts its own 8 bits, w
   CHECK(node.receive(encode_scope_status(st, 4)).kind == NodeInbox::Kind::kScopeStatus);
   st.counter = 100;
   CHECK(node.receive(encode_scope_status(st, 4)).kind == NodeInbox::Kind::kScopeStatus);
+  CHECK(node.receive(encode_scope_status(st, 4)).kind == NodeInbox::Kind::kNone);  // a repeat
   node.reset_counters();
   d.counter = 200;
   CHECK(node.receive(encode_scope_data(d, 4)).kind == NodeInbox::Kind::kScopeData);  // synchronizes again after a reset
@@ -222,7 +223,8 @@ TEST_CASE("e2e: the node pairs classic state halves of one counter only, each B 
   StateMsg s;
   s.theta = ThetaWire::from_raw(4242);
   s.tau = TorqueWire::from_raw(-77);
-  s.state = JointState::kEnabled;
+  s.state = JointState::kSafeStop;
+  s.fault = FaultCode::kEncoder;
   s.counter = 10;
   CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kNone);  // a B with no A
   CHECK(node.counts().rejected[static_cast<int>(DecodeStatus::kCounterSkipped)] == 1);
@@ -234,6 +236,8 @@ TEST_CASE("e2e: the node pairs classic state halves of one counter only, each B 
   CHECK(m.state.tau == s.tau);
   CHECK(m.state.state == s.state);
   CHECK(m.state.counter == 10);
+  CHECK(m.state.fault == s.fault);
+  CHECK(node.receive(encode_emergency({FaultCode::kEncoder, JointState::kSafeStop, 0}, 2)).kind == NodeInbox::Kind::kEmergency);
   CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kNone);  // its A was used
   s.counter = 11;
   node.receive(encode_state_a(s, 2));
@@ -241,8 +245,22 @@ TEST_CASE("e2e: the node pairs classic state halves of one counter only, each B 
   CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kNone);  // the A before the reset is gone
   node.receive(encode_state_a(s, 2));
   CHECK(node.receive(encode_state_b(s, 2)).kind == NodeInbox::Kind::kState);  // first after the reset: synchronizes
-  // An FD state on a classic node, a joint this robot lacks, and the node's own frames.
+  // An FD state on a classic node (the other bus's variant), a joint this robot lacks, and the node's own frames.
   CHECK(node.receive(encode_state(s, 2)).kind == NodeInbox::Kind::kNone);
+  CHECK(node.counts().rejected[static_cast<int>(DecodeStatus::kWrongLength)] == 1);
+  NodeInbox fd(7, false);
+  CHECK(fd.receive(encode_state_a(s, 2)).kind == NodeInbox::Kind::kNone);
+  CHECK(fd.counts().rejected[static_cast<int>(DecodeStatus::kWrongLength)] == 1);
+  // Each joint its own streams, joint 1 and 7 included: the same counter from every joint is accepted.
+  for (const std::uint8_t counter : {5, 6}) {
+    for (int j = 1; j <= kMaxJoints; ++j) {
+      INFO("joint " << j << ", counter " << int(counter));
+      s.counter = counter;
+      const auto got = fd.receive(encode_state(s, j));
+      CHECK(got.kind == NodeInbox::Kind::kState);
+      CHECK(got.joint == j);
+    }
+  }
   NodeInbox five(5, false);
   CHECK(five.receive(encode_state(s, 6)).kind == NodeInbox::Kind::kNone);
   CHECK(five.receive(encode_command(CommandMsg{})).kind == NodeInbox::Kind::kNone);

@@ -367,13 +367,12 @@ JointInbox::Message JointInbox::receive(const CanFrame& f) {
 NodeInbox::NodeInbox(int joints, bool classic, int max_gap, int sync_frames) : joints_(joints), classic_(classic) {
   // Scope uploads may be cut (a retry starts over): their counters tolerate any gap.
   const AliveCounter cyclic(8, max_gap, sync_frames), upload(8, 255, sync_frames);
-  for (auto& st : streams_) st = Stream{cyclic, cyclic, cyclic, cyclic, cyclic, upload, upload, StateMsg{}, false};
+  for (auto& st : streams_) st = Stream{cyclic, cyclic, cyclic, cyclic, upload, upload, StateMsg{}, false};
 }
 
 void NodeInbox::reset_counters() {
   for (auto& st : streams_) {
     st.state.reset();
-    st.state_b.reset();
     st.emergency.reset();
     st.ack.reset();
     st.heartbeat.reset();

@@ -219,7 +219,7 @@ class NodeInbox {
 
  private:
   struct Stream {
-    AliveCounter state, state_b, emergency, ack, heartbeat, scope_status, scope_data;
+    AliveCounter state, emergency, ack, heartbeat, scope_status, scope_data;  // classic: state checks the B half (the pair's)
     StateMsg half;  // classic: the A half waiting for its B
     bool have_a = false;
   };
