@@ -261,6 +261,14 @@ TEST_CASE("e2e: the node pairs classic state halves of one counter only, each B 
       CHECK(got.joint == j);
     }
   }
+  // Exactly those 14 accepted and the one refusal above: no stream wrote outside its own.
+  CHECK(fd.counts().accepted == 2 * kMaxJoints);
+  CHECK(fd.counts().total_rejected() == 1);
+  for (int j = 1; j <= kMaxJoints; ++j) {  // and every joint's stream is at counter 6
+    s.counter = 6;
+    CHECK(fd.receive(encode_state(s, j)).kind == NodeInbox::Kind::kNone);
+  }
+  CHECK(fd.counts().rejected[static_cast<int>(DecodeStatus::kCounterRepeated)] == static_cast<std::uint32_t>(kMaxJoints));
   NodeInbox five(5, false);
   CHECK(five.receive(encode_state(s, 6)).kind == NodeInbox::Kind::kNone);
   CHECK(five.receive(encode_command(CommandMsg{})).kind == NodeInbox::Kind::kNone);
