@@ -336,7 +336,7 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
         u_applied_ = clamp(in.tau_Nm, -config_.torque_limit_Nm, config_.torque_limit_Nm);
         hold_from_tau_ = false;
       }
-      // The last u with local damping on the motor, through the torque loop, while the brake engages.
+      // The torque measured at the stop, with local damping on the motor, through the torque loop, while the brake engages.
       const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(config_.safe_stop_damping_Nms_per_rad, in.theta_dot);
       out.motor_torque_Nm = loop_step(u_applied_ - damping, in.tau_Nm, entering, out);
       out.brake = true;
