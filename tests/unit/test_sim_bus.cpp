@@ -72,6 +72,25 @@ TEST_CASE("sim bus: classic rates and formats", "[bus]") {
   CHECK(bus.stats().dropped_tx_full == 1);
 }
 
+namespace {
+
+// Station 0 sends joint 1's state once a millisecond (`count` of them); station 1 receives half
+// a millisecond later and hands each frame it got to `got`.
+template <typename Got>
+void send_states(SimBus& bus, int count, Got got) {
+  flex::protocol::StateMsg s;
+  for (int k = 0; k < count; ++k) {
+    s.counter = static_cast<std::uint8_t>(k);
+    bus.send(0, flex::protocol::encode_state(s, 1), k * 1e-3);
+    bus.run_until(k * 1e-3 + 5e-4);
+    CanFrame frames[4];
+    const int n = bus.receive(1, k * 1e-3 + 5e-4, frames, 4);
+    for (int i = 0; i < n; ++i) got(frames[i]);
+  }
+}
+
+}  // namespace
+
 TEST_CASE("sim bus: loss and corruption as configured, reproducibly, E2E catches the corruption", "[bus]") {
   SimBusConfig c;
   c.loss_probability = 0.1;
@@ -80,20 +99,12 @@ TEST_CASE("sim bus: loss and corruption as configured, reproducibly, E2E catches
   const auto run = [&](SimBusConfig cfg) {
     SimBus bus(cfg, 2);
     int accepted = 0, bad_crc = 0;
-    flex::protocol::StateMsg s;
-    for (int k = 0; k < 2000; ++k) {
-      s.counter = static_cast<std::uint8_t>(k);
-      bus.send(0, flex::protocol::encode_state(s, 1), k * 1e-3);
-      bus.run_until(k * 1e-3 + 5e-4);
-      CanFrame got[4];
-      const int n = bus.receive(1, k * 1e-3 + 5e-4, got, 4);
-      for (int i = 0; i < n; ++i) {
-        flex::protocol::StateMsg m;
-        const auto st = flex::protocol::decode_state(got[i], 1, m);
-        accepted += st == flex::protocol::DecodeStatus::kOk;
-        bad_crc += st == flex::protocol::DecodeStatus::kBadCrc;
-      }
-    }
+    send_states(bus, 2000, [&](const CanFrame& got) {
+      flex::protocol::StateMsg m;
+      const auto st = flex::protocol::decode_state(got, 1, m);
+      accepted += st == flex::protocol::DecodeStatus::kOk;
+      bad_crc += st == flex::protocol::DecodeStatus::kBadCrc;
+    });
     return std::tuple{bus.stats().lost, bus.stats().corrupted, accepted, bad_crc};
   };
   const auto [lost, corrupted, accepted, bad_crc] = run(c);
@@ -120,19 +131,9 @@ TEST_CASE("sim bus: the fault monitor reports every lost and every corrupted fra
       corrupted_frames.push_back(f);
     }
   });
-  flex::protocol::StateMsg s;
-  for (int k = 0; k < 500; ++k) {
-    s.counter = static_cast<std::uint8_t>(k);
-    bus.send(0, flex::protocol::encode_state(s, 1), k * 1e-3);
-    bus.run_until(k * 1e-3 + 5e-4);
-    CanFrame got[4];
-    const int n = bus.receive(1, k * 1e-3 + 5e-4, got, 4);
-    for (int i = 0; i < n; ++i) {
-      for (const CanFrame& f : corrupted_frames) {
-        corrupted_seen += f.len == got[i].len && std::equal(f.data, f.data + f.len, got[i].data);
-      }
-    }
-  }
+  send_states(bus, 500, [&](const CanFrame& got) {
+    for (const CanFrame& f : corrupted_frames) corrupted_seen += f.len == got.len && std::equal(f.data, f.data + f.len, got.data);
+  });
   CHECK(lost == bus.stats().lost);
   CHECK(corrupted == bus.stats().corrupted);
   CHECK(lost > 0);
