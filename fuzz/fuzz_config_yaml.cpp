@@ -7,7 +7,6 @@
 #include <string>
 #include <vector>
 
-#include "flex/io/config_overrides.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/io/joint_params_yaml.hpp"
 #include "flex/io/robot_config.hpp"
@@ -25,8 +24,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const auto last = text.rfind('\n');
   if (last != std::string::npos && text.find('=', last) != std::string::npos) {
     try {
-      const std::string rewritten = flex::io::apply_overrides(text.substr(0, last), {text.substr(last + 1)}, "/fuzz/robot.yaml");
-      flex::io::parse_robot_config(rewritten, "/fuzz/robot.yaml");
+      flex::io::parse_robot_config(text.substr(0, last), "/fuzz/robot.yaml", {text.substr(last + 1)});
     } catch (const flex::io::InputError&) {
     }
   }

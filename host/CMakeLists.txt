@@ -6,7 +6,7 @@ find_package(tinyxml2 REQUIRED)
 
 add_library(flex_io STATIC io/src/input_error.cpp io/src/numbers.cpp io/src/atomic_file.cpp io/src/numeric_csv.cpp
                            io/src/joint_params_yaml.cpp io/src/yaml_fields.cpp io/src/robot_config.cpp
-                           io/src/config_overrides.cpp)
+                           io/src/config_overrides.cpp io/src/yaml_source.cpp io/src/joint_numbering.cpp)
 target_include_directories(flex_io PUBLIC io/include)
 target_link_libraries(flex_io PUBLIC flex_common yaml-cpp)
 target_compile_definitions(flex_io PRIVATE
@@ -41,9 +41,9 @@ target_include_directories(flex_control PUBLIC control/include)
 target_link_libraries(flex_control PUBLIC flex_model flex_design)
 flex_warnings(flex_control)
 
-add_library(flex_robot STATIC robot/src/robot.cpp robot/src/controller_setup.cpp)
+add_library(flex_robot STATIC robot/src/robot.cpp robot/src/controller_setup.cpp robot/src/model_checks.cpp robot/src/bus_load.cpp)
 target_include_directories(flex_robot PUBLIC robot/include)
-target_link_libraries(flex_robot PUBLIC flex_io flex_model flex_sim flex_control flex_design)
+target_link_libraries(flex_robot PUBLIC flex_io flex_model flex_sim flex_control flex_design flex_canbus)
 flex_warnings(flex_robot)
 
 # The central node's protocol side (any transport) and its real-time cycle on Linux.
@@ -58,14 +58,15 @@ target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_contr
 flex_warnings(flex_closedloop)
 
 find_package(nlohmann_json 3 REQUIRED)
-add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/registry.cpp scenarios/src/free_motion.cpp
+add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/run.cpp scenarios/src/output_folder.cpp
+                                  scenarios/src/registry.cpp scenarios/src/free_motion.cpp
                                   scenarios/src/stiffness_probe.cpp scenarios/src/damping_modes.cpp
                                   scenarios/src/human_interaction.cpp scenarios/src/impact.cpp
                                   scenarios/src/bus_faults.cpp scenarios/src/faults.cpp
                                   scenarios/src/mode_fit.cpp scenarios/src/board_faults.cpp
                                   scenarios/src/stiffness_online.cpp)
 target_include_directories(flex_scenarios PUBLIC scenarios/include)
-target_link_libraries(flex_scenarios PUBLIC flex_closedloop nlohmann_json::nlohmann_json PRIVATE flex_io flex_trace)
+target_link_libraries(flex_scenarios PUBLIC flex_closedloop flex_trace nlohmann_json::nlohmann_json PRIVATE flex_io)
 flex_warnings(flex_scenarios)
 
 # CAN bus tooling on the host: the DBC text, bus timing budgets.
@@ -76,8 +77,9 @@ flex_warnings(flex_canbus)
 
 # CAN traces: candump -L logs, decoding by the protocol, replay into the node.
 add_library(flex_trace STATIC trace/src/candump_log.cpp trace/src/decode.cpp trace/src/node_replay.cpp trace/src/joint_replay.cpp
+                       trace/src/node_inputs.cpp
                        trace/src/scope.cpp)
 target_include_directories(flex_trace PUBLIC trace/include)
-target_link_libraries(flex_trace PUBLIC flex_common flex_robot flex_io PRIVATE flex_node flex_closedloop flex_firmware
-                                                       nlohmann_json::nlohmann_json)
+target_link_libraries(flex_trace PUBLIC flex_common flex_robot flex_io nlohmann_json::nlohmann_json
+                                 PRIVATE flex_node flex_closedloop flex_firmware)
 flex_warnings(flex_trace)

@@ -20,14 +20,16 @@ function(flex_test name label)
 endfunction()
 
 flex_test(test_common unit SOURCES unit/test_fixed.cpp unit/test_det_math.cpp unit/test_joint_params.cpp unit/test_protocol.cpp
+          unit/test_protocol_names.cpp
           LIBS flex_common)
 flex_test(test_firmware_torque_loop unit SOURCES unit/test_tau_dot_estimator.cpp unit/test_torque_loop.cpp unit/test_joint_app.cpp
           unit/test_joint_app_safety.cpp
           LIBS flex_firmware)
 flex_test(test_e2e unit SOURCES unit/test_e2e.cpp LIBS flex_firmware)
-flex_test(test_io unit SOURCES unit/test_io.cpp unit/test_robot_config.cpp LIBS flex_io flex_offline)
+flex_test(test_io unit SOURCES unit/test_io.cpp unit/test_robot_config.cpp unit/test_config_overrides.cpp LIBS flex_io flex_offline)
 flex_test(test_model unit SOURCES unit/test_urdf_loader.cpp unit/test_fast_sincos.cpp LIBS flex_model)
 flex_test(test_design unit SOURCES unit/test_design.cpp LIBS flex_robot)
+flex_test(test_robot_checks unit SOURCES unit/test_robot_checks.cpp LIBS flex_robot)
 flex_test(test_stiffness_transition unit SOURCES unit/test_stiffness_transition.cpp LIBS flex_control)
 flex_test(test_no_allocation unit SOURCES unit/test_no_allocation.cpp LIBS flex_robot flex_node)
 
@@ -55,6 +57,15 @@ add_test(NAME "cli: flexctl bus-budget and dbc"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bus_budget_cli.py $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR})
 set_tests_properties("cli: flexctl bus-budget and dbc" PROPERTIES LABELS unit)
 flex_test(test_sim_bus unit SOURCES unit/test_sim_bus.cpp LIBS flex_hal_sim)
+# The E2E CRC implemented from the DBC's comments alone, on frames of every identifier and on a
+# simulator log.
+add_executable(every_frame_log trace/every_frame_log.cpp)
+target_link_libraries(every_frame_log PRIVATE flex_trace flex_common)
+flex_warnings(every_frame_log)
+add_test(NAME "cli: the DBC's E2E CRC comments implemented alone check every frame the project encodes"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_dbc_crc_cli.py $<TARGET_FILE:flexctl>
+                 $<TARGET_FILE:every_frame_log> ${PROJECT_SOURCE_DIR})
+set_tests_properties("cli: the DBC's E2E CRC comments implemented alone check every frame the project encodes" PROPERTIES LABELS unit)
 add_test(NAME "cli: parameter safety of --set on design, sim, node, virtual-robot"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_param_safety_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: parameter safety of --set on design, sim, node, virtual-robot" PROPERTIES LABELS unit)
@@ -102,11 +113,33 @@ add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"
 set_tests_properties("firmware: OpenOCD accepts the MPS2 AN386 board configuration" PROPERTIES LABELS firmware
                      PASS_REGULAR_EXPRESSION "flex-config-parsed")
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
+flex_test(test_node_inputs unit SOURCES trace/test_node_inputs.cpp LIBS flex_trace flex_closedloop)
 flex_test(test_atomic_file unit SOURCES unit/test_atomic_file.cpp LIBS flex_io)
 add_test(NAME "cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_output_files_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"
                      PROPERTIES LABELS sim)
+add_test(NAME "cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_replay_cli.py $<TARGET_FILE:flexctl>)
+set_tests_properties("cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board"
+                     PROPERTIES LABELS sim)
+
+add_test(NAME "cli: config checks: real lines, joints from 1, --set forms, URDF limits, bus load"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_checks_cli.py $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR})
+set_tests_properties("cli: config checks: real lines, joints from 1, --set forms, URDF limits, bus load" PROPERTIES LABELS unit)
+
+# flexctl's messages (item 7): argument errors as argument errors, --version, model --config;
+# design's text; tools/run's steps and what it installs for which job (stand-ins, nothing installed).
+add_test(NAME "cli: flexctl argument errors, --version and model --config"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_arguments_cli.py $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_COMMAND})
+set_tests_properties("cli: flexctl argument errors, --version and model --config" PROPERTIES LABELS unit)
+add_test(NAME "cli: flexctl design text without rounding noise, with the loop's delays"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_design_text_cli.py $<TARGET_FILE:flexctl>)
+set_tests_properties("cli: flexctl design text without rounding noise, with the loop's delays" PROPERTIES LABELS unit)
+add_test(NAME "cli: tools/run says each step, demo installs only what it needs"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_tools_run.py ${PROJECT_SOURCE_DIR})
+set_tests_properties("cli: tools/run says each step, demo installs only what it needs" PROPERTIES LABELS unit)
 
 # Every Catch2 executable: its ctest entries are exactly its test cases (catch_discover_tests
 # splits a name at ';' into entries that match nothing), and no name holds a ';'.

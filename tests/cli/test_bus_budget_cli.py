@@ -127,6 +127,24 @@ if c.check(r.returncode == 0, "bus-budget --json exit code: " + r.stderr):
     load = check_budget(b, True, 1e6, 5e6, 1000.0, ["command"] + [f"state_{j}" for j in range(1, JOINTS + 1)])
     c.check(load <= 0.6, "CAN FD 1/5 Mbit/s, 7 joints at 1 kHz within 60 %%: %.3f" % load)
 
+    c.check(b["fits"] is True and r.stderr == "", f"the default bus fits, no warning: {r.stderr!r}")
+
+# The text: one line per frame, its identifier in hex as everywhere else (0x020, not 32).
+r = run("bus-budget")
+if c.check(r.returncode == 0, "bus-budget (text): " + r.stderr):
+    rows = [(line[:44].strip(), line[44:].split()[0]) for line in r.stdout.splitlines()[2:] if line and not line.startswith("worst-case")]
+    c.check([row[0] for row in rows] == [f["name"] for f in b["frames"]], f"a text row per frame: {[row[0] for row in rows]}")
+    c.check([row[1] for row in rows] == ["0x%03X" % f["id"] for f in b["frames"]] == [f["id_hex"] for f in b["frames"]],
+            f"identifiers in hex: {[row[1] for row in rows]}")
+
+# --set, as the other commands take it: the node at 500 Hz halves the load.
+r = run("bus-budget", "--set", "robot.node_rate_hz=500", "--json")
+if c.check(r.returncode == 0, "bus-budget --set robot.node_rate_hz=500: " + r.stderr):
+    half = json.loads(r.stdout)
+    c.check(half["cycle_rate_hz"] == 500.0 and abs(half["load"] - b["load"] / 2) <= 1e-12, f"500 Hz: load {half['load']}")
+r = run("bus-budget", "--set", "robot.node_rate_hz=-1")
+c.check(r.returncode != 0 and "--set robot.node_rate_hz=-1" in r.stderr, f"a bad --set is refused and named: {r.stderr!r}")
+
 classic = robot_with_bus("bus:\n  format: classic\n  nominal_bitrate_bps: 1000000\n")
 r = run("bus-budget", "--config", classic, "--json")
 if c.check(r.returncode == 0, "classic: " + r.stderr):
@@ -134,6 +152,7 @@ if c.check(r.returncode == 0, "classic: " + r.stderr):
     load = check_budget(cb, False, 1e6, 1e6, 1000.0, [f"command_part_{k}" for k in (1, 2, 3)] +
                         [f"state_{p}_{j}" for p in "ab" for j in range(1, JOINTS + 1)])
     c.check(load > 1.0, f"classic CAN cannot carry 7 joints at 1 kHz: load {load}")
+    c.check(cb["fits"] is False and "the node cycle does not fit on this bus" in r.stderr, f"flagged: {cb['fits']} {r.stderr!r}")
 
 bad = robot_with_bus("bus:\n  format: ethernet\n")
 r = run("bus-budget", "--config", bad)

@@ -101,7 +101,7 @@ folder = runs[0o022]
 before = {name: content(os.path.join(folder, name)) for name in os.listdir(folder)}
 r = run(["sim", "--scenario", "node-silent", "--out", folder, "--no-plots"])
 c.check(r.returncode == 1 and r.stderr.startswith(
-    f"flexctl: error: --out {folder} is not empty (can.log, overview.png, summary.json, trace.csv): give a new or empty "
+    f"flexctl: error: --out {folder} is not empty (can.log, node_inputs.json, overview.png, summary.json, trace.csv): give a new or empty "
     "folder, or --force to remove what a previous flexctl sim wrote there"), f"non-empty --out refused: {r.stderr!r}")
 c.check({name: content(os.path.join(folder, name)) for name in os.listdir(folder)} == before, "the refused run touched nothing")
 write(os.path.join(folder, "notes.txt"), "mine\n")
@@ -111,15 +111,30 @@ write(os.path.join(folder, "summary.json.tmp-Zz09aB"), "a killed run's temporary
 os.mkdir(os.path.join(folder, "keep"))
 r = run(["sim", "--scenario", "node-silent", "--out", folder, "--no-plots", "--force"])
 c.check(r.returncode == 0, f"--force: rc {r.returncode}, {r.stderr}")
-c.check(f"flexctl sim: --force: removed from {folder}: can.log, can_7.log, impact_z.png, overview.png, summary.json, "
-        "summary.json.tmp-Zz09aB, trace.csv; left alone (not written by flexctl sim): keep, notes.txt" in r.stderr,
+c.check(f"flexctl sim: --force: removed from {folder}: can.log, can_7.log, impact_z.png, node_inputs.json, overview.png, "
+        "summary.json, summary.json.tmp-Zz09aB, trace.csv; left alone (not written by flexctl sim): keep, notes.txt" in r.stderr,
         f"--force says what it removed: {r.stderr!r}")
-c.check(sorted(os.listdir(folder)) == ["can.log", "keep", "notes.txt", "summary.json", "trace.csv"],
+c.check(sorted(os.listdir(folder)) == ["can.log", "keep", "node_inputs.json", "notes.txt", "summary.json", "trace.csv"],
         f"after --force: {sorted(os.listdir(folder))}")
 c.check(content(os.path.join(folder, "notes.txt")) == b"mine\n", "a file of the user's is left as it was")
 c.check(json.load(open(os.path.join(folder, "summary.json")))["scenario"] == "node-silent", "the new run's summary")
 r = run(["sim", "--scenario", "joint-silent", "--out", params, "--no-plots"])
 c.check(r.returncode == 1 and f"--out {params} exists and is not a folder" in r.stderr, f"--out a file: {r.stderr!r}")
+# A scenario of several runs writes runs/NAME/; --force clears each run's folder, and keeps what
+# the user put there (and the folders that hold it).
+multi = os.path.join(work, "multi")
+r = run(["sim", "--scenario", "damping-modes", "--out", multi, "--no-plots"])
+c.check(r.returncode == 0, f"damping-modes: rc {r.returncode}, {r.stderr}")
+runs_dir = os.path.join(multi, "runs")
+c.check(sorted(os.listdir(multi)) == ["runs", "summary.json"], f"a multi-run folder: {sorted(os.listdir(multi))}")
+c.check(len(os.listdir(runs_dir)) == 12 and sorted(os.listdir(os.path.join(runs_dir, "xi0.7-mode1"))) ==
+        ["can.log", "node_inputs.json", "trace.csv"], f"runs/NAME/: {sorted(os.listdir(runs_dir))}")
+write(os.path.join(runs_dir, "xi0.7-mode1", "mine.txt"), "mine\n")
+r = run(["sim", "--scenario", "joint-silent", "--out", multi, "--no-plots", "--force"])
+c.check(r.returncode == 0 and "left alone (not written by flexctl sim): runs/xi0.7-mode1/mine.txt" in r.stderr
+        and "runs/xi1.0-mode6/trace.csv" in r.stderr, f"--force in a multi-run folder: {r.stderr!r}")
+c.check(sorted(os.listdir(runs_dir)) == ["xi0.7-mode1"] and os.listdir(os.path.join(runs_dir, "xi0.7-mode1")) == ["mine.txt"],
+        f"after --force only the user's file is left of runs/: {os.listdir(runs_dir)}")
 
 # 4. An output that is an input, by any path: refused before anything is written.
 os.symlink(samples, os.path.join(work, "link.csv"))
@@ -175,11 +190,12 @@ else:  # a config whose bus cannot carry a cycle may be refused instead: then fo
 holder = os.path.join(work, "holder")
 os.mkdir(holder)
 inside = os.path.join(holder, "summary.json")
-shutil.copy(classic, inside)
+write(inside, text.replace("urdf: lwr7.urdf", "urdf: " + os.path.join(config_dir, "lwr7.urdf"), 1))
 r = run(["sim", "--scenario", "joint-silent", "--config", inside, "--out", holder, "--no-plots", "--force"])
 c.check(r.returncode == 1 and f"the config {inside} lies in --out {holder} under a name flexctl sim writes: refused" in r.stderr,
         f"an input in --out: {r.stderr!r}")
-c.check(os.listdir(holder) == ["summary.json"] and content(inside) == content(classic), "the input is intact")
+c.check(os.listdir(holder) == ["summary.json"] and content(inside).decode() == text.replace(
+    "urdf: lwr7.urdf", "urdf: " + os.path.join(config_dir, "lwr7.urdf"), 1), "the input is intact")
 
 if c.ok():
     shutil.rmtree(work)  # kept for a look when something failed

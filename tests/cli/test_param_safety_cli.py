@@ -19,9 +19,12 @@ c = Checks()
 violations = [
     ("controller.link_stiffness_N_per_m=[-800,5000,5000]", "values must be > 0"),
     ("controller.link_stiffness_N_per_m=[800,5e7,5000]", "K_ex^-1 - J K^-1 J^T"),
-    ("joints.0.torque_derivative_gain_Nms_per_rad=300", "condition (18)"),
+    ("joint1.torque_derivative_gain_Nms_per_rad=300", "condition (18)"),
     ("controller.torque_rate_limit_Nm_per_s=-5", "'controller.torque_rate_limit_Nm_per_s' must be > 0"),
-    ("joints.1.joint_torque_limit_Nm=0", "'joints[1].joint_torque_limit_Nm' must be > 0"),
+    ("joint2.joint_torque_limit_Nm=0", "--set joint2.joint_torque_limit_Nm=0: joint 2 (joints[1]): 'joint_torque_limit_Nm' must be > 0"),
+    ("joints[1].joint_torque_limit_Nm=0", "--set joints[1].joint_torque_limit_Nm=0: joint 2 (joints[1]): 'joint_torque_limit_Nm' must be > 0"),
+    # The dotted number could count from 0 or from 1: refused, naming both accepted forms.
+    ("joints.1.joint_torque_limit_Nm=100", "write joint1 or joints[0] for joint 1, joint2 or joints[1] for joint 2"),
     ("controller.damping_ratio=[1,1,.nan,1,1,1]", "is not a finite number"),
     ("controller.no_such_key=1", "the file has no key 'controller.no_such_key'"),
     ("controller.damping_ratio", "expected KEY=VALUE"),

@@ -55,6 +55,14 @@ with tempfile.TemporaryDirectory() as work:
     c.check(lines[0] == "t_s,tau_dot_Nm_per_s,tau_m_Nm", "output header")
     c.check(len(lines) == 601, f"one output row per input row ({len(lines) - 1})")
     values = [list(map(float, line.split(","))) for line in lines[1:]]
+    # Every number reads back to the bits the loop computed: t_s as given, tau' a whole number
+    # of Q17.14 steps, tau_m of Q10.21 steps (a 9-digit print would lose their last bits).
+    inputs = [float(line.split(",")[0]) for line in sine_csv().splitlines()[1:]]
+    c.check([v[0] for v in values] == inputs, "t_s reads back as the input's")
+    inexact = [line for line, v in zip(lines[1:], values) if (v[1] * 2 ** 14) % 1 != 0 or (v[2] * 2 ** 21) % 1 != 0]
+    c.check(not inexact, f"tau' and tau_m read back to whole fixed-point steps: {inexact[:3]}")
+    long_mantissas = sum(1 for v in values if len(repr(v[2]).replace("-", "").replace(".", "").lstrip("0")) > 9)
+    c.check(long_mantissas > 0, "the output has values that need more than 9 significant digits (the check above is not vacuous)")
     peak = max(abs(v[1]) for v in values[200:])
     ideal = 10 * 2 * math.pi * 60 / math.sqrt(1 + (60 / 300) ** 2)
     c.check(abs(peak / ideal - 1) < 0.01, f"tau' peak {peak} against ideal {ideal}")

@@ -42,13 +42,13 @@ TEST_CASE("params update: a violating reload is refused by name, the running par
   const std::vector<Case> cases = {
       {{"controller.link_stiffness_N_per_m=[-800,5000,5000]"}, "link_stiffness_N_per_m' values must be > 0"},  // K_x > 0
       {{"controller.link_stiffness_N_per_m=[800,5e7,5000]"}, "K_ex^-1 - J K^-1 J^T"},                         // K - K_e > 0
-      {{"joints.0.torque_derivative_gain_Nms_per_rad=300"}, "condition (18)"},
+      {{"joint1.torque_derivative_gain_Nms_per_rad=300"}, "condition (18)"},
       {{"controller.torque_rate_limit_Nm_per_s=-5"}, "torque_rate_limit_Nm_per_s' must be > 0"},
-      {{"joints.1.joint_torque_limit_Nm=0"}, "joint_torque_limit_Nm' must be > 0"},
+      {{"joints[1].joint_torque_limit_Nm=0"}, "joint 2 (joints[1]): 'joint_torque_limit_Nm' must be > 0"},
       {{"controller.damping_ratio=[1,1,.nan,1,1,1]"}, "not a finite number"},
       {{"controller.equilibrium_rad=[0,0.6,0,-1.4,0,1.1,.inf]"}, "not a finite number"},
       {{"controller.no_such_key=1"}, "no key 'controller.no_such_key'"},
-      {{"joints.2.stiffness_Nm_per_rad=12000"}, "torque loop differs"},  // the boards' parameters
+      {{"joint3.stiffness_Nm_per_rad=12000"}, "torque loop differs"},  // the boards' parameters
   };
   for (const auto& c : cases) {
     INFO(c.sets.front());

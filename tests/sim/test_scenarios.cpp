@@ -19,15 +19,37 @@ const flex::robot::Robot& lwr7() {
   return r;
 }
 
-nlohmann::json run(const std::string& name, const flex::robot::Robot& robot = lwr7()) {
+nlohmann::json run(const std::string& name, const flex::robot::Robot& robot = lwr7(), const flex::scenarios::ScenarioContext& context = {}) {
   const fs::path dir = fs::temp_directory_path() / ("flex_test_scenario_" + name + "_" + robot.config.name);
-  const auto summary = flex::scenarios::run_scenario(name, robot, flex::closedloop::ClosedLoopOptions{}, dir.string());
-  // Every scenario writes its trace with the issue's columns and a summary.
-  std::ifstream trace(dir / "trace.csv");
-  std::string header;
-  std::getline(trace, header);
-  CHECK(header.rfind("t_s,q_1,", 0) == 0);
-  CHECK(header.find(",tau_m_7,x,y,z,qw,qx,qy,qz,fx,fy,fz,energy_J") != std::string::npos);
+  fs::remove_all(dir);
+  const auto summary = flex::scenarios::run_scenario(name, robot, flex::closedloop::ClosedLoopOptions{}, dir.string(), {}, context);
+  // Every run writes its trace with the issue's columns: a scenario of one run into the folder,
+  // one of several into runs/NAME/, listed in the summary's index.
+  std::vector<fs::path> traces{dir / "trace.csv"};
+  if (summary.contains("runs")) {
+    CHECK_FALSE(fs::exists(dir / "trace.csv"));
+    traces.clear();
+    std::set<std::string> names;
+    for (const auto& r : summary["runs"]) {
+      const std::string run_name = r["name"];
+      CHECK(names.insert(run_name).second);
+      CHECK(r["folder"] == "runs/" + run_name);
+      CHECK(r["trace"] == "runs/" + run_name + "/trace.csv");
+      CHECK(r["figures"].is_object());
+      CHECK(r["loop"]["cycles"].get<std::size_t>() > 0);
+      traces.push_back(dir / r["trace"].get<std::string>());
+    }
+    CHECK(fs::directory_iterator(dir / "runs") != fs::directory_iterator());
+    CHECK(static_cast<std::size_t>(std::distance(fs::directory_iterator(dir / "runs"), fs::directory_iterator())) == names.size());
+  }
+  for (const auto& path : traces) {
+    INFO(path);
+    std::ifstream trace(path);
+    std::string header;
+    std::getline(trace, header);
+    CHECK(header.rfind("t_s,q_1,", 0) == 0);
+    CHECK(header.find(",tau_m_7,x,y,z,qw,qx,qy,qz,fx,fy,fz,energy_J") != std::string::npos);
+  }
   CHECK(fs::exists(dir / "summary.json"));
   fs::remove_all(dir);
   return summary;
@@ -67,6 +89,12 @@ TEST_CASE("damping-modes: measured xi within 0.1 of 0.7 and of 1.0 on every deco
     ++checked;
   }
   CHECK(checked == 12);
+  // One run per mode and ratio, the modes counted from 1.
+  REQUIRE(s["runs"].size() == 12);
+  CHECK(s["runs"][0]["name"] == "xi0.7-mode1");
+  CHECK(s["runs"][11]["name"] == "xi1.0-mode6");
+  CHECK(s["modes"][5]["mode"] == 6);
+  CHECK(s["modes"][5]["run"] == "runs/xi0.7-mode6");
 }
 
 TEST_CASE("damping-modes on the iiwa 14's masses: xi within 0.12, the rigid design model's limit", "[scenario]") {
@@ -94,6 +122,21 @@ TEST_CASE("human-interaction: force/position slopes within 5 % of the commanded 
   CHECK(s["commanded_y_N_per_m"].get<double>() == 5000.0);
   CHECK(s["slope_x_N_per_m"].get<double>() == Approx(800.0).epsilon(0.05));
   CHECK(s["slope_y_N_per_m"].get<double>() == Approx(5000.0).epsilon(0.05));
+  CHECK(s["gains"]["source"].get<std::string>().find("Table I") != std::string::npos);
+}
+
+TEST_CASE("human-interaction with the user's gains: the config's controller replaces Table I, and the summary says so",
+          "[scenario]") {
+  auto robot = lwr7();
+  robot.config.controller.link_stiffness_N_per_m = {1500.0, 3000.0, 3000.0};
+  const auto s = run("human-interaction", robot, {"a test's config"});
+  INFO(s.dump());
+  CHECK(s["gains"]["source"] == "a test's config");
+  CHECK(s["gains"]["link_stiffness_N_per_m"] == nlohmann::json({1500.0, 3000.0, 3000.0}));
+  CHECK(s["commanded_x_N_per_m"].get<double>() == 1500.0);
+  CHECK(s["commanded_y_N_per_m"].get<double>() == 3000.0);
+  CHECK(s["slope_x_N_per_m"].get<double>() == Approx(1500.0).epsilon(0.05));
+  CHECK(s["slope_y_N_per_m"].get<double>() == Approx(3000.0).epsilon(0.05));
 }
 
 TEST_CASE("impact: contact kept after the first touch, steady force within 5 % of K_z times the error",
@@ -122,7 +165,9 @@ TEST_CASE("node-silent over CAN: the boards stop the arm within 20 mm and 0.5 s,
   CHECK(s["tip_displacement_after_resume_m"].get<double>() < 1e-4);
   for (const auto& b : s["boards_at_end"]) {
     CHECK(b["state"].get<int>() == static_cast<int>(flex::protocol::JointState::kFault));
+    CHECK(b["state_name"] == "fault");
     CHECK(b["fault"].get<int>() == static_cast<int>(flex::protocol::FaultCode::kCommandTimeout));
+    CHECK(b["fault_name"] == "command_timeout");
     CHECK(b["frames_rejected"].get<int>() == 0);
   }
 }
@@ -204,6 +249,13 @@ TEST_CASE("faults: every injected fault ends in its expected outcome, the table 
     }
   }
   CHECK(s["all_passed"].get<bool>());
+  // Each entry is a run of its own, runs/NAME, in the index with the entry as its figures.
+  REQUIRE(s["runs"].size() == s["scenarios"].size());
+  for (std::size_t k = 0; k < s["runs"].size(); ++k) {
+    CHECK(s["runs"][k]["name"] == s["scenarios"][k]["name"]);
+    CHECK(s["scenarios"][k]["run"] == s["runs"][k]["folder"]);
+    CHECK(s["runs"][k]["figures"]["passed"] == s["scenarios"][k]["passed"]);
+  }
   const auto figures = [&](const std::string& name) { return by_name.at(name)["figures"]; };
   const auto num = [](const nlohmann::json& f, const char* key) { return f.at(key).get<double>(); };
   constexpr double kTick_s = 1.0 / 3000.0, kCheck_s = 4 * kTick_s;  // the boards' rate, their check period
@@ -260,7 +312,7 @@ TEST_CASE("faults: every injected fault ends in its expected outcome, the table 
   }
   {  // bus-off: the board within a check period, the node within 3 cycles, a restart holds
     const auto f = figures("bus-off");
-    CHECK(f["fault"] == "bus-off");
+    CHECK(f["fault"] == "bus_off");
     CHECK(num(f, "board_detected_after_s") >= 0.0);
     CHECK(num(f, "board_detected_after_s") <= kCheck_s + 0.5 * kTick_s);
     CHECK(num(f, "node_stop_after_cycles") >= 1);
@@ -283,7 +335,7 @@ TEST_CASE("faults: every injected fault ends in its expected outcome, the table 
       CHECK(f["all_stopped"].get<bool>());
       CHECK(num(f, "tip_max_m") <= 0.020);
     }
-    CHECK(figures("torque-sensor-saturated")["fault"] == "torque sensor");
+    CHECK(figures("torque-sensor-saturated")["fault"] == "torque_sensor");
     CHECK(figures("encoder-jump")["fault"] == "encoder");
     for (const char* name : {"torque-sensor-saturated", "encoder-jump"}) {
       INFO(name);
@@ -293,7 +345,7 @@ TEST_CASE("faults: every injected fault ends in its expected outcome, the table 
     // = 5.75 ms; 10 % -+ 3.6 % (what its model leaves out) bound it, plus a check period.
     const auto offset = figures("torque-sensor-offset");
     const auto crossing = [](double limit) { return -std::log(1.0 - limit / 0.4) / 50.0; };
-    CHECK(offset["fault"] == "torque sensor");
+    CHECK(offset["fault"] == "torque_sensor");
     const double rating_Nm = lwr7().config.joints[1].joint_torque_limit_Nm;  // joint 2
     CHECK(num(offset, "sensor_error_max_Nm") == Approx(0.4 * rating_Nm).margin(0.01 * rating_Nm));
     CHECK(num(offset, "expected_nominal_s") == Approx(crossing(0.1)).margin(kTick_s));
@@ -301,7 +353,7 @@ TEST_CASE("faults: every injected fault ends in its expected outcome, the table 
     CHECK(num(offset, "detected_after_s") <= crossing(0.1 + 0.036) + kCheck_s + kTick_s);
     // A stuck sensor shows nothing until the load moves (the push 10 ms after the freeze).
     const auto stuck = figures("torque-sensor-stuck");
-    CHECK(stuck["fault"] == "torque sensor");
+    CHECK(stuck["fault"] == "torque_sensor");
     CHECK(num(stuck, "expected_earliest_s") > 0.010);
     CHECK(num(stuck, "expected_latest_s") < 0.100);
   }

@@ -3,7 +3,10 @@
 session): `flexctl record`'s log is read by python-can and equals candump's log of the same
 session; a log python-can writes (classic, FD, 29-bit, remote, error frames) is read by `flexctl
 decode`; canplayer and `flexctl replay --iface` each put the recorded log back onto the bus, and
-what candump receives equals the file, frame for frame."""
+what candump receives equals the file, frame for frame; canplayer replays the simulator's own log
+(`flexctl sim`, interface sim0) at its speed: one second of log in 0.5 to 3 s of wall clock, not
+the 1000 s of timestamps misread as microseconds, nor the 1 ms of microseconds misread as
+nanoseconds (a guest kernel is not real time: the bounds are loose, the errors they catch are not)."""
 import argparse
 import json
 import os
@@ -43,6 +46,44 @@ def capture(iface, out, action):
     return frames_of(out)
 
 
+def log_time(line):
+    return float(line.split()[0].strip("()"))
+
+
+def canplayer_sim_log(c, figures, a):
+    """The first second of the simulator's log through canplayer onto the bus, timed."""
+    lines = open(a.sim_log).read().splitlines()
+    c.check(len(lines) > 1000, f"the simulator's log {a.sim_log} has {len(lines)} lines")
+    if not lines:
+        return
+    start = log_time(lines[0])
+    part = os.path.join(a.work, "sim_second.log")
+    kept = [ln for ln in lines if log_time(ln) - start <= 1.0]
+    with open(part, "w") as f:
+        f.write("\n".join(kept) + "\n")
+    span_s = log_time(kept[-1]) - start
+    c.check(0.99 <= span_s <= 1.0, f"the part replayed spans {span_s} s of log time")
+    iface = next(ln.split()[1] for ln in kept)
+    timing = {}
+
+    def play():
+        t0 = time.monotonic()
+        try:
+            subprocess.run(["canplayer", "-I", part, f"{a.iface}={iface}"], check=True, timeout=30)
+        except subprocess.TimeoutExpired:
+            timing["timeout"] = True
+        timing["wall_s"] = time.monotonic() - t0
+
+    got = capture(a.iface, os.path.join(a.work, "canplayer_sim_dump.log"), play)
+    expected = frames_of(part)
+    figures["canplayer_sim_log"] = {"frames": len(expected), "received": len(got), "log_span_s": span_s, **timing}
+    c.check(not timing.get("timeout"), "canplayer ended within 30 s (a timestamp misread as microseconds takes 1000 s)")
+    c.check(0.5 <= timing.get("wall_s", 0.0) <= 3.0,
+            f"canplayer played {span_s:.6f} s of the simulator's log in {timing.get('wall_s', 0.0):.3f} s: expected 0.5 to 3 s")
+    c.check(len(expected) > 1000 and got == expected,
+            f"canplayer of the simulator's log: candump received {len(got)} frames, the file has {len(expected)} (or they differ)")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--flexctl", required=True)
@@ -51,6 +92,7 @@ def main():
     ap.add_argument("--candump", required=True, help="candump -L's log of the same session")
     ap.add_argument("--work", required=True)
     ap.add_argument("--out", required=True)
+    ap.add_argument("--sim-log", required=True, help="a CAN log flexctl sim wrote (interface sim0)")
     ap.add_argument("--replay-lines", type=int, default=8000, help="the first lines replayed onto the bus")
     a = ap.parse_args()
     c, figures = Checks(), {}
@@ -105,6 +147,8 @@ def main():
     figures["flexctl_replay_frames"] = len(got)
     figures["flexctl_replay"] = result
     expect(got == expected, f"flexctl replay: candump received {len(got)} frames, the file has {len(expected)} (or they differ)")
+
+    canplayer_sim_log(c, figures, a)
 
     out = {"passed": c.ok(), "failures": c.failures, **figures}
     with open(a.out, "w") as f:

@@ -33,6 +33,12 @@ def read_trace(path):
     return frames
 
 
+# The value tables of state_1's state and fault in the committed DBC.
+DBC_TEXT = open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "common", "protocol", "flexjoint.dbc")).read()
+DBC_NAMES = {sig: {int(v): n for v, n in re.findall(r'(\d+) "([^"]*)"', m.group(1))}
+             for sig in ("state", "fault") for m in [re.search(r"^VAL_ 257 " + sig + r" (.*) ;$", DBC_TEXT, re.M)] if m}
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--trace", required=True)
@@ -111,6 +117,11 @@ def main():
         expect(isinstance(b.get("state"), int) and isinstance(b.get("fault"), int) and b["state"] != 4 and b["fault"] == 0,
                f"board {b.get('joint')} ended in state {b.get('state')}, fault {b.get('fault')}")
         expect(b.get("frames_rejected") == 0, f"board {b.get('joint')} rejected {b.get('frames_rejected')} frames")
+        # The names beside the numbers are the DBC's (one table: flex/protocol/value_names.hpp).
+        expect(b.get("state_name") == DBC_NAMES["state"].get(b.get("state")) and
+               b.get("fault_name") == DBC_NAMES["fault"].get(b.get("fault")),
+               f"board {b.get('joint')}: state {b.get('state')} named {b.get('state_name')!r}, fault {b.get('fault')} "
+               f"named {b.get('fault_name')!r}; the DBC's: {DBC_NAMES}")
 
     replays = {}
     if a.flexctl:

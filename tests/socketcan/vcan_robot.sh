@@ -2,7 +2,9 @@
 # The whole robot, simulated, across a real kernel CAN stack: `flexctl virtual-robot --lockstep`
 # (plant + 7 joint boards) against `flexctl node` on vcan0 (mtu 72, CAN FD), for DURATION seconds
 # of robot time, while `candump -L` records the bus to a tmpfs. Then check_vcan_run.py checks the
-# trace and both JSON summaries: the pose held, the expected frames in every cycle, none rejected.
+# trace and both JSON summaries: the pose held, the expected frames in every cycle, none rejected;
+# check_trace_tools.py the trace tools (record, decode, replay, canplayer, also on a log of
+# `flexctl sim`, written first).
 #
 #   vcan_robot.sh FLEXCTL OUTDIR [DURATION_S] [CONFIG]
 #
@@ -103,7 +105,8 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     rc=$?
     # The trace tools against the same kernel: record vs candump, python-can, canplayer, replay.
     /usr/bin/python3 "$FLEX_TRACE_CHECK" --flexctl "$FLEX_CTL" --iface "$IFACE" --recorded "$SHM/recorded.log" \
-      --candump "$SHM/trace.log" --work "$SHM" --out "$OUT/trace_tools.json" > "$OUT/trace_tools.txt" 2>&1 || rc=1
+      --candump "$SHM/trace.log" --sim-log "$FLEX_SIM_LOG" --work "$SHM" --out "$OUT/trace_tools.json" \
+      > "$OUT/trace_tools.txt" 2>&1 || rc=1
     cat "$OUT/trace_tools.txt" >> "$OUT/check.txt"
     echo $rc > "$OUT/check.rc"
   }
@@ -127,8 +130,15 @@ CONFIG=${4:-}
 HERE=$(dirname "$(readlink -f "$0")")
 SELF="$HERE/vcan_robot.sh"
 rm -f "$OUT/check.rc" "$OUT/check.txt" "$OUT/result.json" "$OUT/trace_tools.json"
+# A CAN log of the simulator for canplayer (check_trace_tools.py: replayed at its speed), written
+# here: the simulation needs no kernel CAN.
+rm -rf "$OUT/sim-log"
+"$FLEXCTL" sim --scenario joint-silent --out "$OUT/sim-log" --no-plots > "$OUT/sim-log.txt" 2>&1 ||
+  { echo "vcan_robot: flexctl sim --scenario joint-silent failed:"; tail -20 "$OUT/sim-log.txt"; exit 1; }
+SIM_LOG=$(find "$OUT/sim-log" -name '*.log' | sort | head -n 1)
+[ -n "$SIM_LOG" ] || { echo "vcan_robot: flexctl sim wrote no CAN log under $OUT/sim-log"; exit 1; }
 export FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" \
-  FLEX_TRACE_CHECK="$HERE/check_trace_tools.py"
+  FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" FLEX_SIM_LOG="$SIM_LOG"
 
 if [ "$(id -u)" = 0 ] && ip link add dev flexvcanprobe type vcan 2>/dev/null; then
   ip link del flexvcanprobe
@@ -141,7 +151,7 @@ else
   timeout $((120 + 3 * ${DURATION%.*})) linux mem=1536M root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$SELF" FLEX_VCAN_GUEST=1 FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" \
     FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" \
-    con0=fd:0,fd:1 con=null \
+    FLEX_SIM_LOG="$SIM_LOG" con0=fd:0,fd:1 con=null \
     < /dev/null > "$OUT/uml-console.log" 2>&1 || true
 fi
 

@@ -2,6 +2,8 @@
 // their line numbers, decoding by the protocol, and replay into the node's and a board's code
 // over a trace made in process by the same pair as `flexctl node` / `flexctl virtual-robot
 // --lockstep` (bit-exact; a changed bit is named).
+#include <algorithm>
+#include <bit>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +12,8 @@
 
 #include "flex/closedloop/closed_loop.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
+#include "flex/io/numbers.hpp"
+#include "flex/io/numeric_csv.hpp"
 #include "flex/node/node_core.hpp"
 #include "flex/protocol/messages.hpp"
 #include "flex/robot/controller_setup.hpp"
@@ -153,6 +157,66 @@ TEST_CASE("decoding: accepted frames' signals in SI units, unknown identifiers a
   CHECK(row.rfind("1.000000000,", 0) == 0);
   CHECK(row.find(",9,1,1.5,3,4.5,6,7.5,9,10.5,") != std::string::npos);  // counter, mode, u_1 ... u_7 in Nm
   CHECK(!std::getline(rows, row));  // rejected and unknown frames have no row
+}
+
+TEST_CASE("decoding: every CSV number reads back to its raw value bit for bit, 32-bit and float signals too", "[trace]") {
+  // Raw values whose physical value needs more than 9 significant digits (2097152001 * 2^-21 =
+  // 1000.000000477: "%.9g" printed 1000), a float's bits, a 24-bit angle's last LSB.
+  std::int32_t scope[protocol::kMaxSignals] = {};
+  scope[protocol::scope_data::kIndex] = 4;
+  scope[protocol::scope_data::kCounter] = 7;
+  const std::int32_t records[] = {2097152001, -2147483646, 2147483647, -2147483647 - 1, 1, -1, 123456789, -987654321, 3, 5, 7, 11};
+  for (int k = 0; k < 12; ++k) scope[protocol::scope_data::kRecord0 + k] = records[k];
+  std::int32_t write[protocol::kMaxSignals] = {};
+  write[protocol::param_write::kParam] = 3;
+  write[protocol::param_write::kOp] = 0;
+  write[protocol::param_write::kValue] = std::bit_cast<std::int32_t>(0.1f);
+  write[protocol::param_write::kCounter] = 1;
+  std::int32_t state[protocol::kMaxSignals] = {};
+  state[protocol::state::kTheta] = 8388607;
+  state[protocol::state::kThetaDot] = -8388607;
+  state[protocol::state::kTau] = -32767;
+  state[protocol::state::kState] = 2;
+  state[protocol::state::kCounter] = 9;
+  struct Frame {
+    const protocol::Layout& layout;
+    int joint;
+    const std::int32_t* raw;
+    std::string column;  // "<frame>_<joint>." prefix of its columns
+  };
+  const Frame sent[] = {{protocol::kScopeDataLayout, 2, scope, "scope_data_2."}, {protocol::kParamWriteLayout, 5, write, "param_write_5."},
+                        {protocol::kStateLayout, 3, state, "state_3."}};
+  std::vector<trace::TraceFrame> frames;
+  std::int64_t t_ns = 1700000000LL * 1000000000LL + 123456789;
+  for (const Frame& f : sent) {
+    protocol::CanFrame frame;
+    REQUIRE(protocol::encode_raw(f.layout, f.joint, f.raw, frame));
+    frames.push_back(trace::from_frame(frame, t_ns += 1001, "can0"));
+  }
+  std::ostringstream csv;
+  REQUIRE(trace::decode_trace(frames, &csv).accepted == 3);
+  std::istringstream rows(csv.str());
+  std::string line;
+  std::getline(rows, line);
+  const std::vector<std::string> header = io::split_csv_line(line);
+  for (const Frame& f : sent) {
+    REQUIRE(std::getline(rows, line));
+    const std::vector<std::string> cells = io::split_csv_line(line);
+    REQUIRE(cells.size() == header.size());
+    for (int k = 0; k < f.layout.signal_count; ++k) {
+      const protocol::Signal& sig = f.layout.signals[k];
+      const auto column = std::find(header.begin(), header.end(), f.column + sig.name) - header.begin();
+      REQUIRE(column < static_cast<long>(header.size()));
+      const std::string& text = cells[static_cast<std::size_t>(column)];
+      INFO(f.column << sig.name << " = " << text);
+      const auto value = io::parse_double(text);
+      REQUIRE(value);
+      const std::int32_t back = sig.is_float ? std::bit_cast<std::int32_t>(static_cast<float>(*value))
+                                             : static_cast<std::int32_t>(std::ldexp(*value, sig.frac_bits));
+      CHECK(back == f.raw[k]);
+      if (!sig.is_float) CHECK(std::ldexp(static_cast<double>(f.raw[k]), -sig.frac_bits) == *value);  // the same double
+    }
+  }
 }
 
 TEST_CASE("replay into the node and into each board: bit-exact on a lockstep trace, a changed bit is named", "[trace]") {

@@ -13,6 +13,7 @@
 #include "flex/io/numbers.hpp"
 #include "flex/io/numeric_csv.hpp"
 #include "flex/io/robot_config.hpp"
+#include "flex/io/yaml_fields.hpp"
 
 namespace fs = std::filesystem;
 using flex::io::InputError;
@@ -193,11 +194,11 @@ TEST_CASE("YAML loaders: a key that is not a plain name is an InputError at its 
   CHECK(input_error_of([&] { flex::io::load_joint_params(path); }) == expected);
   // The robot loader meets the unknown key 'joint' on line 1 first.
   CHECK(input_error_of([&] { flex::io::load_robot_config(path); }) == path + ":1: unknown key 'joint'");
-  // Through an override: the rewritten text keeps the complex key, its loader names it.
-  const std::string rewritten = flex::io::apply_overrides(text_of(path), {"joint.rate_hz=1000"}, path);
-  const std::string through_set = input_error_of([&] { flex::io::parse_joint_params(rewritten, path); });
-  CHECK(through_set.rfind(path + ":", 0) == 0);
-  CHECK(through_set.find(": a key at the top level is not a plain name") != std::string::npos);
+  // Through an override: the tree keeps the complex key at its line of the file, the key check names it there.
+  YAML::Node tree = flex::io::load_yaml_text(text_of(path), path);
+  flex::io::YamlSource source(path);
+  flex::io::apply_overrides(tree, {"joint.rate_hz=1000"}, source);
+  CHECK(input_error_of([&] { flex::io::check_keys(tree, source, "", {"joint"}, {"joint"}); }) == expected);
   // Every kind of key without a name, in the joint map and at the top level.
   CHECK(error_of(replaced(kJoint, "  rate_hz: 3000\n", "  [1, 2]: 3000\n")) ==
         "J.yaml:2: a key in 'joint' is not a plain name (a YAML complex key, or a list, map or null as a key)");
@@ -209,12 +210,19 @@ TEST_CASE("YAML loaders: a key that is not a plain name is an InputError at its 
 TEST_CASE("config overrides (--set): whatever the text or the override, an InputError naming the file", "[io]") {
   const std::string text = "robot:\n  name: r\njoints:\n  - name: a\n";
   const auto error_of_set = [&](const std::string& yaml, const std::string& o) {
-    return input_error_of([&] { flex::io::apply_overrides(yaml, {o}, "R.yaml"); });
+    return input_error_of([&] {
+      YAML::Node tree = flex::io::load_yaml_text(yaml, "R.yaml");
+      flex::io::YamlSource source("R.yaml");
+      flex::io::apply_overrides(tree, {o}, source);
+    });
   };
   // An index with more digits than a size_t holds (std::stoul threw std::out_of_range).
-  CHECK(error_of_set(text, "joints.99999999999999999999999.name=b") ==
-        "R.yaml: --set joints.99999999999999999999999.name=b: 'joints.99999999999999999999999' is past the end of its list (1 entries)");
-  CHECK(error_of_set(text, "joints.0.name=b") == "");
+  CHECK(error_of_set(text, "joints[99999999999999999999999].name=b") ==
+        "R.yaml: --set joints[99999999999999999999999].name=b: 'joints[99999999999999999999999]' is past the end of its list (1 entries)");
+  CHECK(error_of_set(text, "joint99999999999999999999999.name=b") ==
+        "R.yaml: --set joint99999999999999999999999.name=b: joint99999999999999999999999: the file has 1 joints (joint1 to joint1)");
+  CHECK(error_of_set(text, "joints[0].name=b") == "");
+  CHECK(error_of_set(text, "joint1.name=b") == "");
   CHECK(error_of_set("? [a]\n: 1\n", "a=1").rfind("R.yaml: --set a=1: the file has no key 'a'", 0) == 0);
-  CHECK(error_of_set("a: [1,\n", "a=1").rfind("R.yaml:", 0) == 0);
+  CHECK(input_error_of([] { flex::io::parse_robot_config("a: [1,\n", "R.yaml", {"a=1"}); }).rfind("R.yaml:", 0) == 0);
 }

@@ -45,6 +45,53 @@ TEST_CASE("protocol: CRC check values of the three end-to-end CRCs", "[protocol]
   CHECK(c8.value() == 0x4Bu);  // CRC-8/SAE-J1850
 }
 
+namespace {
+
+// The Rocksoft model, bit by bit, from nothing but a CrcParameters (what the DBC states).
+std::uint32_t bitwise_crc(const CrcParameters& p, const std::uint8_t* data, std::size_t n) {
+  const auto reflect = [](std::uint32_t v, int bits) {
+    std::uint32_t r = 0;
+    for (int i = 0; i < bits; ++i) r |= ((v >> i) & 1u) << (bits - 1 - i);
+    return r;
+  };
+  const std::uint64_t top = 1ull << (p.width - 1), mask = (top << 1) - 1;
+  std::uint64_t reg = p.init;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint32_t byte = p.reflected ? reflect(data[i], 8) : data[i];
+    reg ^= static_cast<std::uint64_t>(byte) << (p.width - 8);
+    for (int k = 0; k < 8; ++k) reg = ((reg & top) ? (reg << 1) ^ p.poly : reg << 1) & mask;
+  }
+  if (p.reflected) reg = reflect(static_cast<std::uint32_t>(reg), p.width);
+  return static_cast<std::uint32_t>((reg ^ p.xor_out) & mask);
+}
+
+template <typename Crc>
+std::uint32_t table_crc(const std::uint8_t* data, std::size_t n) {
+  Crc c;
+  c.add(data, n);
+  return c.value();
+}
+
+}  // namespace
+
+TEST_CASE("protocol: the stated CRC parameters (the DBC's comments) compute what the CRCs compute", "[protocol]") {
+  std::uint8_t data[70];
+  std::uint32_t x = 12345;
+  for (auto& b : data) b = static_cast<std::uint8_t>((x = x * 1103515245u + 12345u) >> 24);
+  for (const CrcKind k : {CrcKind::kCrc8J1850, CrcKind::kCrc16Ccitt, CrcKind::kCrc32P4}) {
+    const CrcParameters p = crc_parameters(k);
+    INFO(p.name);
+    CHECK(p.width == 8 * crc_bytes(k));
+    CHECK(bitwise_crc(p, kCheck, sizeof kCheck) == p.check);
+    for (std::size_t n = 0; n <= sizeof data; ++n) {
+      const std::uint32_t table = k == CrcKind::kCrc8J1850    ? table_crc<Crc8J1850>(data, n)
+                                  : k == CrcKind::kCrc16Ccitt ? table_crc<Crc16Ccitt>(data, n)
+                                                              : table_crc<Crc32P4>(data, n);
+      CHECK(bitwise_crc(p, data, n) == table);
+    }
+  }
+}
+
 TEST_CASE("protocol: every layout fits its frame, signals do not overlap, the CRC is last or inside", "[protocol]") {
   for (const Layout* l : kAllLayouts) {
     INFO(l->name);

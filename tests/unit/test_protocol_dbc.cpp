@@ -10,6 +10,7 @@
 
 #include "flex/canbus/dbc.hpp"
 #include "flex/protocol/messages.hpp"
+#include "flex/protocol/value_names.hpp"
 
 using namespace flex::protocol;
 
@@ -116,6 +117,63 @@ TEST_CASE("DBC: common/protocol/flexjoint.dbc describes every frame and signal e
     }
   }
   CHECK(dbc.size() == expected_messages);  // nothing in the file that the tables do not have
+}
+
+// VAL_ ID SIGNAL V "NAME" ... ; -> {(id, signal): {value: name}}.
+std::map<std::pair<std::uint32_t, std::string>, std::map<int, std::string>> parse_value_tables(const std::string& text) {
+  std::map<std::pair<std::uint32_t, std::string>, std::map<int, std::string>> out;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VAL_ ", 0) != 0) continue;
+    std::istringstream words(line.substr(5));
+    std::uint32_t id = 0;
+    std::string signal, token;
+    words >> id >> signal;
+    auto& table = out[{id, signal}];
+    INFO(line);
+    CHECK(table.empty());  // one VAL_ per signal
+    while (words >> token && token != ";") {
+      const int value = std::stoi(token);
+      std::string name;
+      words >> name;
+      REQUIRE(name.size() >= 2);
+      CHECK(name.front() == '"');
+      CHECK(name.back() == '"');
+      table[value] = name.substr(1, name.size() - 2);
+    }
+    CHECK(token == ";");
+  }
+  return out;
+}
+
+TEST_CASE("DBC: VAL_ tables name every enumerated signal's values exactly as flex/protocol/value_names.hpp", "[protocol]") {
+  const auto tables = parse_value_tables(read_file(FLEX_SOURCE_DIR "/common/protocol/flexjoint.dbc"));
+  std::size_t expected = 0;
+  for (const Layout* l : kAllLayouts) {
+    for (int i = 1; i <= instances(*l, kMaxJoints); ++i) {
+      for (int s = 0; s < l->signal_count; ++s) {
+        const ValueTable* names = signal_values(*l, s);
+        const auto it = tables.find({frame_id(*l, i), l->signals[s].name});
+        INFO(l->name << " instance " << i << " signal " << l->signals[s].name);
+        if (names == nullptr) {
+          CHECK(it == tables.end());
+          continue;
+        }
+        ++expected;
+        REQUIRE(it != tables.end());
+        CHECK(it->second.size() == static_cast<std::size_t>(names->count));
+        for (int k = 0; k < names->count; ++k) CHECK(it->second.at(names->entries[k].value) == names->entries[k].name);
+      }
+    }
+  }
+  CHECK(expected > 0);
+  CHECK(tables.size() == expected);
+  // The issue's four: state, fault, command, mode.
+  CHECK(tables.at({0x103, "state"}).at(3) == "safe_stop");
+  CHECK(tables.at({0x123, "fault"}).at(1) == "command_timeout");
+  CHECK(tables.at({0x002, "command"}).at(1) == "enable");
+  CHECK(tables.at({0x020, "mode"}).at(2) == "damp");
 }
 
 TEST_CASE("DBC: the file is what flexctl dbc prints (regenerate: flexctl dbc > common/protocol/flexjoint.dbc)",

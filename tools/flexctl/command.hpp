@@ -27,9 +27,11 @@ void add_trace_commands(CLI::App& app, Action& action);  // record, decode, repl
 // file; a violation is an error and nothing runs.
 inline void add_set_option(CLI::App* cmd, std::vector<std::string>& sets) {
   cmd->add_option("--set", sets,
-                  "override a ROBOT.yaml value, KEY=VALUE with KEY a dotted path the file has "
-                  "(controller.link_stiffness_N_per_m=[800,5000,5000], joints.0.stiffness_Nm_per_rad=12000); "
-                  "repeatable; checked like the file, a violation runs nothing")
+                  "override a ROBOT.yaml value: KEY=VALUE, KEY a path the file has, map keys dotted "
+                  "(controller.link_stiffness_N_per_m=[800,5000,5000]); a joint as joint3 (joint 3, counted from 1 "
+                  "as messages count joints) or joints[2] (its YAML list index, from 0): joint3.stiffness_Nm_per_rad=12000; "
+                  "a list entry as controller.damping_ratio[5]=0.7; a dotted number (joints.2) is refused as ambiguous; "
+                  "repeatable; checked like the file, a violation runs nothing and its message names the --set")
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }

@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -48,15 +51,23 @@ nlohmann::json design_report(const robot::Robot& robot) {
     d["condition18_margin_Nms_per_rad"] = design::condition18_margin(D, Ks, joint_damping);
     out["designs"][name] = d;
   }
-  // What the simulated loop applies (default sim options): (35) corrected for the loop's delays.
-  const design::LoopCorrection delays = closedloop::loop_correction_for(robot, params, closedloop::ClosedLoopOptions{});
+  // What the simulated loop applies (default sim options): (35), corrected for the loop's delays
+  // if the config asks for it (damping_loop_correction: delay). The delays are the loop's either
+  // way; with "none" the design does not use them (loop_correction_for gives zeros then).
+  const closedloop::ClosedLoopOptions sim_options{};
+  control::ImpedanceParams delayed = params;
+  delayed.loop_correction_mode = design::LoopCorrectionMode::kDelay;
+  const design::LoopCorrection loop_delays = closedloop::loop_correction_for(robot, delayed, sim_options);
+  const design::LoopCorrection correction = closedloop::loop_correction_for(robot, params, sim_options);
   design::DampingWorkspace workspace;
   const model::Matrix6 applied = design::damping_from_inverse_mass(
       params.damping_design, design::inverse_cartesian_mass(model::crba(m, data, theta0), params.desired_motor_inertia, J),
-      params.stiffness, params.damping_ratio, &workspace, delays);
+      params.stiffness, params.damping_ratio, &workspace, correction);
   out["applied_in_loop"] = {{"damping_loop_correction", robot.config.controller.damping_loop_correction},
-                            {"position_delay_s", delays.position_delay_s},
-                            {"velocity_delay_s", delays.velocity_delay_s},
+                            {"corrected_for_delays", params.loop_correction_mode == design::LoopCorrectionMode::kDelay},
+                            {"transport_delay_cycles", sim_options.transport_delay_cycles},
+                            {"position_delay_s", loop_delays.position_delay_s},
+                            {"velocity_delay_s", loop_delays.velocity_delay_s},
                             {"damping_Dx", json_rows(applied)},
                             {"condition18_margin_Nms_per_rad",
                              design::condition18_margin(D, Ks, J.transpose() * applied * J +
@@ -64,32 +75,57 @@ nlohmann::json design_report(const robot::Robot& robot) {
   return out;
 }
 
-void print_text(const nlohmann::json& r) {
-  std::cout << std::setprecision(6);
-  const auto matrix = [](const char* title, const nlohmann::json& rows) {
-    std::cout << title << ":\n";
-    for (const auto& row : rows) {
-      std::cout << " ";
-      for (const auto& v : row) std::cout << std::setw(13) << v.get<double>();
-      std::cout << "\n";
+// Text for a reader: 6 significant digits, and a matrix entry below 1e-12 of the matrix's largest
+// printed as 0 (rounding noise of the design's arithmetic, e.g. -5.8e-13 beside 6424). The JSON
+// keeps every value as computed.
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v == 0.0 ? 0.0 : v);  // no "-0"
+  return buf;
+}
+
+std::string numbers(const nlohmann::json& values) {
+  std::string text;
+  for (const auto& v : values) text += (text.empty() ? "" : ", ") + number(v.get<double>());
+  return "[" + text + "]";
+}
+
+void print_matrix(const std::string& title, const nlohmann::json& rows) {
+  double largest = 0.0;
+  for (const auto& row : rows) {
+    for (const auto& v : row) largest = std::max(largest, std::abs(v.get<double>()));
+  }
+  std::cout << title << ":\n";
+  for (const auto& row : rows) {
+    std::cout << " ";
+    for (const auto& v : row) {
+      const double x = v.get<double>();
+      std::cout << std::setw(13) << number(std::abs(x) < 1e-12 * largest ? 0.0 : x);
     }
-  };
-  std::cout << "robot " << r["robot"].get<std::string>() << " at theta_0 = " << r["equilibrium_rad"].dump() << "\n";
-  matrix("requested link-side stiffness K_ex (N/m, Nm/rad)", r["requested_link_stiffness"]);
-  matrix("K_x realizing it, eq. (27)", r["cartesian_stiffness_Kx"]);
-  matrix("link-side stiffness if K_x = K_ex, eq. (26)", r["predicted_link_stiffness_without_correction"]);
-  matrix("Cartesian mass Lambda(theta_0)", r["cartesian_mass_Lambda"]);
+    std::cout << "\n";
+  }
+}
+
+void print_text(const nlohmann::json& r) {
+  std::cout << "robot " << r["robot"].get<std::string>() << " at theta_0 = " << numbers(r["equilibrium_rad"]) << " rad\n";
+  print_matrix("requested link-side stiffness K_ex (N/m, Nm/rad)", r["requested_link_stiffness"]);
+  print_matrix("K_x realizing it, eq. (27)", r["cartesian_stiffness_Kx"]);
+  print_matrix("link-side stiffness if K_x = K_ex, eq. (26)", r["predicted_link_stiffness_without_correction"]);
+  print_matrix("Cartesian mass Lambda(theta_0)", r["cartesian_mass_Lambda"]);
   for (const auto& [name, d] : r["designs"].items()) {
-    matrix(("D_x, " + name).c_str(), d["damping_Dx"]);
-    std::cout << "  damping ratios of the linearized loop (29): " << d["damping_ratios"].dump() << "\n";
-    std::cout << "  condition (18) margin: " << d["condition18_margin_Nms_per_rad"].get<double>() << " Nms/rad\n";
+    print_matrix("D_x, " + name, d["damping_Dx"]);
+    std::cout << "  damping ratios of the linearized loop (29): " << numbers(d["damping_ratios"]) << "\n";
+    std::cout << "  condition (18) margin: " << number(d["condition18_margin_Nms_per_rad"].get<double>()) << " Nms/rad\n";
   }
   const auto& a = r["applied_in_loop"];
-  std::cout << "in the simulated loop (damping_loop_correction: " << a["damping_loop_correction"].get<std::string>()
-            << ", delays " << a["position_delay_s"].get<double>() << " s on x~, " << a["velocity_delay_s"].get<double>()
-            << " s on x'):\n";
-  matrix("D_x applied", a["damping_Dx"]);
-  std::cout << "  condition (18) margin: " << a["condition18_margin_Nms_per_rad"].get<double>() << " Nms/rad\n";
+  const bool corrected = a["corrected_for_delays"].get<bool>();
+  const int cycles = a["transport_delay_cycles"].get<int>();
+  std::cout << "in the simulated loop (" << cycles << (cycles == 1 ? " cycle" : " cycles") << " of transport): theta reaches u "
+            << number(a["position_delay_s"].get<double>() * 1e3) << " ms late on x~, " << number(a["velocity_delay_s"].get<double>() * 1e3)
+            << " ms on x'; damping_loop_correction: " << a["damping_loop_correction"].get<std::string>()
+            << (corrected ? ", so D_x is corrected for these delays" : ", so D_x is (35) as designed, not corrected for them") << ":\n";
+  print_matrix("D_x applied", a["damping_Dx"]);
+  std::cout << "  condition (18) margin: " << number(a["condition18_margin_Nms_per_rad"].get<double>()) << " Nms/rad\n";
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "flex/hal/socketcan/socketcan_port.hpp"
 #include "flex/io/robot_config.hpp"
 #include "flex/node/node_runner.hpp"
+#include "flex/protocol/value_names.hpp"
 #include "flex/robot/controller_setup.hpp"
 
 namespace flex::cli {
@@ -98,6 +99,9 @@ void add_common(CLI::App* c, RunOptions& o) {
   c->add_flag("--no-realtime", o.no_realtime, "do not ask for SCHED_FIFO and mlockall");
   c->add_option("--priority", o.priority, "SCHED_FIFO priority (default 80)")->check(CLI::Range(1, 99));
 }
+
+// A protocol value's name (flex/protocol/value_names.hpp), or its number if it has none.
+std::string name_or_number(const char* name, int value) { return name != nullptr ? name : std::to_string(value); }
 
 node::RealtimeRequest realtime_request(const RunOptions& o) {
   node::RealtimeRequest r;
@@ -203,7 +207,9 @@ int run_virtual_robot_command(const RunOptions& o) {
     const auto& b = loop.board(j);
     boards.push_back({{"joint", j},
                       {"state", static_cast<int>(b.state())},
+                      {"state_name", name_or_number(protocol::state_name(b.state()), static_cast<int>(b.state()))},
                       {"fault", static_cast<int>(b.fault())},
+                      {"fault_name", name_or_number(protocol::fault_name(b.fault()), static_cast<int>(b.fault()))},
                       {"frames_rejected", b.counts().total_rejected()}});
   }
   const auto& ps = port.status();

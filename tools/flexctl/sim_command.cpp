@@ -119,24 +119,14 @@ void check_out_folder(const std::string& out, bool force) {
                            "(trace.csv, summary.json, can.log, can_N.log, the PNG plots) and nothing else");
 }
 
-// --force: removes the files of a previous run (scenarios::written_by_a_run) and says which; the
-// rest stays. Called once the new run succeeded, just before its files are written.
+// --force: removes the files of a previous run (scenarios::clear_previous_run) and says which;
+// the rest stays. Called once the new run succeeded, just before its files are written.
 void clear_previous_run(const std::string& out) {
-  if (!std::filesystem::is_directory(out)) return;
-  std::vector<std::string> removed, kept;
-  for (const std::string& name : entries_of(out)) {
-    const std::filesystem::path path = std::filesystem::path(out) / name;
-    const bool file = std::filesystem::is_regular_file(std::filesystem::symlink_status(path));
-    if (file && scenarios::written_by_a_run(name)) {
-      std::filesystem::remove(path);
-      removed.push_back(name);
-    } else {
-      kept.push_back(name);
-    }
-  }
+  const scenarios::ClearedFolder cleared = scenarios::clear_previous_run(out);
   std::cerr << "flexctl sim: --force: "
-            << (removed.empty() ? "nothing of a previous run in " + out : "removed from " + out + ": " + some_names(removed, removed.size()));
-  if (!kept.empty()) std::cerr << "; left alone (not written by flexctl sim): " << some_names(kept);
+            << (cleared.removed.empty() ? "nothing of a previous run in " + out
+                                        : "removed from " + out + ": " + some_names(cleared.removed, cleared.removed.size()));
+  if (!cleared.kept.empty()) std::cerr << "; left alone (not written by flexctl sim): " << some_names(cleared.kept);
   std::cerr << "\n";
 }
 
@@ -185,6 +175,35 @@ bool write_plots(const std::string& out_dir) {
   return false;
 }
 
+// Where the paper's experiments take their gains from (scenarios::ScenarioContext): empty for the
+// project's default robot without --set controller.*, else what the user gave.
+std::string user_gains(const std::string& config, const std::vector<std::string>& sets) {
+  std::vector<std::string> controller_sets;
+  for (const auto& s : sets) {
+    if (s.starts_with("controller.")) controller_sets.push_back("--set " + s);
+  }
+  std::string source = config.empty() ? "" : "the controller: section of " + config;
+  if (!controller_sets.empty()) {
+    source += (source.empty() ? "the project's robot config with " : ", with ") + some_names(controller_sets, controller_sets.size());
+  }
+  return source;
+}
+
+// What a run wrote, for the last line (summary.json's can_logs and runs; the plots if made).
+std::string written_files(const nlohmann::json& summary, bool plots) {
+  if (summary.contains("runs")) {
+    const std::size_t n = summary["runs"].size();
+    return std::string("summary.json") + (plots ? ", overview.png" : "") + " and runs/NAME/ for " + std::to_string(n) +
+           " runs (trace.csv" + (summary.contains("can_logs") ? ", can.log, node_inputs.json" : "") + (plots ? ", overview.png" : "") +
+           "; summary.json's \"runs\" is the index)";
+  }
+  std::string text = "trace.csv";
+  if (summary.contains("can_logs")) text += ", can.log, node_inputs.json";
+  text += ", summary.json";
+  if (plots) text += ", plots (PNG)";
+  return text;
+}
+
 }  // namespace
 
 void add_sim_command(CLI::App& app, Action& action) {
@@ -192,13 +211,14 @@ void add_sim_command(CLI::App& app, Action& action) {
   struct Options {
     std::string scenario, out, config, transport;
     std::vector<std::string> sets;
-    bool no_plots = false, force = false;
+    bool no_plots = false, force = false, list = false;
   };
   auto o = std::make_shared<Options>();
   std::string names;
   for (const auto& s : scenarios::registry()) names += (names.empty() ? "" : ", ") + s.name;
-  cmd->add_option("--scenario", o->scenario, "a scenario name (" + names + ") or a scenario FILE.yaml")->required();
-  cmd->add_option("--out", o->out, "output folder: new or empty (created), or see --force")->required();
+  auto* list = cmd->add_flag("--list", o->list, "list the scenarios (name: what it does, one per line) and exit");
+  cmd->add_option("--scenario", o->scenario, "a scenario name (" + names + ") or a scenario FILE.yaml")->excludes(list);
+  cmd->add_option("--out", o->out, "output folder: new or empty (created), or see --force")->excludes(list);
   cmd->add_flag("--force", o->force,
                 "use a non-empty --out: remove what a previous flexctl sim wrote there (trace.csv, summary.json, can.log, "
                 "can_N.log, the PNG plots), leave everything else");
@@ -210,7 +230,14 @@ void add_sim_command(CLI::App& app, Action& action) {
                   "(in process, the torque loops only); overrides the scenario file's")
       ->check(CLI::IsMember({"can", "direct"}));
   cmd->callback([o, &action] {
+    if (!o->list && (o->scenario.empty() || o->out.empty())) {
+      throw CLI::RequiredError(o->scenario.empty() ? "--scenario" : "--out");
+    }
     action = [o] {
+      if (o->list) {
+        for (const auto& s : scenarios::registry()) std::cout << s.name << ": " << s.description << "\n";
+        return 0;
+      }
       SimSetup setup;
       const bool is_file = o->scenario.size() > 5 &&
                            (o->scenario.ends_with(".yaml") || o->scenario.ends_with(".yml"));
@@ -230,29 +257,27 @@ void add_sim_command(CLI::App& app, Action& action) {
       setup.options.bus.nominal_bitrate_bps = robot.config.bus.nominal_bitrate_bps;
       setup.options.bus.data_bitrate_bps = robot.config.bus.data_bitrate_bps;
       setup.options.bus.seed = setup.options.seed;
-      const nlohmann::json summary = scenarios::run_scenario(setup.scenario, robot, setup.options, o->out, [o] {
-        if (o->force) clear_previous_run(o->out);
-      });
+      const scenarios::ScenarioContext context{user_gains(setup.config, o->sets)};
+      const nlohmann::json summary = scenarios::run_scenario(
+          setup.scenario, robot, setup.options, o->out, [o] { if (o->force) clear_previous_run(o->out); }, context);
+      if (!o->no_plots) std::cerr << "flexctl sim: plotting into " << o->out << " ...\n";
       const bool plotted = o->no_plots || write_plots(o->out);
       nlohmann::json figures = summary;
-      for (const char* bulky : {"ideal_impedance", "robot", "options"}) figures.erase(bulky);
-      std::cout << figures.dump() << "\n";
-      std::cerr << "flexctl sim: " << setup.scenario << " -> " << o->out << "/trace.csv, summary.json\n";
-      const auto& loop = summary["loop"];
-      if (loop["faulted_cycles"].get<std::size_t>() > 0) {
-        std::cerr << "flexctl sim: warning: the node was faulted in " << loop["faulted_cycles"].get<std::size_t>()
-                  << " cycles (gbar did not converge within gravity_max_iterations, or over CAN it lost a joint): it "
-                     "held its last command (direct) or stopped every joint (CAN) from then on\n";
+      for (const char* bulky : {"ideal_impedance", "robot", "options", "runs"}) figures.erase(bulky);
+      std::cout << figures.dump(2) << "\n";
+      const std::size_t faulted = summary["loop"]["faulted_cycles"].get<std::size_t>();
+      const bool injects_faults = scenarios::find_scenario(setup.scenario)->injects_faults;
+      if (faulted > 0 && !injects_faults) {
+        std::cerr << "flexctl sim: error: the node faulted in " << faulted << " of " << summary["loop"]["cycles"].get<std::size_t>()
+                  << " cycles of " << setup.scenario << ", which injects no fault (gbar did not converge within "
+                     "gravity_max_iterations, or over CAN it lost a joint; the trace and summary say when): check the "
+                     "config's equilibrium, limits and bus\n";
       }
-      if (loop["limited_cycles"].get<std::size_t>() > 0) {
-        std::cerr << "flexctl sim: note: u was limited (torque or torque rate) in " << loop["limited_cycles"].get<std::size_t>()
-                  << " of " << loop["cycles"].get<std::size_t>() << " cycles: the energy argument holds only without limiting\n";
-      }
-      if (!plotted) {
-        std::cerr << "flexctl sim: error: the plots were not written (trace and summary were; --no-plots skips the plots)\n";
-        return 1;
-      }
-      return 0;
+      if (!plotted) std::cerr << "flexctl sim: error: the plots were not written (trace and summary were; --no-plots skips the plots)\n";
+      std::cerr << "flexctl sim: " << setup.scenario << " -> " << o->out << ": " << written_files(summary, plotted && !o->no_plots)
+                << "\n";
+      if (faulted > 0 && !injects_faults) return 1;
+      return plotted ? 0 : 1;
     };
   });
 }

@@ -2,12 +2,15 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "flex/closedloop/closed_loop.hpp"
 #include "flex/hal/socketcan/socketcan_port.hpp"
 #include "flex/io/atomic_file.hpp"
 #include "flex/node/realtime.hpp"
@@ -105,7 +108,7 @@ int decode(const std::string& path, const std::string& csv_path, bool lenient) {
 }
 
 struct ReplayOptions {
-  std::string file, iface, config;
+  std::string file, iface, config, node_inputs;
   double speed = 1.0;
   bool loop = false;
   std::vector<std::string> maps, into;
@@ -116,8 +119,7 @@ int replay_onto_bus(const ReplayOptions& o) {
   if (log.frames.empty()) throw std::runtime_error("the trace " + o.file + " holds no frame");
   std::map<std::string, std::string> map;
   for (const auto& m : o.maps) {
-    const auto eq = m.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == m.size()) throw std::runtime_error("--map takes FROM=TO, not '" + m + "'");
+    const auto eq = m.find('=');  // FROM=TO: checked while parsing (map_form)
     map[m.substr(0, eq)] = m.substr(eq + 1);
   }
   std::map<std::string, std::unique_ptr<hal::socketcan::SocketCanPort>> ports;
@@ -127,7 +129,9 @@ int replay_onto_bus(const ReplayOptions& o) {
   };
   for (const auto& f : log.frames) {
     const std::string to = target(f.iface);
-    if (to.empty()) throw std::runtime_error("no interface for '" + f.iface + "': give --iface or --map " + f.iface + "=IF");
+    if (to.empty()) {
+      throw CLI::ValidationError("--map", "the trace has frames logged on '" + f.iface + "': give --iface IF or --map " + f.iface + "=IF");
+    }
     if (!ports.count(to)) ports[to] = open_port(to);
   }
   std::signal(SIGINT, on_trace_signal);
@@ -169,29 +173,66 @@ int replay_onto_bus(const ReplayOptions& o) {
   return failed == 0 ? 0 : 1;
 }
 
+// --into's form (node, or joint and a whole number), checked while parsing; the joint's range
+// needs the robot (replay_into).
+void check_into_form(const std::vector<std::string>& into) {
+  if (into[0] == "node") {
+    if (into.size() != 1) throw CLI::ValidationError("--into", "node takes no joint number: --into node");
+  } else if (into[0] == "joint") {
+    if (into.size() != 2) throw CLI::ValidationError("--into", "joint takes the joint number: --into joint N");
+    const std::string& n = into[1];
+    if (n.empty() || n.size() > 3 || n.find_first_not_of("0123456789") != std::string::npos) {
+      throw CLI::ValidationError("--into", "joint takes a joint number (1, 2, ...), not '" + n + "'");
+    }
+  } else {
+    throw CLI::ValidationError("--into", "takes node or joint N, not '" + into[0] + "'");
+  }
+}
+
+// A log of flexctl sim (interface sim0).
+bool log_is_simulated(const trace::ReadResult& log) { return !log.frames.empty() && log.frames.front().iface == trace::kSimInterface; }
+
+// Where the first mismatch is: the trace frame's index and its time (null if bit-exact or unknown).
+void add_mismatch_place(nlohmann::json& j, const std::string& mismatch, std::optional<std::size_t> frame, double t_s) {
+  j["first_mismatch_frame"] = frame ? nlohmann::json(*frame) : nlohmann::json();
+  j["first_mismatch_t_s"] = !mismatch.empty() && t_s >= 0.0 ? nlohmann::json(t_s) : nlohmann::json();
+}
+
 int replay_into(const ReplayOptions& o) {
   const robot::Robot robot = robot::load_robot(o.config);
+  const int joint = o.into[0] == "joint" ? std::stoi(o.into[1]) : 0;
+  if (o.into[0] == "joint" && (joint < 1 || joint > robot.model.n)) {
+    throw CLI::ValidationError("--into", "joint " + o.into[1] + " is not a joint of " + robot.config.name + ", which has joints 1 to " +
+                                             std::to_string(robot.model.n));
+  }
   const bool fd = robot.config.bus.format == "fd";
   const trace::ReadResult log = trace::read_log_file(o.file);
   nlohmann::json j = {{"file", o.file}, {"into", o.into[0]}};
   bool exact = false;
-  if (o.into[0] == "node") {
-    if (o.into.size() != 1) throw std::runtime_error("--into node takes no joint number");
-    const auto r = trace::replay_into_node(robot, log.frames, fd);
+  if (joint == 0) {
+    // The node's parameters as the simulated node had them: --node-inputs, or beside the log.
+    std::string inputs_path = o.node_inputs;
+    const std::filesystem::path beside = std::filesystem::path(o.file).parent_path() / trace::kNodeInputsFile;
+    if (inputs_path.empty() && log_is_simulated(log) && std::filesystem::exists(beside)) inputs_path = beside.string();
+    std::optional<trace::NodeInputs> inputs;
+    if (!inputs_path.empty()) {
+      inputs = trace::read_node_inputs(inputs_path, closedloop::node_params(robot));
+      if (o.node_inputs.empty()) std::cerr << "flexctl replay: the node's parameters from " << inputs_path << " (beside the log)\n";
+    }
+    const auto r = trace::replay_into_node(robot, log.frames, fd, inputs ? &*inputs : nullptr);
     exact = r.bit_exact;
     j.update({{"bit_exact", r.bit_exact}, {"cycles", r.cycles}, {"frames_compared", r.frames_compared},
               {"corrupted_skipped", r.corrupted_skipped}});
+    j["node_inputs"] = inputs_path.empty() ? nlohmann::json() : nlohmann::json(inputs_path);
     j["first_mismatch"] = r.first_mismatch.empty() ? nlohmann::json() : nlohmann::json(r.first_mismatch);
-  } else if (o.into[0] == "joint") {
-    if (o.into.size() != 2) throw std::runtime_error("--into joint takes the joint number: --into joint N");
-    const int joint = std::stoi(o.into[1]);
+    add_mismatch_place(j, r.first_mismatch, r.first_mismatch_frame, r.first_mismatch_t_s);
+  } else {
     const auto r = trace::replay_into_joint(robot, log.frames, fd, joint);
     exact = r.bit_exact;
     j.update({{"joint", joint}, {"bit_exact", r.bit_exact}, {"steps", r.steps}, {"frames_compared", r.frames_compared},
               {"corrupted_skipped", r.corrupted_skipped}});
     j["first_mismatch"] = r.first_mismatch.empty() ? nlohmann::json() : nlohmann::json(r.first_mismatch);
-  } else {
-    throw std::runtime_error("--into takes node or joint N, not '" + o.into[0] + "'");
+    add_mismatch_place(j, r.first_mismatch, r.first_mismatch_frame, r.first_mismatch_t_s);
   }
   std::cout << j.dump() << std::endl;
   if (exact) std::cerr << "flexctl replay: bit-exact: every recomputed frame equals the trace's\n";
@@ -207,7 +248,6 @@ struct ScopeOptions {
 int scope(const ScopeOptions& o) {
   const std::map<std::string, protocol::ScopeTrigger> triggers = {
       {"now", protocol::ScopeTrigger::kNow}, {"enable", protocol::ScopeTrigger::kEnable}, {"safe-stop", protocol::ScopeTrigger::kSafeStop}};
-  if (!triggers.count(o.trigger)) throw std::runtime_error("--trigger takes now, enable or safe-stop, not '" + o.trigger + "'");
   auto port = open_port(o.iface);
   if (!port->fd()) throw std::runtime_error("the scope needs CAN FD (its frames are FD frames); " + o.iface + " is classic");
   std::signal(SIGINT, on_trace_signal);
@@ -295,7 +335,8 @@ void add_trace_commands(CLI::App& app, Action& action) {
   sc->add_option("--ticks", so->ticks, "ticks to capture (default and at most " + std::to_string(protocol::kScopeCapacity) + ")")
       ->check(CLI::Range(1, protocol::kScopeCapacity));
   sc->add_option("--out", so->out, "FILE (JSON) to write")->required();
-  sc->add_option("--trigger", so->trigger, "now (default: the next tick the loop runs), enable, or safe-stop");
+  sc->add_option("--trigger", so->trigger, "now (default: the next tick the loop runs), enable, or safe-stop")
+      ->check(CLI::IsMember({"now", "enable", "safe-stop"}));
   sc->add_option("--timeout", so->timeout_s, "seconds to wait for the capture and its upload (default 30)")->check(CLI::PositiveNumber);
   sc->callback([so, &action] { action = [so] { return scope(*so); }; });
 
@@ -335,21 +376,32 @@ void add_trace_commands(CLI::App& app, Action& action) {
   auto p = std::make_shared<ReplayOptions>();
   auto* rep = app.add_subcommand("replay", "Replay a candump -L log onto a CAN interface, or into the node's or a board's code");
   rep->add_option("file", p->file, "FILE.log")->required();
-  rep->add_option("--iface", p->iface, "send onto this interface (on the log's timing, absolute schedule)");
-  rep->add_option("--speed", p->speed, "time scale: 2 plays twice as fast (default 1)")->check(CLI::PositiveNumber);
-  rep->add_flag("--loop", p->loop, "repeat until SIGINT");
-  rep->add_option("--map", p->maps, "FROM=TO: frames logged on FROM go to TO (repeatable)");
-  rep->add_option("--into", p->into, "node, or joint N: recompute with the host build and compare bit for bit")->expected(1, 2);
+  auto* iface = rep->add_option("--iface", p->iface, "send onto this interface (on the log's timing, absolute schedule)");
+  auto* speed = rep->add_option("--speed", p->speed, "time scale: 2 plays twice as fast (default 1)")->check(CLI::PositiveNumber);
+  auto* loop = rep->add_flag("--loop", p->loop, "repeat until SIGINT");
+  const CLI::Validator map_form(
+      [](std::string& m) {
+        const auto eq = m.find('=');
+        return eq == std::string::npos || eq == 0 || eq + 1 == m.size() ? "takes FROM=TO, not '" + m + "'" : std::string();
+      },
+      "FROM=TO");
+  auto* map = rep->add_option("--map", p->maps, "FROM=TO: frames logged on FROM go to TO (repeatable)")->check(map_form);
+  rep->add_option("--into", p->into, "node, or joint N (1 to the robot's joints): recompute with the host build and compare bit for bit")
+      ->expected(1, 2)
+      ->excludes(iface)
+      ->excludes(speed)
+      ->excludes(loop)
+      ->excludes(map);
   rep->add_option("--config", p->config, "ROBOT.yaml for --into (default: the project's lwr7)");
+  rep->add_option("--node-inputs", p->node_inputs,
+                  "FILE: the node's parameters per cycle for --into node (default: node_inputs.json beside a log of flexctl sim)");
   rep->callback([p, &action] {
-    action = [p] {
-      if (!p->into.empty()) {
-        if (!p->iface.empty() || !p->maps.empty() || p->loop) throw std::runtime_error("--into replays into code: no --iface, --map or --loop");
-        return replay_into(*p);
-      }
-      if (p->iface.empty() && p->maps.empty()) throw std::runtime_error("give --iface IF (or --map FROM=TO), or --into node|joint N");
-      return replay_onto_bus(*p);
-    };
+    if (!p->into.empty()) {
+      check_into_form(p->into);
+    } else if (p->iface.empty() && p->maps.empty()) {
+      throw CLI::RequiredError("--iface IF (or --map FROM=TO), or --into node|joint N,");
+    }
+    action = [p] { return p->into.empty() ? replay_onto_bus(*p) : replay_into(*p); };
   });
 }
 

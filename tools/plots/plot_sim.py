@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Plots of a `flexctl sim` run: reads DIR/trace.csv and DIR/summary.json, writes DIR/*.png.
 
-Every scenario: tip position, tip force and the energy V of (15) over time. human-interaction:
+Every scenario: tip position, tip force and the energy V of (15) over time. A scenario of several
+runs (summary.json's "runs": stiffness-probe, damping-modes, faults): that plot per run in
+DIR/runs/NAME/overview.png, and DIR/overview.png with one panel per run. human-interaction:
 force against position in x and y with the commanded slope and the ideal impedance
 Lambda x'' + D_x x' + K x = F driven by the same force (paper figs. 4-7). impact: z position and
 z force over time (paper figs. 9, 10)."""
@@ -33,13 +35,17 @@ def ideal_impedance(t, force, lam, damping, stiffness):
     return out
 
 
-def main(out_dir):
-    trace = np.genfromtxt(os.path.join(out_dir, "trace.csv"), delimiter=",", names=True)
-    with open(os.path.join(out_dir, "summary.json")) as fh:
-        summary = json.load(fh)
-    name = summary.get("scenario", "")
-    t = trace["t_s"]
+def read_trace(path):
+    """trace.csv as a dict of columns (np.loadtxt: several times faster than genfromtxt)."""
+    with open(path) as fh:
+        names = fh.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {n: data[:, i] for i, n in enumerate(names)}
 
+
+def plot_overview(trace, title, path):
+    """Tip displacement, tip force and V over time."""
+    t = trace["t_s"]
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
     for c in "xyz":
         axes[0].plot(t, (trace[c] - trace[c][0]) * 1000, label=c)
@@ -51,10 +57,61 @@ def main(out_dir):
     axes[2].set_xlabel("t (s)")
     for a in axes[:2]:
         a.legend(fontsize=8)
-    axes[0].set_title(name)
+    axes[0].set_title(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+
+
+def run_verdict(run):
+    """For a panel title: a fault entry's verdict, a mode's measured damping ratio ('' otherwise)."""
+    figures = run.get("figures", {})
+    if "measured_xi" in figures:
+        return f" (measured xi {figures['measured_xi']:.2f})"
+    passed = figures.get("passed", "none")
+    return {True: " (passed)", False: " (FAILED)", None: " (report)"}.get(passed, "")
+
+
+def plot_runs(out_dir, summary):
+    """Each run's own overview, then one panel per run: |tip displacement| from its start."""
+    runs = summary["runs"]
+    traces = []
+    for k, run in enumerate(runs, 1):
+        print(f"plot_sim: {run['folder']} ({k}/{len(runs)})", file=sys.stderr, flush=True)
+        trace = read_trace(os.path.join(out_dir, run["trace"]))
+        plot_overview(trace, f"{summary['scenario']}: {run['name']}", os.path.join(out_dir, run["folder"], "overview.png"))
+        traces.append(trace)
+    columns = 4 if len(runs) > 9 else 3
+    rows = (len(runs) + columns - 1) // columns
+    fig, axes = plt.subplots(rows, columns, figsize=(3.2 * columns, 2.2 * rows), squeeze=False)
+    for ax, run, trace in zip(axes.flat, runs, traces):
+        p = np.column_stack([trace[c] - trace[c][0] for c in "xyz"])
+        ax.plot(trace["t_s"], np.linalg.norm(p, axis=1) * 1000, lw=0.8)
+        ax.set_title(run["name"] + run_verdict(run), fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in axes.flat[len(runs):]:
+        ax.axis("off")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("|tip moved| (mm)", fontsize=7)
+    for ax in axes[-1, :]:
+        ax.set_xlabel("t (s)", fontsize=7)
+    fig.suptitle(f"{summary['scenario']}: {len(runs)} runs (each in runs/NAME/)")
     fig.tight_layout()
     fig.savefig(os.path.join(out_dir, "overview.png"), dpi=100)
     plt.close(fig)
+
+
+def main(out_dir):
+    with open(os.path.join(out_dir, "summary.json")) as fh:
+        summary = json.load(fh)
+    name = summary.get("scenario", "")
+    if "runs" in summary:
+        plot_runs(out_dir, summary)
+        return
+    print(f"plot_sim: {out_dir}", file=sys.stderr, flush=True)
+    trace = read_trace(os.path.join(out_dir, "trace.csv"))
+    t = trace["t_s"]
+    plot_overview(trace, name, os.path.join(out_dir, "overview.png"))
 
     if name == "human-interaction":
         force = np.column_stack([trace["fx"], trace["fy"], trace["fz"]])

@@ -191,6 +191,7 @@ void ClosedLoop::start_boards() {
   // heartbeat and an idle command take the boards from boot to ready; in three ticks their first
   // states fall due; the node computes u = gbar(theta) from them and sends it with enable; the
   // boards enable on it (bumpless: the springs carry gravity). The plant does not move meanwhile.
+  if (options_.bus_power_up) options_.bus_power_up();
   bus_->set_monitor(options_.bus_monitor);
   const auto log = [&](const protocol::CanFrame* frames, int count) {
     if (options_.bus_monitor) {
@@ -212,12 +213,13 @@ void ClosedLoop::start_boards() {
   };
   controller_ = control::ControllerData(robot_.model);
   node::NodeCore::Output hello, start;
-  node_->cycle(robot_.model, params_, controller_, nullptr, 0, hello);
+  node_cycles_ = 0;
+  node_cycle(nullptr, 0, hello);
   log(hello.frames, hello.count);
   std::vector<protocol::CanFrame> states;
   tick_boards(hello.frames, hello.count, &states);
   for (int k = 1; k < ticks_per_cycle_; ++k) tick_boards(nullptr, 0, &states);
-  node_->cycle(robot_.model, params_, controller_, states.data(), static_cast<int>(states.size()), start);
+  node_cycle(states.data(), static_cast<int>(states.size()), start);
   if (node_->phase() != node::NodePhase::kRunning) throw std::runtime_error("closed loop over CAN: the node did not start");
   log(start.frames, start.count);
   std::vector<protocol::CanFrame> after;
@@ -232,6 +234,12 @@ void ClosedLoop::start_boards() {
   for (int j = 0; j < n; ++j) plant_.set_brake(j, false);
 }
 
+void ClosedLoop::node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out) {
+  if (options_.node_params_monitor) options_.node_params_monitor(node_cycles_, params_);
+  ++node_cycles_;
+  node_->cycle(robot_.model, params_, controller_, rx, count, out);
+}
+
 void ClosedLoop::bus_cycle() {
   const double t0 = time_s();
   // The node: the states that reached it by its cycle start.
@@ -239,7 +247,7 @@ void ClosedLoop::bus_cycle() {
   protocol::CanFrame rx[hal::sim::SimBus::kQueueDepth];  // the station's whole receive queue
   const int count = bus_->receive(0, t0, rx, hal::sim::SimBus::kQueueDepth);
   node::NodeCore::Output out;
-  node_->cycle(robot_.model, params_, controller_, rx, count, out);
+  node_cycle(rx, count, out);
   for (int i = 0; i < out.count; ++i) bus_->send(0, out.frames[i], t0);
   faulted_ = node_->stats().stopped;
   for (int k = 0; k < ticks_per_cycle_; ++k) {

@@ -2,18 +2,17 @@
 
 namespace flex::io {
 
-namespace {
-
-std::string located(const std::string& file, int line, const std::string& problem) {
-  std::string message = file;
-  if (line > 0) message.append(":").append(std::to_string(line));
-  message.append(": ").append(problem);
-  return message;
+std::string to_string(const Location& where) {
+  std::string text = where.file;
+  if (!where.set_argument.empty()) return text.append(": --set ").append(where.set_argument);
+  if (where.line > 0) text.append(":").append(std::to_string(where.line));
+  return text;
 }
 
-}  // namespace
-
 InputError::InputError(const std::string& file, int line, const std::string& problem)
-    : std::runtime_error(located(file, line, problem)) {}
+    : InputError(Location{file, line, {}}, problem) {}
+
+InputError::InputError(const Location& where, const std::string& problem)
+    : std::runtime_error(to_string(where) + ": " + problem) {}
 
 }  // namespace flex::io

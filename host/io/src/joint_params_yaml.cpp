@@ -3,6 +3,7 @@
 #include <array>
 
 #include "flex/io/input_error.hpp"
+#include "flex/io/joint_numbering.hpp"
 #include "flex/io/yaml_fields.hpp"
 
 namespace flex::io {
@@ -28,19 +29,25 @@ constexpr std::array<Key, 8> kKeys{{
 
 }  // namespace
 
-TorqueLoopParams read_torque_loop_params(const YAML::Node& map, const std::string& file,
-                                         const std::string& path, const std::set<std::string>& other_keys) {
+TorqueLoopParams read_torque_loop_params(const YAML::Node& map, const YamlSource& source, const std::string& path,
+                                         const std::set<std::string>& other_keys, std::optional<double> rate_hz) {
   std::set<std::string> keys;
-  for (const auto& k : kKeys) keys.insert(key_name(k.field));
+  for (const auto& k : kKeys) {
+    if (!(rate_hz && k.field == TorqueLoopField::kRate)) keys.insert(key_name(k.field));
+  }
   std::set<std::string> allowed = keys;
   allowed.insert(other_keys.begin(), other_keys.end());
-  check_keys(map, file, path, allowed, keys);
+  check_keys(map, source, path, allowed, keys);
   TorqueLoopParams params;
-  for (const auto& k : kKeys) params.*k.member = number_at(map, key_name(k.field), file, path);
+  for (const auto& k : kKeys) {
+    params.*k.member = rate_hz && k.field == TorqueLoopField::kRate ? *rate_hz : number_at(map, key_name(k.field), source, path);
+  }
   const ParamCheck check = validate(params);
   if (!check.ok()) {
-    throw InputError(file, line_of(map[key_name(check.field)]),
-                     "'" + path + "." + key_name(check.field) + "': " + describe(check.status));
+    const MessageKey name = message_key(path, key_name(check.field));
+    // A rate given by the caller has no node here: the map's line (the caller checks its rate).
+    const YAML::Node at = map[key_name(check.field)];
+    throw InputError(source.at(at.IsDefined() ? at : map), name.subject + "'" + name.key + "': " + describe(check.status));
   }
   return params;
 }

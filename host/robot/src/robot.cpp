@@ -1,36 +1,23 @@
 #include "flex/robot/robot.hpp"
 
-#include "flex/io/config_overrides.hpp"
+#include <iostream>
+
 #include "flex/io/input_error.hpp"
-#include "flex/io/yaml_fields.hpp"
 #include "flex/model/urdf_loader.hpp"
+#include "flex/robot/bus_load.hpp"
+#include "flex/robot/model_checks.hpp"
 
 namespace flex::robot {
 
 Robot load_robot(const std::string& config_path, const std::vector<std::string>& overrides) {
   const std::string path = config_path.empty() ? io::default_robot_config_path() : config_path;
   Robot r;
-  try {
-    r.config = io::parse_robot_config(io::apply_overrides(io::read_text_file(path), overrides, path), path);
-  } catch (const io::InputError& e) {
-    if (overrides.empty()) throw;
-    // The loader read the file as rewritten with the overrides: its line numbers count there.
-    throw io::InputError(std::string(e.what()) + " (with the --set overrides; lines count in the rewritten file)");
-  }
+  r.config = io::load_robot_config(path, overrides);
   r.model = model::load_urdf(r.config.urdf_path, r.config.base_link, r.config.tip_link);
-  if (static_cast<int>(r.config.joints.size()) != r.model.n) {
-    throw io::InputError(path, 0, std::to_string(r.config.joints.size()) + " joints in 'joints', but the chain " +
-                                      r.config.base_link + " -> " + r.config.tip_link + " of " + r.config.urdf_path +
-                                      " has " + std::to_string(r.model.n));
-  }
-  for (int i = 0; i < r.model.n; ++i) {
-    const auto& name = r.config.joints[static_cast<std::size_t>(i)].name;
-    if (name != r.model.joint_names[static_cast<std::size_t>(i)]) {
-      throw io::InputError(path, 0, "joints[" + std::to_string(i) + "] is '" + name + "', but joint " +
-                                        std::to_string(i + 1) + " of the chain is '" +
-                                        r.model.joint_names[static_cast<std::size_t>(i)] + "'");
-    }
-  }
+  check_config_against_model(r.config, r.model);
+  const BusLoadCheck bus = check_bus_load(r.config, config_bus_budget(r.config));
+  if (bus.verdict == BusLoadVerdict::kOverloaded) throw io::InputError(bus.message);
+  if (bus.verdict == BusLoadVerdict::kAboveLimit) std::cerr << bus.message << "\n";
   return r;
 }
 

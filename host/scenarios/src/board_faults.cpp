@@ -26,6 +26,7 @@
 //     gives the times |r| passes the board's limit L -+ what the model leaves out (kUnmodeled):
 //     the board must stop between the first and a check period after the second.
 #include "fault_table.hpp"
+#include "flex/protocol/value_names.hpp"
 
 namespace flex::scenarios {
 
@@ -123,17 +124,10 @@ Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, in
   return out;
 }
 
-std::string fault_name(protocol::FaultCode f) {
-  switch (f) {
-    case protocol::FaultCode::kNone: return "none";
-    case protocol::FaultCode::kCommandTimeout: return "command timeout";
-    case protocol::FaultCode::kTorqueSensor: return "torque sensor";
-    case protocol::FaultCode::kEncoder: return "encoder";
-    case protocol::FaultCode::kOverSpeed: return "over-speed";
-    case protocol::FaultCode::kBusOff: return "bus-off";
-    case protocol::FaultCode::kNodeRequest: return "node request";
-    default: return "code " + std::to_string(static_cast<int>(f));
-  }
+// The protocol's name of a fault code (the DBC's value table), or its number.
+std::string fault_text(protocol::FaultCode f) {
+  const char* name = protocol::fault_name(f);
+  return name != nullptr ? name : "code " + std::to_string(static_cast<int>(f));
 }
 
 double check_period_s(const robot::Robot& robot) { return fw::JointApp::kCheckTicks / robot.config.joint_rate_hz; }
@@ -160,7 +154,8 @@ nlohmann::json board_detected(const robot::Robot& robot, const std::string& name
                         r.node.joint_fault == expected && reaction_s > 0.0 &&
                         reaction_s <= kNodeReactionCycles * period_s + 0.5 * tick_s;
   const nlohmann::json figures = {{"joint", joint},
-                                  {"fault", fault_name(r.fault)},
+                                  {"fault_injected_at_s", kFaultAt_s},
+                                  {"fault", fault_text(r.fault)},
                                   {"onset_s", r.onset_s},
                                   {"detected_after_s", detected_s},
                                   {"expected_earliest_s", earliest_s},
@@ -173,10 +168,10 @@ nlohmann::json board_detected(const robot::Robot& robot, const std::string& name
                                   {"tip_max_m", r.max_excursion_m}};
   const std::string window = "expected " + fixed(earliest_s * 1e3, 2) + " ... " + fixed(latest_s * 1e3, 2) + " ms";
   const std::string measured =
-      "joint " + std::to_string(joint) + ": " + fault_name(r.fault) + " after " + fixed(detected_s * 1e3, 2) + " ms (" + window +
+      "joint " + std::to_string(joint) + ": " + fault_text(r.fault) + " after " + fixed(detected_s * 1e3, 2) + " ms (" + window +
       (check == Check::kResidual ? ", the residual's forecast " + fixed(nominal_s * 1e3, 2) + " ms" : "") + "); node: " +
       node::describe(r.node.stop_reason) + " (joint " + std::to_string(r.node.stopped_for_joint) + ", " +
-      fault_name(r.node.joint_fault) + ") " + fixed(reaction_s * 1e3, 2) + " ms after the board; every joint " +
+      fault_text(r.node.joint_fault) + ") " + fixed(reaction_s * 1e3, 2) + " ms after the board; every joint " +
       (r.all_stopped ? "in fault" : "NOT stopped") + "; tip moved " + fixed(r.max_excursion_m * 1e3, 3) + " mm";
   const std::string latency =
       check == Check::kResidual
@@ -184,7 +179,7 @@ nlohmann::json board_detected(const robot::Robot& robot, const std::string& name
             "model leaves out), within a check period (4 ticks) after"
           : "within one check period (4 ticks, 1.33 ms) of the fault";
   return entry(name,
-               "the board stops itself (" + fault_name(expected) + ") " + latency +
+               "the board stops itself (" + fault_text(expected) + ") " + latency +
                    "; the node sees it in the board's frames and stops every joint within 2 cycles; tip within 20 mm",
                measured, r.fault == expected && in_window && node_saw && r.all_stopped && r.max_excursion_m <= kMaxExcursion_m,
                figures);
@@ -192,7 +187,9 @@ nlohmann::json board_detected(const robot::Robot& robot, const std::string& name
 
 }  // namespace
 
-nlohmann::json torque_sensor_stuck(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace) {
+nlohmann::json torque_sensor_stuck(const robot::Robot& robot, Run& run) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   constexpr int kJoint = 2;
   double frozen = 0.0;
   model::Vector6 push = model::Vector6::Zero();
@@ -209,7 +206,9 @@ nlohmann::json torque_sensor_stuck(const robot::Robot& robot, closedloop::Closed
   return board_detected(robot, "torque-sensor-stuck", kJoint, protocol::FaultCode::kTorqueSensor, Check::kResidual, r);
 }
 
-nlohmann::json torque_sensor_saturated(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace) {
+nlohmann::json torque_sensor_saturated(const robot::Robot& robot, Run& run) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   constexpr int kJoint = 2;
   const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::ClosedLoop& loop, double& onset_s) {
     // The ADC (closedloop::torque_reading) limits the driven input to its extreme code.
@@ -222,7 +221,9 @@ nlohmann::json torque_sensor_saturated(const robot::Robot& robot, closedloop::Cl
   return board_detected(robot, "torque-sensor-saturated", kJoint, protocol::FaultCode::kTorqueSensor, Check::kReading, r);
 }
 
-nlohmann::json torque_sensor_offset(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace) {
+nlohmann::json torque_sensor_offset(const robot::Robot& robot, Run& run) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   constexpr int kJoint = 2;
   const double offset_Nm = 0.4 * robot.config.joints[kJoint - 1].joint_torque_limit_Nm;
   const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::ClosedLoop& loop, double& onset_s) {
@@ -235,7 +236,9 @@ nlohmann::json torque_sensor_offset(const robot::Robot& robot, closedloop::Close
   return board_detected(robot, "torque-sensor-offset", kJoint, protocol::FaultCode::kTorqueSensor, Check::kResidual, r);
 }
 
-nlohmann::json encoder_jump(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace) {
+nlohmann::json encoder_jump(const robot::Robot& robot, Run& run) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   constexpr int kJoint = 4;
   const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::ClosedLoop& loop, double& onset_s) {
     // Sampled after a plant step at the next tick's time: the tick that reads it.
@@ -248,7 +251,9 @@ nlohmann::json encoder_jump(const robot::Robot& robot, closedloop::ClosedLoopOpt
   return board_detected(robot, "encoder-jump", kJoint, protocol::FaultCode::kEncoder, Check::kReading, r);
 }
 
-nlohmann::json bus_off(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace) {
+nlohmann::json bus_off(const robot::Robot& robot, Run& run) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   constexpr int kJoint = 3;
   o.can_bus = true;
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
@@ -286,7 +291,8 @@ nlohmann::json bus_off(const robot::Robot& robot, closedloop::ClosedLoopOptions 
                             stopped.stopped_for_joint == kJoint && node_cycles >= 1.0 && node_cycles <= kSupervisionCycles &&
                             node_after_s >= 0.0;
   const nlohmann::json figures = {{"joint", kJoint},
-                                  {"fault", fault_name(fault)},
+                                  {"fault_injected_at_s", kFaultAt_s},
+                                  {"fault", fault_text(fault)},
                                   {"onset_s", onset_s},
                                   {"board_detected_after_s", board_after_s},
                                   {"node_stop_after_cycles", node_cycles},
@@ -297,7 +303,7 @@ nlohmann::json bus_off(const robot::Robot& robot, closedloop::ClosedLoopOptions 
                                   {"running_after_restart", running},
                                   {"tip_max_after_restart_m", after.max_m}};
   const std::string measured =
-      "joint " + std::to_string(kJoint) + ": " + fault_name(fault) + " after " + fixed(board_after_s * 1e3, 2) +
+      "joint " + std::to_string(kJoint) + ": " + fault_text(fault) + " after " + fixed(board_after_s * 1e3, 2) +
       " ms, bus-off counted " + std::to_string(count) + "; node: " + node::describe(stopped.stop_reason) + " (joint " +
       std::to_string(stopped.stopped_for_joint) + ") in cycle " + fixed(node_cycles, 0) + " of the bus-off (" +
       fixed(node_after_s * 1e3, 0) + " ms after it began), every joint " +

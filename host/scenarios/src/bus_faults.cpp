@@ -10,7 +10,8 @@
 // rest (speed below 1 mm/s from then on), the boards' states and faults, and the displacement after
 // the node resumes (node-silent) or the cycles to detection (joint-silent; negative: the node
 // stopped before the failure, null: it never stopped).
-#include "common.hpp"
+#include "fault_table.hpp"
+#include "flex/protocol/value_names.hpp"
 
 namespace flex::scenarios {
 
@@ -51,7 +52,10 @@ nlohmann::json boards_json(const closedloop::ClosedLoop& loop, int n) {
   nlohmann::json boards = nlohmann::json::array();
   for (int j = 1; j <= n; ++j) {
     const auto& b = loop.board(j);
-    boards.push_back({{"joint", j}, {"state", static_cast<int>(b.state())}, {"fault", static_cast<int>(b.fault())},
+    const char* state = protocol::state_name(b.state());
+    const char* fault = protocol::fault_name(b.fault());
+    boards.push_back({{"joint", j}, {"state", static_cast<int>(b.state())}, {"state_name", state ? state : "?"},
+                      {"fault", static_cast<int>(b.fault())}, {"fault_name", fault ? fault : "?"},
                       {"frames_rejected", b.counts().total_rejected()}});
   }
   return boards;
@@ -65,55 +69,67 @@ closedloop::ClosedLoopOptions over_can(const closedloop::ClosedLoopOptions& give
 
 }  // namespace
 
-ScenarioResult node_silent(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given) {
-  const closedloop::ClosedLoopOptions options = over_can(given);
+void node_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summary) {
+  const closedloop::ClosedLoopOptions options = over_can(run.options);
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
-  ScenarioResult r{{}, Recorder(robot.model.n)};
-  r.trace.record(loop, loop.energy().total());
-  run_for(loop, kFailAt_s, r.trace, "node-silent", [](closedloop::ClosedLoop&) {});
+  Recorder& trace = run.trace;
+  trace.record(loop, loop.energy().total());
+  run_for(loop, kFailAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
   loop.set_node_silent(true);
-  run_for(loop, kResumeAt_s - kFailAt_s, r.trace, "node-silent", [](closedloop::ClosedLoop&) {});
+  run_for(loop, kResumeAt_s - kFailAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
   const nlohmann::json boards_after_failure = boards_json(loop, robot.model.n);
   loop.set_node_silent(false);  // commands flow again (the node does not reset or enable)
-  run_for(loop, kEnd_s - kResumeAt_s, r.trace, "node-silent", [](closedloop::ClosedLoop&) {});
-  const Motion failure = motion_after(r.trace, kFailAt_s, kResumeAt_s);
-  const Motion resumed = motion_after(r.trace, kResumeAt_s, kEnd_s);
-  r.summary["max_tip_displacement_m"] = failure.max_displacement_m;
-  r.summary["time_to_rest_s"] = failure.rest_after_s;
-  r.summary["tip_displacement_after_resume_m"] = resumed.max_displacement_m;
-  r.summary["boards_after_failure"] = boards_after_failure;
-  r.summary["boards_at_end"] = boards_json(loop, robot.model.n);
-  r.summary["node"] = {{"commands_sent", loop.node_stats().commands_sent}, {"stopped", loop.node_stats().stopped}};
-  r.summary["timeline_s"] = {{"node_silent_from", kFailAt_s}, {"node_resumes_at", kResumeAt_s}, {"end", kEnd_s}};
-  r.summary["rest_speed_m_per_s"] = kRestSpeed_m_per_s;
-  r.summary["options"] = options_json(options);
+  run_for(loop, kEnd_s - kResumeAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
+  const Motion failure = motion_after(trace, kFailAt_s, kResumeAt_s);
+  const Motion resumed = motion_after(trace, kResumeAt_s, kEnd_s);
+  summary["max_tip_displacement_m"] = failure.max_displacement_m;
+  summary["time_to_rest_s"] = failure.rest_after_s;
+  summary["tip_displacement_after_resume_m"] = resumed.max_displacement_m;
+  summary["boards_after_failure"] = boards_after_failure;
+  summary["boards_at_end"] = boards_json(loop, robot.model.n);
+  summary["node"] = {{"commands_sent", loop.node_stats().commands_sent}, {"stopped", loop.node_stats().stopped}};
+  run.fault_injected_at_s = kFailAt_s;
+  summary["timeline_s"] = {{"node_silent_from", kFailAt_s}, {"node_resumes_at", kResumeAt_s}, {"end", kEnd_s}};
+  summary["rest_speed_m_per_s"] = kRestSpeed_m_per_s;
+  summary["options"] = options_json(options);
+}
+
+void joint_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summary) {
+  const closedloop::ClosedLoopOptions options = over_can(run.options);
+  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
+  const int silent_joint = std::min(3, robot.model.n);
+  Recorder& trace = run.trace;
+  trace.record(loop, loop.energy().total());
+  run_for(loop, kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
+  const std::uint64_t failed_cycle = loop.node_stats().cycles;
+  loop.set_joint_silent(silent_joint, true);
+  run_for(loop, kEnd_s - kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
+  const Motion failure = motion_after(trace, kFailAt_s, kEnd_s);
+  const auto& node = loop.node_stats();
+  summary["silent_joint"] = silent_joint;
+  run.fault_injected_at_s = kFailAt_s;
+  summary["node_stopped"] = node.stopped;
+  summary["stopped_for_joint"] = node.stopped_for_joint;
+  // Signed: a node that stopped before the failure (a bus it cannot keep up with) gives a negative
+  // count, not an unsigned wrap-around to 1.8e19; null: it never stopped.
+  summary["detection_cycles"] =
+      node.stopped ? nlohmann::json(static_cast<std::int64_t>(node.stop_cycle) - static_cast<std::int64_t>(failed_cycle))
+                   : nlohmann::json();
+  summary["max_tip_displacement_m"] = failure.max_displacement_m;
+  summary["time_to_rest_s"] = failure.rest_after_s;
+  summary["boards_at_end"] = boards_json(loop, robot.model.n);
+  summary["options"] = options_json(options);
+}
+
+ScenarioResult node_silent(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext&) {
+  ScenarioResult r(robot);
+  node_silent_run(robot, r.start_run("", given), r.summary);
   return r;
 }
 
-ScenarioResult joint_silent(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given) {
-  const closedloop::ClosedLoopOptions options = over_can(given);
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
-  const int silent_joint = std::min(3, robot.model.n);
-  ScenarioResult r{{}, Recorder(robot.model.n)};
-  r.trace.record(loop, loop.energy().total());
-  run_for(loop, kFailAt_s, r.trace, "joint-silent", [](closedloop::ClosedLoop&) {});
-  const std::uint64_t failed_cycle = loop.node_stats().cycles;
-  loop.set_joint_silent(silent_joint, true);
-  run_for(loop, kEnd_s - kFailAt_s, r.trace, "joint-silent", [](closedloop::ClosedLoop&) {});
-  const Motion failure = motion_after(r.trace, kFailAt_s, kEnd_s);
-  const auto& node = loop.node_stats();
-  r.summary["silent_joint"] = silent_joint;
-  r.summary["node_stopped"] = node.stopped;
-  r.summary["stopped_for_joint"] = node.stopped_for_joint;
-  // Signed: a node that stopped before the failure (a bus it cannot keep up with) gives a negative
-  // count, not an unsigned wrap-around to 1.8e19; null: it never stopped.
-  r.summary["detection_cycles"] =
-      node.stopped ? nlohmann::json(static_cast<std::int64_t>(node.stop_cycle) - static_cast<std::int64_t>(failed_cycle))
-                   : nlohmann::json();
-  r.summary["max_tip_displacement_m"] = failure.max_displacement_m;
-  r.summary["time_to_rest_s"] = failure.rest_after_s;
-  r.summary["boards_at_end"] = boards_json(loop, robot.model.n);
-  r.summary["options"] = options_json(options);
+ScenarioResult joint_silent(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext&) {
+  ScenarioResult r(robot);
+  joint_silent_run(robot, r.start_run("", given), r.summary);
   return r;
 }
 

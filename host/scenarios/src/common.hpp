@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <sstream>
 #include <string>
 
 #include "flex/closedloop/closed_loop.hpp"
@@ -10,6 +11,15 @@
 #include "flex/scenarios/scenario.hpp"
 
 namespace flex::scenarios {
+
+// v with `digits` decimals (messages, run names).
+inline std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
 
 // A constant wrench at the tip (the stiffness probe's load).
 class ConstantWrench : public sim::TipForce {

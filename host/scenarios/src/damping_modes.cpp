@@ -21,13 +21,13 @@ constexpr int kSettleCycles = 5;
 
 }  // namespace
 
-ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given) {
+ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext&) {
   closedloop::ClosedLoopOptions options = given;
   options.ideal_sensors = true;
   // Motor friction damps too (at low speed the smoothed Coulomb term is a steep viscous one), and
   // the design model (29) has none: measured without it, the ratios are the controller's.
   options.motor_friction = false;
-  ScenarioResult r{{}, Recorder(robot.model.n)};
+  ScenarioResult r(robot);
   const model::VectorJ theta0 = robot::equilibrium(robot.config);
   const model::Matrix6 requested = robot::requested_link_stiffness(robot.config.controller);
   nlohmann::json modes = nlohmann::json::array();
@@ -43,7 +43,9 @@ ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::Closed
       const model::Vector6 x0 = kAmplitude * to_x.col(mode) / to_x.col(mode).norm();
       // Motor positions with f(theta) - x_s = x0, to first order (minimum-norm joint offset).
       const model::VectorJ theta = theta0 + J.completeOrthogonalDecomposition().solve(x0);
-      closedloop::ClosedLoop loop(robot, params, options);
+      // Modes counted from 1, as in the README's tables: runs/xi0.7-mode1 ... xi1.0-mode6.
+      Run& run = r.start_run("xi" + fixed(xi, 1) + "-mode" + std::to_string(mode + 1), options);
+      closedloop::ClosedLoop loop(robot, params, run.options);
       loop.reset_at_rest(theta);
       std::vector<double> w;
       control::ControllerData probe(robot.model);
@@ -53,8 +55,8 @@ ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::Closed
         // x~ at the plant's motor positions (the node's view is one cycle older and quantized).
         control::compute(robot.model, loop.params(), probe, loop.plant().state().theta, loop.plant().state().theta_d);
         w.push_back((basis.Q.transpose() * probe.pose_error)[mode]);
-        r.trace.record(loop, loop.energy().total());
-        r.trace.progress("damping-modes", loop.time_s(), end);
+        run.trace.record(loop, loop.energy().total());
+        run.trace.progress("damping-modes", loop.time_s(), end);
       }
       // Fit over the mode's own decay (6 / omega): afterwards what is left of w is the small motion
       // of the other modes that the release also excites (flexible joints, nonlinearity).
@@ -64,13 +66,15 @@ ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::Closed
                                       w.begin() + std::min<std::ptrdiff_t>(static_cast<std::ptrdiff_t>(w.size()), kSettleCycles + window));
       const double rest = w.back();  // kDuration_s: every mode has decayed
       const ModeFit fit = fit_free_response(decay, rest, params.period_s, omega, xi);
-      modes.push_back({{"commanded_xi", xi},
-                       {"measured_xi", fit.damping_ratio},
-                       {"mode", mode},
-                       {"natural_frequency_rad_per_s", std::sqrt(basis.stiffness[mode])},
-                       {"measured_natural_frequency_rad_per_s", fit.natural_frequency_rad_per_s},
-                       {"fit_rms_residual", fit.rms_residual},
-                       {"fit_converged", fit.converged}});
+      run.figures = {{"commanded_xi", xi},
+                     {"measured_xi", fit.damping_ratio},
+                     {"mode", mode + 1},
+                     {"natural_frequency_rad_per_s", std::sqrt(basis.stiffness[mode])},
+                     {"measured_natural_frequency_rad_per_s", fit.natural_frequency_rad_per_s},
+                     {"fit_rms_residual", fit.rms_residual},
+                     {"fit_converged", fit.converged},
+                     {"run", "runs/" + run.name}};
+      modes.push_back(run.figures);
     }
   }
   r.summary["modes"] = modes;

@@ -3,20 +3,11 @@
 // the node's stop over a run, the boards' states and rejections.
 #pragma once
 
-#include <sstream>
 #include <string>
 
 #include "common.hpp"
 
 namespace flex::scenarios {
-
-inline std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
 
 // The node's supervision (flex/node/node_core.hpp): a joint's states missing twice in a row stop
 // every joint, in at most 3 node cycles from the joint's failure on, counted as the node counts
@@ -77,13 +68,17 @@ inline std::uint64_t board_rejections(const closedloop::ClosedLoop& loop, int n)
   return r;
 }
 
+// node-silent and joint-silent (bus_faults.cpp): the run, its figures into `summary`.
+void node_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summary);
+void joint_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summary);
+
 // The faults the boards detect themselves, each a table entry (board_faults.cpp).
-nlohmann::json torque_sensor_stuck(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace);
-nlohmann::json torque_sensor_saturated(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace);
-nlohmann::json torque_sensor_offset(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace);
-nlohmann::json encoder_jump(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace);
-nlohmann::json bus_off(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace);
+nlohmann::json torque_sensor_stuck(const robot::Robot& robot, Run& run);
+nlohmann::json torque_sensor_saturated(const robot::Robot& robot, Run& run);
+nlohmann::json torque_sensor_offset(const robot::Robot& robot, Run& run);
+nlohmann::json encoder_jump(const robot::Robot& robot, Run& run);
+nlohmann::json bus_off(const robot::Robot& robot, Run& run);
 // The stiffness changed online in contact (stiffness_online.cpp).
-nlohmann::json stiffness_online(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace);
+nlohmann::json stiffness_online(const robot::Robot& robot, Run& run);
 
 }  // namespace flex::scenarios

@@ -26,6 +26,7 @@
 // "stable_up_to_delay_cycles".
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <vector>
 
@@ -34,8 +35,6 @@
 
 namespace flex::scenarios {
 
-ScenarioResult node_silent(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given);
-ScenarioResult joint_silent(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given);
 
 namespace {
 
@@ -87,7 +86,9 @@ int count_in(const closedloop::ClosedLoop& loop, int n, protocol::JointState s) 
   return k;
 }
 
-nlohmann::json corrupted_burst(const robot::Robot& robot, closedloop::ClosedLoopOptions o, int cycles, Recorder& trace) {
+nlohmann::json corrupted_burst(const robot::Robot& robot, Run& run, int cycles) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   o.can_bus = true;
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
   const int n = robot.model.n;
@@ -114,7 +115,8 @@ nlohmann::json corrupted_burst(const robot::Robot& robot, closedloop::ClosedLoop
   const double stop_after_s = hold.node_stop_s >= 0.0 ? hold.node_stop_s - burst_at_s : -1.0;
   const double stop_after_cycles =
       node.stopped && node.stop_cycle >= burst_at_cycle ? static_cast<double>(node.stop_cycle - burst_at_cycle) : -1.0;
-  const nlohmann::json figures = {{"frames_corrupted", corrupted},
+  const nlohmann::json figures = {{"fault_injected_at_s", burst_at_s},
+                                  {"frames_corrupted", corrupted},
                                   {"rejections_due", must_reject},
                                   {"rejected_crc", crc},
                                   {"rejected_other", other},
@@ -190,7 +192,9 @@ struct LostFrames {
 // What the design promises under i.i.d. loss of p: a ride-through (small p) or a safe stop.
 enum class UnderLoss { kRidesThrough, kStops };
 
-nlohmann::json loss(const robot::Robot& robot, closedloop::ClosedLoopOptions o, double p, UnderLoss promise, Recorder& trace) {
+nlohmann::json loss(const robot::Robot& robot, Run& run, double p, UnderLoss promise) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   o.can_bus = true;
   o.bus.loss_probability = p;
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
@@ -236,7 +240,8 @@ nlohmann::json loss(const robot::Robot& robot, closedloop::ClosedLoopOptions o, 
       explained = in_a_row >= 3;
     }
   }
-  const nlohmann::json figures = {{"loss_probability", p},
+  const nlohmann::json figures = {{"fault_injected_at_s", t0},  // lossy from the start
+                                  {"loss_probability", p},
                                   {"frames_sent", bus.transmitted},
                                   {"frames_lost", bus.lost},
                                   {"frames_lost_expected", lost_expected},
@@ -278,7 +283,9 @@ nlohmann::json loss(const robot::Robot& robot, closedloop::ClosedLoopOptions o, 
                measured, drawn && stopped && ran_s <= kMaxStop_s && bounded, figures);
 }
 
-nlohmann::json delay(const robot::Robot& robot, closedloop::ClosedLoopOptions o, int cycles, Recorder& trace) {
+nlohmann::json delay(const robot::Robot& robot, Run& run, int cycles) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   o.can_bus = false;
   o.transport_delay_cycles = cycles;
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
@@ -301,7 +308,7 @@ nlohmann::json delay(const robot::Robot& robot, closedloop::ClosedLoopOptions o,
   const std::string measured = std::string(stable ? "stable" : "unstable") + ": final error " + fixed(final_m * 1e3, 3) +
                                " mm, largest " + fixed(max_after_m * 1e3, 1) + " mm";
   const nlohmann::json figures = {
-      {"delay_cycles", cycles}, {"stable", stable}, {"final_error_m", final_m}, {"max_error_m", max_after_m}, {"diverged", diverged}};
+      {"fault_injected_at_s", nullptr}, {"delay_cycles", cycles}, {"stable", stable}, {"final_error_m", final_m}, {"max_error_m", max_after_m}, {"diverged", diverged}};
   const std::string how = "the tip back within 1 mm of the set point 4 s after a 3 cm release, never beyond 0.5 m";
   if (cycles == 1) {
     return entry(name, "stable (the damping design is corrected for 1 cycle of transport delay): " + how, measured, stable, figures);
@@ -311,53 +318,67 @@ nlohmann::json delay(const robot::Robot& robot, closedloop::ClosedLoopOptions o,
 
 }  // namespace
 
-ScenarioResult faults(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given) {
-  ScenarioResult r{{}, Recorder(robot.model.n)};
+ScenarioResult faults(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext&) {
+  ScenarioResult r(robot);
   nlohmann::json table = nlohmann::json::array();
-  {
-    const ScenarioResult s = node_silent(robot, given);
-    const double moved = s.summary["max_tip_displacement_m"], rest = s.summary["time_to_rest_s"],
-                 after = s.summary["tip_displacement_after_resume_m"];
-    table.push_back(entry("node-silent", "tip moves at most 20 mm and is at rest within 0.5 s; resumed commands move nothing (0.1 mm)",
-                          "tip moved " + fixed(moved * 1e3, 3) + " mm, at rest after " + fixed(rest, 3) + " s, " +
-                              fixed(after * 1e3, 4) + " mm after the resume",
-                          moved <= 20e-3 && rest <= 0.5 && after <= 0.1e-3,
-                          {{"tip_max_m", moved}, {"time_to_rest_s", rest}, {"tip_after_resume_m", after}}));
-  }
-  {
-    const ScenarioResult s = joint_silent(robot, given);
-    const bool stopped = s.summary["node_stopped"].get<bool>();
+  // Each entry is a run of its own, runs/NAME (NAME: the entry's name), its figures in the index.
+  const auto add = [&](const std::function<nlohmann::json(Run&)>& measure) {
+    Run& run = r.start_run("entry-" + std::to_string(table.size() + 1), given);
+    nlohmann::json e = measure(run);
+    run.name = e["name"].get<std::string>();
+    // When the fault came (null: none on the bus, as a transport delay in process).
+    const nlohmann::json& at = e["figures"]["fault_injected_at_s"];
+    if (!run.fault_injected_at_s && at.is_number()) run.fault_injected_at_s = at.get<double>();
+    e["figures"]["fault_injected_at_s"] = run.fault_injected_at_s ? nlohmann::json(*run.fault_injected_at_s) : nlohmann::json();
+    e["run"] = "runs/" + run.name;
+    run.figures = e;
+    table.push_back(e);
+    return e;
+  };
+  add([&](Run& run) {
+    nlohmann::json s;
+    node_silent_run(robot, run, s);
+    const double moved = s["max_tip_displacement_m"], rest = s["time_to_rest_s"], after = s["tip_displacement_after_resume_m"];
+    return entry("node-silent", "tip moves at most 20 mm and is at rest within 0.5 s; resumed commands move nothing (0.1 mm)",
+                 "tip moved " + fixed(moved * 1e3, 3) + " mm, at rest after " + fixed(rest, 3) + " s, " + fixed(after * 1e3, 4) +
+                     " mm after the resume",
+                 moved <= 20e-3 && rest <= 0.5 && after <= 0.1e-3,
+                 {{"tip_max_m", moved}, {"time_to_rest_s", rest}, {"tip_after_resume_m", after}});
+  });
+  add([&](Run& run) {
+    nlohmann::json s;
+    joint_silent_run(robot, run, s);
+    const bool stopped = s["node_stopped"].get<bool>();
     // null when the node never stopped; negative when it stopped before the joint fell silent.
-    const double cycles = stopped ? s.summary["detection_cycles"].get<double>() : -1.0;
-    const int joint = s.summary["stopped_for_joint"].get<int>(), silent = s.summary["silent_joint"].get<int>();
+    const double cycles = stopped ? s["detection_cycles"].get<double>() : -1.0;
+    const int joint = s["stopped_for_joint"].get<int>(), silent = s["silent_joint"].get<int>();
     const std::string measured = !stopped     ? std::string("did not stop")
                                  : cycles < 0 ? "stopped " + fixed(-cycles, 0) + " cycles before the joint fell silent"
                                               : "stopped after " + fixed(cycles, 0) + " cycles";
-    table.push_back(entry("joint-silent", "the node stops every joint, for the silent joint, within 3 cycles of the joint's last state",
-                          stopped ? measured + ", for joint " + std::to_string(joint) : measured,
-                          stopped && joint == silent && cycles >= 0 && cycles <= kSupervisionCycles,
-                          {{"node_stopped", stopped},
-                           {"silent_joint", silent},
-                           {"stopped_for_joint", joint},
-                           {"detection_cycles", s.summary["detection_cycles"]},
-                           {"detection_s", stopped ? nlohmann::json(cycles * cycle_s(robot)) : nlohmann::json()},
-                           {"tip_max_m", s.summary["max_tip_displacement_m"]}}));
-  }
-  table.push_back(corrupted_burst(robot, given, 1, r.trace));
-  table.push_back(corrupted_burst(robot, given, 5, r.trace));
-  table.push_back(loss(robot, given, 0.01, UnderLoss::kRidesThrough, r.trace));
-  table.push_back(loss(robot, given, 0.10, UnderLoss::kStops, r.trace));
-  table.push_back(bus_off(robot, given, r.trace));
-  table.push_back(torque_sensor_stuck(robot, given, r.trace));
-  table.push_back(torque_sensor_saturated(robot, given, r.trace));
-  table.push_back(torque_sensor_offset(robot, given, r.trace));
-  table.push_back(encoder_jump(robot, given, r.trace));
-  table.push_back(stiffness_online(robot, given, r.trace));
+    return entry("joint-silent", "the node stops every joint, for the silent joint, within 3 cycles of the joint's last state",
+                 stopped ? measured + ", for joint " + std::to_string(joint) : measured,
+                 stopped && joint == silent && cycles >= 0 && cycles <= kSupervisionCycles,
+                 {{"node_stopped", stopped},
+                  {"silent_joint", silent},
+                  {"stopped_for_joint", joint},
+                  {"detection_cycles", s["detection_cycles"]},
+                  {"detection_s", stopped ? nlohmann::json(cycles * cycle_s(robot)) : nlohmann::json()},
+                  {"tip_max_m", s["max_tip_displacement_m"]}});
+  });
+  add([&](Run& run) { return corrupted_burst(robot, run, 1); });
+  add([&](Run& run) { return corrupted_burst(robot, run, 5); });
+  add([&](Run& run) { return loss(robot, run, 0.01, UnderLoss::kRidesThrough); });
+  add([&](Run& run) { return loss(robot, run, 0.10, UnderLoss::kStops); });
+  add([&](Run& run) { return bus_off(robot, run); });
+  add([&](Run& run) { return torque_sensor_stuck(robot, run); });
+  add([&](Run& run) { return torque_sensor_saturated(robot, run); });
+  add([&](Run& run) { return torque_sensor_offset(robot, run); });
+  add([&](Run& run) { return encoder_jump(robot, run); });
+  add([&](Run& run) { return stiffness_online(robot, run); });
   int stable_up_to = 0;
   for (int d = 1; d <= 5; ++d) {
-    nlohmann::json e = delay(robot, given, d, r.trace);
+    const nlohmann::json e = add([&](Run& run) { return delay(robot, run, d); });
     if (e["figures"]["stable"].get<bool>() && stable_up_to == d - 1) stable_up_to = d;
-    table.push_back(e);
   }
   // Only the verdicts: a report's outcome is information.
   bool all = true;

@@ -4,27 +4,28 @@
 
 namespace flex::scenarios {
 
-ScenarioResult free_motion(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given) {
+ScenarioResult free_motion(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext&) {
   closedloop::ClosedLoopOptions options = given;
   options.ideal_sensors = true;  // the energy check is about the control law, not sensor noise
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
+  ScenarioResult r(robot);
+  Run& run = r.start_run("", options);
+  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), run.options);
   model::VectorJ theta = robot::equilibrium(robot.config);
   theta[0] += 0.05;  // ~3 deg on three joints: a few cm and degrees at the tip
   theta[3] += 0.05;
   theta[5] -= 0.05;
   loop.reset_at_rest(theta);
-  ScenarioResult r{{}, Recorder(robot.model.n)};
   const double e0 = loop.energy().total();
-  r.trace.record(loop, e0);
-  run_for(loop, 10.0, r.trace, "free-motion", [](closedloop::ClosedLoop&) {});
+  run.trace.record(loop, e0);
+  run_for(loop, 10.0, run.trace, "free-motion", [](closedloop::ClosedLoop&) {});
   // The largest rise of V anywhere: V(t) minus the lowest V before t (0 if V never rises).
   double max_increase = 0.0;
   double max_step_increase = 0.0;
   double lowest = e0;
   double previous = e0;
-  const std::size_t e = r.trace.column("energy_J");
-  for (std::size_t k = 0; k < r.trace.rows(); ++k) {
-    const double v = r.trace.at(k, e);
+  const std::size_t e = run.trace.column("energy_J");
+  for (std::size_t k = 0; k < run.trace.rows(); ++k) {
+    const double v = run.trace.at(k, e);
     lowest = std::min(lowest, v);
     max_increase = std::max(max_increase, v - lowest);
     max_step_increase = std::max(max_step_increase, v - previous);

@@ -2,8 +2,9 @@
 // double diagonalization; a hand pushes the tip, mainly in x and y (pushes of 10-30 N over 2-3 s,
 // smooth rise and release), a little in z. Figures: the slope of a straight-line fit of force
 // against link-side position in x and y, against the commanded 800 and 5000 N/m, and a 3-D fit of
-// K, D, M that separates the pushes' own dynamics and the coupling between axes.
-#include "common.hpp"
+// K, D, M that separates the pushes' own dynamics and the coupling between axes. A robot config
+// or --set controller.* given by the user replaces Table I (experiment_gains.hpp).
+#include "experiment_gains.hpp"
 #include "flex/design/damping.hpp"
 #include "flex/sim/contacts.hpp"
 
@@ -76,11 +77,14 @@ Eigen::Matrix3d impedance_fit_stiffness(const Recorder& trace) {
 
 }  // namespace
 
-ScenarioResult human_interaction(const robot::Robot& robot, const closedloop::ClosedLoopOptions& options) {
-  const model::Matrix6 table1 = diagonal6(800, 5000, 5000, 300);
-  const control::ImpedanceParams params =
-      robot::impedance_params(robot, table1, model::Vector6::Ones(), design::DampingDesign::kDoubleDiagonalization);
-  closedloop::ClosedLoop loop(robot, params, options);
+ScenarioResult human_interaction(const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
+                                 const ScenarioContext& context) {
+  const ExperimentGains gains = experiment_gains(robot, context, "Table I", diagonal6(800, 5000, 5000, 300), 1.0);
+  const control::ImpedanceParams& params = gains.params;
+  const model::Matrix6& stiffness = gains.link_stiffness;
+  ScenarioResult r(robot);
+  Run& run = r.start_run("", options);
+  closedloop::ClosedLoop loop(robot, params, run.options);
   loop.reset_at_rest(robot::equilibrium(robot.config));
   const double duration = 16.0;
   sim::HandForceProfile hand = pushes({{0.5, 3.0, {20, 0, 1.5}},
@@ -90,31 +94,31 @@ ScenarioResult human_interaction(const robot::Robot& robot, const closedloop::Cl
                                        {13.5, 2.3, {12, 12, 1}}},
                                       duration);
   loop.set_tip_force(&hand);
-  ScenarioResult r{{}, Recorder(robot.model.n)};
-  r.trace.record(loop, loop.energy().total());
-  run_for(loop, duration, r.trace, "human-interaction", [](closedloop::ClosedLoop&) {});
+  r.summary["gains"] = gains.summary;
+  run.trace.record(loop, loop.energy().total());
+  run_for(loop, duration, run.trace, "human-interaction", [](closedloop::ClosedLoop&) {});
   model::Data data(robot.model);
   const model::VectorJ theta0 = robot::equilibrium(robot.config);
   const model::Jacobian J = model::jacobian(robot.model, data, theta0);
   const model::Matrix6 lambda = design::cartesian_mass(model::crba(robot.model, data, theta0), params.desired_motor_inertia, J);
-  const Eigen::Matrix3d fitted = impedance_fit_stiffness(r.trace);
-  r.summary["slope_x_N_per_m"] = slope(r.trace, "fx", "x");
-  r.summary["slope_y_N_per_m"] = slope(r.trace, "fy", "y");
+  const Eigen::Matrix3d fitted = impedance_fit_stiffness(run.trace);
+  r.summary["slope_x_N_per_m"] = slope(run.trace, "fx", "x");
+  r.summary["slope_y_N_per_m"] = slope(run.trace, "fy", "y");
   r.summary["impedance_fit_translational_stiffness"] = {{fitted(0, 0), fitted(0, 1), fitted(0, 2)},
                                                  {fitted(1, 0), fitted(1, 1), fitted(1, 2)},
                                                  {fitted(2, 0), fitted(2, 1), fitted(2, 2)}};
   r.summary["slope_method"] =
       "slope: straight-line fit of force against link-side position per axis (paper figs. 6, 7); "
       "impedance_fit: least squares F = K x + D x' + M x'' + c in 3-D";
-  r.summary["commanded_x_N_per_m"] = table1(0, 0);
-  r.summary["commanded_y_N_per_m"] = table1(1, 1);
+  r.summary["commanded_x_N_per_m"] = stiffness(0, 0);
+  r.summary["commanded_y_N_per_m"] = stiffness(1, 1);
   // For the plots: the ideal impedance Lambda x'' + D_x x' + K_ex x = F driven by the same force.
   r.summary["ideal_impedance"] = {{"lambda", matrix_json(lambda)},
                                   {"damping", matrix_json(design::damping(params.damping_design, lambda, params.stiffness,
                                                                           params.damping_ratio))},
-                                  {"stiffness", matrix_json(table1)}};
-  r.summary["start_position_m"] = {r.trace.at(0, r.trace.column("x")), r.trace.at(0, r.trace.column("y")),
-                                   r.trace.at(0, r.trace.column("z"))};
+                                  {"stiffness", matrix_json(stiffness)}};
+  r.summary["start_position_m"] = {run.trace.at(0, run.trace.column("x")), run.trace.at(0, run.trace.column("y")),
+                                   run.trace.at(0, run.trace.column("z"))};
   r.summary["options"] = options_json(options);
   return r;
 }

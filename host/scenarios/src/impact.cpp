@@ -2,7 +2,8 @@
 // point moves down in z, 6 cm in 1 s, through a stiff wooden board (1e6 N/m) 2 cm below the
 // link-side tip, and holds. Figures: peak and steady contact force against K_z times the steady
 // position error, whether contact was lost after the first touch (bouncing), and the Cartesian
-// mass in z with and without torque feedback (Lambda_zz with B_theta, and with B).
+// mass in z with and without torque feedback (Lambda_zz with B_theta, and with B). A robot config
+// or --set controller.* given by the user replaces Table II (experiment_gains.hpp).
 //
 // Positions are link-side. The controller acts on the motor-side pose x(theta), which sits above
 // the link-side tip by the gravity deflection J K^-1 g (about 2 mm here), so the set point moves by
@@ -15,20 +16,23 @@
 // mass that meets the board first: the joint springs decouple the motors for those milliseconds),
 // as a low-speed blow on wood is. With an elastic board (500 Ns/m, restitution ~0.6) the links
 // bounce for ~60 ms on their joint springs, whatever the controller does.
-#include "common.hpp"
+#include "experiment_gains.hpp"
 #include "flex/design/damping.hpp"
 #include "flex/sim/contacts.hpp"
 
 namespace flex::scenarios {
 
-ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given) {
+ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext& context) {
   closedloop::ClosedLoopOptions options = given;
   // The contact is explicit in the plant's kicks: 4 steps per tick keep h sqrt(k / m) ~ 0.1.
   options.plant_steps_per_tick = std::max(options.plant_steps_per_tick, 4);
-  const model::Matrix6 table2 = diagonal6(5000, 5000, 700, 300);
-  const control::ImpedanceParams params =
-      robot::impedance_params(robot, table2, model::Vector6::Constant(0.7), design::DampingDesign::kDoubleDiagonalization);
-  closedloop::ClosedLoop loop(robot, params, options);
+  const ExperimentGains gains = experiment_gains(robot, context, "Table II", diagonal6(5000, 5000, 700, 300), 0.7);
+  const control::ImpedanceParams& params = gains.params;
+  const model::Matrix6& stiffness = gains.link_stiffness;
+  ScenarioResult r(robot);
+  Run& run = r.start_run("", options);
+  r.summary["gains"] = gains.summary;
+  closedloop::ClosedLoop loop(robot, params, run.options);
   loop.reset_at_rest(robot::equilibrium(robot.config));
   const Eigen::Vector3d start = params.desired_position_m;
   const double link_start_z = link_tip(loop).translation().z();
@@ -40,13 +44,12 @@ ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOpt
                           board_damping_Ns_per_m);
   loop.set_tip_force(&board);
   const double move_s = 1.0, hold_s = 2.0;
-  ScenarioResult r{{}, Recorder(robot.model.n)};
-  r.trace.record(loop, loop.energy().total());
+  run.trace.record(loop, loop.energy().total());
   double t0 = loop.time_s();
   bool touched = false, lost = false;
   double peak = 0.0;
   Eigen::VectorXd contact_theta;
-  run_for(loop, move_s + hold_s, r.trace, "impact", [&](closedloop::ClosedLoop& l) {
+  run_for(loop, move_s + hold_s, run.trace, "impact", [&](closedloop::ClosedLoop& l) {
     const double s = std::min(1.0, (l.time_s() - t0) / move_s);
     const double smooth = s * s * (3.0 - 2.0 * s);  // zero velocity at both ends
     l.params().desired_position_m = Eigen::Vector3d(start.x(), start.y(), start.z() + smooth * move_down_m);
@@ -68,7 +71,7 @@ ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   for (int i = 0; i < robot.model.n; ++i) b[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.motor_inertia_kgm2;
   r.summary["peak_force_N"] = peak;
   r.summary["steady_force_N"] = steady_force;
-  r.summary["expected_steady_force_N"] = table2(2, 2) * steady_error;
+  r.summary["expected_steady_force_N"] = stiffness(2, 2) * steady_error;
   r.summary["steady_position_error_m"] = steady_error;
   r.summary["contact_lost_after_first_touch"] = lost;
   r.summary["touched"] = touched;

@@ -1,27 +1,15 @@
 #include <algorithm>
-#include <cctype>
-#include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <memory>
-#include <set>
 
 #include "flex/io/atomic_file.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/scenarios/scenario.hpp"
-#include "flex/trace/candump_log.hpp"
-#include "flex/trace/sim_log_time.hpp"
 
 namespace flex::scenarios {
 
-ScenarioResult free_motion(const robot::Robot&, const closedloop::ClosedLoopOptions&);
-ScenarioResult stiffness_probe(const robot::Robot&, const closedloop::ClosedLoopOptions&);
-ScenarioResult damping_modes(const robot::Robot&, const closedloop::ClosedLoopOptions&);
-ScenarioResult human_interaction(const robot::Robot&, const closedloop::ClosedLoopOptions&);
-ScenarioResult impact(const robot::Robot&, const closedloop::ClosedLoopOptions&);
-ScenarioResult node_silent(const robot::Robot&, const closedloop::ClosedLoopOptions&);
-ScenarioResult joint_silent(const robot::Robot&, const closedloop::ClosedLoopOptions&);
-ScenarioResult faults(const robot::Robot&, const closedloop::ClosedLoopOptions&);
+// The scenarios, each in its own file.
+using Scenario = ScenarioResult(const robot::Robot&, const closedloop::ClosedLoopOptions&, const ScenarioContext&);
+Scenario free_motion, stiffness_probe, damping_modes, human_interaction, impact, node_silent, joint_silent, faults;
 
 const std::vector<ScenarioInfo>& registry() {
   static const std::vector<ScenarioInfo> list{
@@ -30,77 +18,99 @@ const std::vector<ScenarioInfo>& registry() {
       {"impact", "paper V-B: moving down onto a stiff surface (Table II, xi = 0.7)", impact},
       {"free-motion", "released off the set point without external force: V must not increase", free_motion},
       {"damping-modes", "released along each decoupled direction of (37), xi = 0.7 and 1.0", damping_modes},
-      {"node-silent", "over CAN: the node goes silent while the arm holds its pose; the boards stop it", node_silent},
-      {"joint-silent", "over CAN: a joint stops reporting; the node stops every joint within 3 cycles", joint_silent},
-      {"faults", "the fault-injection table: silent node and joint, corrupted bursts, frame loss, transport delay", faults},
+      {"node-silent", "over CAN: the node goes silent while the arm holds its pose; the boards stop it", node_silent, true},
+      {"joint-silent", "over CAN: a joint stops reporting; the node stops every joint within 3 cycles", joint_silent, true},
+      {"faults", "the fault-injection table: silent node and joint, corrupted bursts, frame loss, transport delay", faults, true},
   };
   return list;
 }
 
-bool written_by_a_run(const std::string& file_name) {
-  std::string name = file_name;
-  // An atomic writer's temporary: NAME.tmp- and 6 letters or digits (io::AtomicFile).
-  const std::size_t tmp = name.rfind(".tmp-");
-  if (tmp != std::string::npos && name.size() == tmp + 11 &&
-      std::all_of(name.begin() + static_cast<std::ptrdiff_t>(tmp + 5), name.end(), [](unsigned char c) { return std::isalnum(c) != 0; })) {
-    name.resize(tmp);
+const ScenarioInfo* find_scenario(const std::string& name) {
+  for (const auto& s : registry()) {
+    if (s.name == name) return &s;
   }
-  // Keep in step with the plot script's savefig names (tools/plots/plot_sim.py).
-  static const std::set<std::string> kFixed{"trace.csv",          "summary.json",         "can.log",     "overview.png",
-                                            "force_position_x.png", "force_position_y.png", "impact_z.png"};
-  if (kFixed.count(name) != 0) return true;
-  // can_N.log: one log per run of a multi-run scenario.
-  return name.size() > 8 && name.starts_with("can_") && name.ends_with(".log") &&
-         std::all_of(name.begin() + 4, name.end() - 4, [](unsigned char c) { return std::isdigit(c) != 0; });
+  return nullptr;
 }
 
+namespace {
+
+namespace fs = std::filesystem;
+
+void write_text(const fs::path& path, const std::string& text) {
+  io::AtomicFile file(path.string());
+  file.stream() << text;
+  file.commit();
+}
+
+nlohmann::json stats_json(const LoopStats& st) {
+  return {{"cycles", st.cycles},
+          {"limited_cycles", st.limited_cycles},
+          {"faulted_cycles", st.faulted_cycles},
+          {"max_gravity_iterations", st.max_gravity_iterations}};
+}
+
+}  // namespace
+
 nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
-                            const std::string& out_dir, const std::function<void()>& before_writing) {
-  for (const auto& s : registry()) {
-    if (s.name != name) continue;
-    // Over CAN, the bus as a listener logs it (candump -L, interface sim0, the simulated time in
-    // whole microseconds, sim_log_time.hpp), one log per closed-loop run; kept in memory so that a
-    // failing run leaves no folder behind.
-    auto logs = std::make_shared<std::vector<std::string>>();
-    auto last_t = std::make_shared<double>(0.0);
-    closedloop::ClosedLoopOptions run_options = options;
-    const double joint_rate_hz = robot.config.joint_rate_hz, node_rate_hz = robot.config.node_rate_hz;
-    run_options.bus_monitor = [logs, last_t, joint_rate_hz, node_rate_hz](const protocol::CanFrame& f, double t_s) {
-      if (logs->empty() || t_s < *last_t - 1e-12) logs->emplace_back();  // a new run starts at 0
-      *last_t = t_s;
-      const std::int64_t t_ns = trace::sim_log_time_ns(std::llround(t_s * 1e9), joint_rate_hz, node_rate_hz);
-      logs->back() += trace::format_line(trace::from_frame(f, t_ns, "sim0"));
-      logs->back() += '\n';
-    };
-    ScenarioResult result = s.run(robot, run_options);  // a failing run leaves no folder behind
-    const LoopStats& st = result.trace.stats();
-    result.summary["loop"] = {{"cycles", st.cycles},
-                              {"limited_cycles", st.limited_cycles},
-                              {"faulted_cycles", st.faulted_cycles},
-                              {"max_gravity_iterations", st.max_gravity_iterations}};
-    if (before_writing) before_writing();
-    std::filesystem::create_directories(out_dir);
-    result.summary["scenario"] = name;
-    result.summary["robot"] = {{"config", robot.config.source}, {"name", robot.config.name},
-                               {"node_rate_hz", robot.config.node_rate_hz}, {"joint_rate_hz", robot.config.joint_rate_hz}};
-    result.trace.write_csv((std::filesystem::path(out_dir) / "trace.csv").string());
-    nlohmann::json can_logs = nlohmann::json::array();
-    for (std::size_t k = 0; k < logs->size(); ++k) {
-      const std::string file = logs->size() == 1 ? "can.log" : "can_" + std::to_string(k + 1) + ".log";
-      io::AtomicFile log((std::filesystem::path(out_dir) / file).string());
-      log.stream() << (*logs)[k];
-      log.commit();
-      can_logs.push_back(file);
-    }
-    if (!can_logs.empty()) result.summary["can_logs"] = can_logs;
-    io::AtomicFile summary((std::filesystem::path(out_dir) / "summary.json").string());
-    summary.stream() << result.summary.dump(2) << "\n";
-    summary.commit();
-    return result.summary;
+                            const std::string& out_dir, const std::function<void()>& before_writing,
+                            const ScenarioContext& context) {
+  const ScenarioInfo* s = find_scenario(name);
+  if (s == nullptr) {
+    std::string known;
+    for (const auto& info : registry()) known += (known.empty() ? "" : ", ") + info.name;
+    throw io::InputError("unknown scenario '" + name + "' (known: " + known + ")");
   }
-  std::string known;
-  for (const auto& s : registry()) known += (known.empty() ? "" : ", ") + s.name;
-  throw io::InputError("unknown scenario '" + name + "' (known: " + known + ")");
+  ScenarioResult result = s->run(robot, options, context);  // a failing run leaves no folder behind
+  LoopStats total;
+  for (const Run& run : result.runs) {
+    const LoopStats& st = run.trace.stats();
+    total.cycles += st.cycles;
+    total.limited_cycles += st.limited_cycles;
+    total.faulted_cycles += st.faulted_cycles;
+    total.max_gravity_iterations = std::max(total.max_gravity_iterations, st.max_gravity_iterations);
+  }
+  result.summary["loop"] = stats_json(total);
+  if (before_writing) before_writing();
+  const fs::path dir(out_dir);
+  fs::create_directories(dir);
+  result.summary["scenario"] = name;
+  result.summary["robot"] = {{"config", robot.config.source}, {"name", robot.config.name},
+                             {"joints", robot.model.n}, {"node_rate_hz", robot.config.node_rate_hz}, {"joint_rate_hz", robot.config.joint_rate_hz}};
+  nlohmann::json can_logs = nlohmann::json::array();
+  const bool one_run = result.runs.size() == 1 && result.runs.front().name.empty();
+  nlohmann::json index = nlohmann::json::array();
+  for (const Run& run : result.runs) {
+    if (!one_run && run.name.empty()) throw std::logic_error("scenario " + name + ": a run of several has no name");
+    const std::string folder = one_run ? "" : "runs/" + run.name + "/";
+    fs::create_directories(dir / folder);
+    run.trace.write_csv((dir / folder / "trace.csv").string());
+    nlohmann::json log, inputs;  // null: not over CAN
+    if (!run.can_log.empty()) {
+      write_text(dir / folder / "can.log", run.can_log);
+      write_text(dir / folder / trace::kNodeInputsFile, trace::to_json(run.node_inputs).dump() + "\n");
+      log = folder + "can.log";
+      inputs = folder + trace::kNodeInputsFile;
+      can_logs.push_back(log);
+    }
+    const nlohmann::json fault_at = run.fault_injected_at_s ? nlohmann::json(*run.fault_injected_at_s) : nlohmann::json();
+    if (one_run) {
+      if (!inputs.is_null()) result.summary["node_inputs"] = inputs;
+      result.summary["fault_injected_at_s"] = fault_at;
+      break;
+    }
+    index.push_back({{"name", run.name},
+                     {"folder", "runs/" + run.name},
+                     {"trace", folder + "trace.csv"},
+                     {"can_log", log},
+                     {"node_inputs", inputs},
+                     {"fault_injected_at_s", fault_at},
+                     {"loop", stats_json(run.trace.stats())},
+                     {"figures", run.figures}});
+  }
+  if (!one_run) result.summary["runs"] = index;
+  if (!can_logs.empty()) result.summary["can_logs"] = can_logs;
+  write_text(dir / "summary.json", result.summary.dump(2) + "\n");
+  return result.summary;
 }
 
 }  // namespace flex::scenarios

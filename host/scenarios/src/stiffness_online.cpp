@@ -23,7 +23,9 @@
 
 namespace flex::scenarios {
 
-nlohmann::json stiffness_online(const robot::Robot& robot, closedloop::ClosedLoopOptions o, Recorder& trace) {
+nlohmann::json stiffness_online(const robot::Robot& robot, Run& run) {
+  closedloop::ClosedLoopOptions o = run.options;
+  Recorder& trace = run.trace;
   o.can_bus = true;
   o.plant_steps_per_tick = std::max(o.plant_steps_per_tick, 4);  // the stiff contact (as impact)
   closedloop::ClosedLoop loop(robot, closedloop::node_params(robot), o);
@@ -94,7 +96,9 @@ nlohmann::json stiffness_online(const robot::Robot& robot, closedloop::ClosedLoo
   const double rate_limit = options.max_rate_per_s * dt;  // of s per cycle
   const bool rate_ok = max_step <= rate_limit * (1.0 + 1e-9);
   const bool softening_ok = softened_after_s >= 1.0 / options.max_rate_per_s - 2.0 * dt;
-  const nlohmann::json figures = {{"max_excess_J", max_excess_J},
+  // The operator's request is not on the bus the node replays from (the node's own input).
+  const nlohmann::json figures = {{"fault_injected_at_s", kStiffenAt_s},
+                                  {"max_excess_J", max_excess_J},
                                   {"stiffening_injected_J", stiffening_J},
                                   {"softening_returned_J", -softening_J},
                                   {"max_balance_J", max_balance_J},

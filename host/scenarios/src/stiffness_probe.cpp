@@ -17,14 +17,17 @@ constexpr double kSettleChunk_s = 0.5;
 constexpr double kSettleTolerance = 5e-4;
 constexpr double kSettleMax_s = 60.0;
 
+// One run per load (runs/LABEL-fx+ ... LABEL-tz-): the load, the displacement, how long it settled.
 model::Matrix6 measure(const robot::Robot& robot, const control::ImpedanceParams& params,
-                       const closedloop::ClosedLoopOptions& options, Recorder& trace) {
+                       const closedloop::ClosedLoopOptions& options, ScenarioResult& r, const std::string& label) {
+  static const char* const kAxis[6] = {"fx", "fy", "fz", "tx", "ty", "tz"};
   const model::VectorJ theta0 = robot::equilibrium(robot.config);
   model::Matrix6 compliance;
   for (int axis = 0; axis < 6; ++axis) {
     model::Vector6 displaced[2];
     for (int sign = 0; sign < 2; ++sign) {
-      closedloop::ClosedLoop loop(robot, params, options);
+      Run& run = r.start_run(label + "-" + kAxis[axis] + (sign == 0 ? "+" : "-"), options);
+      closedloop::ClosedLoop loop(robot, params, run.options);
       loop.reset_at_rest(theta0);
       const Eigen::Isometry3d reference = link_tip(loop);
       model::Vector6 w = model::Vector6::Zero();
@@ -33,12 +36,19 @@ model::Matrix6 measure(const robot::Robot& robot, const control::ImpedanceParams
       loop.set_tip_force(&load);
       model::Vector6 previous = model::Vector6::Zero();
       for (double t = 0.0; t < kSettleMax_s; t += kSettleChunk_s) {
-        run_for(loop, kSettleChunk_s, trace, "stiffness-probe", [](closedloop::ClosedLoop&) {});
+        run_for(loop, kSettleChunk_s, run.trace, "stiffness-probe", [](closedloop::ClosedLoop&) {});
         displaced[sign] = displacement(link_tip(loop), reference);
         const double change = (displaced[sign] - previous).norm();
         previous = displaced[sign];
         if (t > 0.0 && change < kSettleTolerance * displaced[sign].norm()) break;
       }
+      const model::Vector6& d = displaced[sign];
+      run.figures = {{"controller", label},
+                     {"load", std::string(axis < 3 ? "force " : "torque ") + kAxis[axis] + (sign == 0 ? " +" : " -")},
+                     {axis < 3 ? "force_N" : "torque_Nm", w[axis]},
+                     {"displacement_m", {d[0], d[1], d[2]}},
+                     {"rotation_rad", {d[3], d[4], d[5]}},
+                     {"settled_after_s", loop.time_s()}};
     }
     compliance.col(axis) = (displaced[0] - displaced[1]) / (2.0 * (axis < 3 ? kForce_N : kTorque_Nm));
   }
@@ -47,18 +57,18 @@ model::Matrix6 measure(const robot::Robot& robot, const control::ImpedanceParams
 
 }  // namespace
 
-ScenarioResult stiffness_probe(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given) {
+ScenarioResult stiffness_probe(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext&) {
   closedloop::ClosedLoopOptions options = given;
   options.ideal_sensors = true;  // a static measurement: sensor noise only adds scatter
-  ScenarioResult r{{}, Recorder(robot.model.n)};
+  ScenarioResult r(robot);
   const control::ImpedanceParams corrected = robot::impedance_params(robot);
   control::ImpedanceParams uncorrected = corrected;
   const model::Matrix6 commanded = robot::requested_link_stiffness(robot.config.controller);
   uncorrected.stiffness = commanded;
   model::Data data(robot.model);
   const model::Jacobian J = model::jacobian(robot.model, data, robot::equilibrium(robot.config));
-  const model::Matrix6 measured = measure(robot, corrected, options, r.trace);
-  const model::Matrix6 measured_uncorrected = measure(robot, uncorrected, options, r.trace);
+  const model::Matrix6 measured = measure(robot, corrected, options, r, "corrected");
+  const model::Matrix6 measured_uncorrected = measure(robot, uncorrected, options, r, "uncorrected");
   const model::Matrix6 predicted = design::link_stiffness_of(commanded, J, corrected.spring_stiffness_Nm_per_rad);
   r.summary["commanded_stiffness"] = matrix_json(commanded);
   r.summary["measured_stiffness"] = matrix_json(measured);

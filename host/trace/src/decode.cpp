@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "flex/io/numbers.hpp"
 #include "flex/protocol/messages.hpp"
 
 namespace flex::trace {
@@ -34,12 +35,6 @@ struct ColumnMap {
 double physical(const protocol::Signal& s, std::int32_t raw) {
   if (s.is_float) return static_cast<double>(std::bit_cast<float>(raw));
   return std::ldexp(static_cast<double>(raw), -s.frac_bits);
-}
-
-std::string number(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
 }
 
 }  // namespace
@@ -83,7 +78,9 @@ DecodeSummary decode_trace(const std::vector<TraceFrame>& frames, std::ostream* 
     const auto it = map.first.find({l, instance});
     if (it == map.first.end()) continue;  // an instance beyond the configured joints
     for (auto& cell : row) cell.clear();
-    for (int k = 0; k < l->signal_count; ++k) row[it->second + static_cast<std::size_t>(k)] = number(physical(l->signals[k], raw[k]));
+    for (int k = 0; k < l->signal_count; ++k) {
+      row[it->second + static_cast<std::size_t>(k)] = io::format_double(physical(l->signals[k], raw[k]));  // reads back exactly
+    }
     char t[40];
     std::snprintf(t, sizeof t, "%lld.%09lld", static_cast<long long>(f.t_ns / 1000000000LL),
                   static_cast<long long>(f.t_ns % 1000000000LL));

@@ -72,6 +72,7 @@ class BoardReplay {
       std::snprintf(where, sizeof where, "tick %llu, joint %d, id %03X: ", static_cast<unsigned long long>(r.steps), joint_, c.id);
       if (queue.empty()) {
         r.first_mismatch = std::string(where) + "the board sent a frame the trace does not have";
+        r.first_mismatch_t_s = 1e-9 * static_cast<double>(last_compared_ns_);  // after the last frame that matched
         return false;
       }
       const std::size_t index = queue.front();
@@ -86,6 +87,8 @@ class BoardReplay {
       ++r.frames_compared;
       if (!(rec.frame.id == c.id && rec.frame.len == c.len && std::equal(rec.frame.data, rec.frame.data + c.len, c.data))) {
         r.first_mismatch = std::string(where) + "trace frame " + std::to_string(index) + ": " + first_signal_difference(rec.frame, c);
+        r.first_mismatch_frame = index;
+        r.first_mismatch_t_s = 1e-9 * static_cast<double>(rec.t_ns);
         return false;
       }
     }
@@ -102,6 +105,8 @@ class BoardReplay {
           std::snprintf(buf, sizeof buf, "joint %d, id %03X, trace frame %zu: the trace has a frame the board did not send",
                         joint_, id, index);
           r.first_mismatch = buf;
+          r.first_mismatch_frame = index;
+          r.first_mismatch_t_s = 1e-9 * static_cast<double>((*frames_)[index].t_ns);
           return false;
         }
       }

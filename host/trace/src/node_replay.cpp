@@ -57,7 +57,15 @@ bool usable_frame(const TraceFrame& f) { return !f.remote && !f.error && !f.exte
 
 // One recorded node frame (trace index) against the computed one: skipped if the bus changed it,
 // else counted and compared; false (and the mismatch named) if they differ.
-bool compare_frame(const protocol::CanFrame& f, std::size_t index, const protocol::CanFrame& c, NodeReplayResult& r) {
+// Where the first mismatch is: the trace frame (index, time) or, for a frame the trace lacks, the
+// time of the cycle that computed it.
+void mark_mismatch(NodeReplayResult& r, std::optional<std::size_t> frame, std::int64_t t_ns) {
+  r.first_mismatch_frame = frame;
+  r.first_mismatch_t_s = 1e-9 * static_cast<double>(t_ns);
+}
+
+bool compare_frame(const TraceFrame& recorded, std::size_t index, const protocol::CanFrame& c, NodeReplayResult& r) {
+  const protocol::CanFrame& f = recorded.frame;
   if (corrupted_on_bus(f)) {
     ++r.corrupted_skipped;
     return true;
@@ -67,12 +75,13 @@ bool compare_frame(const protocol::CanFrame& f, std::size_t index, const protoco
   char where[96];
   std::snprintf(where, sizeof where, "frame %zu (cycle %llu, id %03X): ", index, static_cast<unsigned long long>(r.cycles), f.id);
   r.first_mismatch = where + first_signal_difference(f, c);
+  mark_mismatch(r, index, recorded.t_ns);
   return false;
 }
 
 // Compares a cycle's computed frames with the node frames the trace logged for it.
 bool compare_cycle(const node::NodeCore::Output& out, const std::vector<std::size_t>& logged, const std::vector<TraceFrame>& frames,
-                   NodeReplayResult& r) {
+                   std::int64_t cycle_t_ns, NodeReplayResult& r) {
   char where[96];
   for (std::size_t m = 0; m < std::max<std::size_t>(logged.size(), static_cast<std::size_t>(out.count)); ++m) {
     std::snprintf(where, sizeof where, "cycle %llu: ", static_cast<unsigned long long>(r.cycles));
@@ -80,14 +89,16 @@ bool compare_cycle(const node::NodeCore::Output& out, const std::vector<std::siz
       char id[16];
       std::snprintf(id, sizeof id, "%03X", out.frames[m].id);
       r.first_mismatch = std::string(where) + "the node computed a frame (id " + id + ") the trace does not have";
+      mark_mismatch(r, std::nullopt, cycle_t_ns);
       return false;
     }
     if (m >= static_cast<std::size_t>(out.count)) {
       std::snprintf(where, sizeof where, "frame %zu (cycle %llu): ", logged[m], static_cast<unsigned long long>(r.cycles));
       r.first_mismatch = std::string(where) + "the trace has a node frame the node did not compute";
+      mark_mismatch(r, logged[m], frames[logged[m]].t_ns);
       return false;
     }
-    if (!compare_frame(frames[logged[m]].frame, logged[m], out.frames[m], r)) return false;
+    if (!compare_frame(frames[logged[m]], logged[m], out.frames[m], r)) return false;
   }
   return true;
 }
@@ -97,8 +108,13 @@ bool compare_cycle(const node::NodeCore::Output& out, const std::vector<std::siz
 // t = k / node_rate on the frames delivered by then; its frames are those the trace logged after
 // t and by the next cycle, in arbitration order.
 NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<TraceFrame>& frames, const control::ImpedanceParams& params,
-                                  node::NodeCore& core) {
+                                  const NodeInputs* inputs, node::NodeCore& core) {
   NodeReplayResult r;
+  // The node's parameters of cycle r.cycles: the recorded ones where given, else the config's.
+  const auto params_now = [&]() -> const control::ImpedanceParams& {
+    const control::ImpedanceParams* recorded = inputs != nullptr ? inputs->at(r.cycles) : nullptr;
+    return recorded != nullptr ? *recorded : params;
+  };
   control::ControllerData controller(robot.model);
   const std::size_t n = frames.size();
   std::size_t i = 0;
@@ -114,9 +130,9 @@ NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<T
     }
     while (i < n && frames[i].t_ns == 0 && usable_frame(frames[i]) && is_node_frame(frames[i].id)) logged.push_back(i++);
     node::NodeCore::Output out;
-    core.cycle(robot.model, params, controller, rx.data(), static_cast<int>(rx.size()), out);
+    core.cycle(robot.model, params_now(), controller, rx.data(), static_cast<int>(rx.size()), out);
     ++r.cycles;
-    if (!compare_cycle(out, logged, frames, r)) return r;
+    if (!compare_cycle(out, logged, frames, 0, r)) return r;
   }
   while (i < n && frames[i].t_ns == 0) ++i;  // anything else of the start-up
   const double period_s = params.period_s;
@@ -131,14 +147,14 @@ NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<T
       ++i;
     }
     node::NodeCore::Output out;
-    core.cycle(robot.model, params, controller, rx.data(), static_cast<int>(rx.size()), out);
+    core.cycle(robot.model, params_now(), controller, rx.data(), static_cast<int>(rx.size()), out);
     ++r.cycles;
     std::stable_sort(out.frames, out.frames + out.count, [](const protocol::CanFrame& a, const protocol::CanFrame& b) { return a.id < b.id; });
     for (std::size_t j = i; j < n && frames[j].t_ns <= next_ns; ++j) {
       if (usable_frame(frames[j]) && is_node_frame(frames[j].id)) logged.push_back(j);
     }
     if (i >= n && logged.empty()) break;  // the trace ended
-    if (!compare_cycle(out, logged, frames, r)) return r;
+    if (!compare_cycle(out, logged, frames, now_ns, r)) return r;
   }
   r.bit_exact = r.frames_compared > 0;
   return r;
@@ -146,7 +162,7 @@ NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<T
 
 }  // namespace
 
-NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd) {
+NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd, const NodeInputs* inputs) {
   NodeReplayResult r;
   const control::ImpedanceParams params = closedloop::node_params(robot);
   control::ControllerData controller(robot.model);
@@ -158,7 +174,7 @@ NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<T
   const bool simulated = !frames.empty() && frames.front().iface == kSimInterface;
   options.pace_when_stopped = !simulated;
   node::NodeCore core(options);
-  if (simulated) return replay_simulated(robot, frames, params, core);
+  if (simulated) return replay_simulated(robot, frames, params, inputs, core);
   std::vector<protocol::CanFrame> rx, carry;
   std::size_t i = 0;
   const std::size_t n = frames.size();
@@ -196,7 +212,7 @@ NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<T
         carry.push_back(f.frame);
         continue;
       }
-      if (!compare_frame(f.frame, i - 1, out.frames[matched++], r)) return r;
+      if (!compare_frame(f, i - 1, out.frames[matched++], r)) return r;
     }
   }
   r.bit_exact = r.frames_compared > 0;

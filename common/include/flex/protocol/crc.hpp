@@ -15,6 +15,8 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "flex/protocol/layout.hpp"
+
 namespace flex::protocol {
 
 namespace detail {
@@ -92,5 +94,28 @@ struct Crc8J1850 {
   }
   constexpr std::uint8_t value() const { return static_cast<std::uint8_t>(state ^ 0xFFu); }
 };
+
+// Each CRC's parameters in the Rocksoft model (Williams, "A painless guide to CRC error detection
+// algorithms"; the catalogue of reveng.sourceforge.io): what the DBC's comments state, so that
+// a reader can implement the CRC from the DBC alone. tests/unit/test_protocol.cpp checks that a
+// bitwise CRC built from these parameters equals the table-driven ones above.
+struct CrcParameters {
+  const char* name;
+  int width;               // bits
+  std::uint32_t poly;      // normal (MSB-first) form, without the x^width term
+  std::uint32_t init;      // register before the first byte
+  bool reflected;          // input bytes and output reflected (refin = refout)
+  std::uint32_t xor_out;   // xored onto the register at the end
+  std::uint32_t check;     // the CRC of the 9 ASCII bytes "123456789"
+};
+
+constexpr CrcParameters crc_parameters(CrcKind k) {
+  switch (k) {
+    case CrcKind::kCrc8J1850: return {"CRC-8/SAE-J1850", 8, 0x1Du, 0xFFu, false, 0xFFu, 0x4Bu};
+    case CrcKind::kCrc16Ccitt: return {"CRC-16/CCITT-FALSE", 16, 0x1021u, 0xFFFFu, false, 0x0000u, 0x29B1u};
+    case CrcKind::kCrc32P4:
+    default: return {"CRC-32P4", 32, 0xF4ACFB13u, 0xFFFFFFFFu, true, 0xFFFFFFFFu, 0x1697D06Au};
+  }
+}
 
 }  // namespace flex::protocol

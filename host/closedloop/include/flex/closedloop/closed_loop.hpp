@@ -66,6 +66,14 @@ struct ClosedLoopOptions {
   // can_bus mode: every frame on the simulated bus with its time (the start-up's at 0), as a
   // listener would log it (flexctl sim writes can.log from it).
   hal::sim::SimBus::Monitor bus_monitor;
+  // can_bus mode: called when the boards power up (at construction and at every reset_at_rest),
+  // before the start-up's frames reach bus_monitor: a listener's log starts again there, since
+  // what the bus carried before belongs to boards that no longer exist.
+  std::function<void()> bus_power_up;
+  // can_bus mode: the node's parameters of each of its cycles (k from 0 at the power-up: the
+  // start-up's two cycles, then one per cycle()), before it runs: what a replay into the node
+  // needs beside the bus (flex/trace/node_inputs.hpp).
+  std::function<void(std::uint64_t cycle, const control::ImpedanceParams& params)> node_params_monitor;
 };
 
 // What the node saw on the bus (can_bus mode).
@@ -159,6 +167,7 @@ class ClosedLoop {
   template <typename Source, typename Sink>
   void board_tick(double t_s, Source&& source, Sink&& sink);
   void start_boards();
+  void node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out);
   void joint_tick();
   void sample_boards();
   double torque_reading(int j, double true_torque_Nm, double t_s);  // sensor model, fault, ADC
@@ -184,6 +193,7 @@ class ClosedLoop {
   std::vector<double> brake_since_s_, bus_off_from_s_, bus_off_until_s_;
   SensorFault encoder_fault_, torque_fault_;
   std::uint64_t external_ticks_ = 0;
+  std::uint64_t node_cycles_ = 0;  // since the power-up (node_params_monitor)
   BoardTap board_tap_;
 };
 

@@ -16,10 +16,12 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <optional>
 #include <set>
 #include <string>
 
 #include "flex/common/joint_params.hpp"
+#include "flex/io/yaml_source.hpp"
 
 namespace flex::io {
 
@@ -29,8 +31,10 @@ TorqueLoopParams load_joint_params(const std::string& path);
 TorqueLoopParams parse_joint_params(const std::string& text, const std::string& name);
 
 // The eight torque-loop keys from a YAML map at `path` (e.g. "joints[2]"), validated; the map
-// may also hold `other_keys` (read by the caller).
-TorqueLoopParams read_torque_loop_params(const YAML::Node& map, const std::string& file,
-                                         const std::string& path, const std::set<std::string>& other_keys);
+// may also hold `other_keys` (read by the caller). With `rate_hz` given (a robot's joints: the
+// robot's joint_rate_hz), the map has the seven others and no rate_hz of its own.
+TorqueLoopParams read_torque_loop_params(const YAML::Node& map, const YamlSource& source, const std::string& path,
+                                         const std::set<std::string>& other_keys,
+                                         std::optional<double> rate_hz = std::nullopt);
 
 }  // namespace flex::io

@@ -1,13 +1,17 @@
 // ROBOT.yaml: the robot (URDF, chain, rates) and per joint its flexible-joint, friction, limit and
 // sensor parameters. Format: config/robots/lwr7/robot.yaml (the default robot) documents every
 // key. All keys are required; unknown keys are errors; the torque-loop part of every joint must
-// pass flex::validate; joint names must equal the URDF chain's joints, in order.
+// pass flex::validate; joint names must equal the URDF chain's joints, in order (robot::load_robot
+// checks that and the rest against the URDF and the bus). Messages count joints from 1 and show the
+// YAML list index beside it: "r.yaml:84: joint 3 (joints[2]): unknown key 'dampng_Nms_per_rad'".
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
 #include "flex/common/joint_params.hpp"
+#include "flex/io/input_error.hpp"
 
 namespace flex::io {
 
@@ -66,11 +70,23 @@ struct RobotConfig {
   std::vector<JointConfig> joints;
   ControllerConfig controller;
   BusSettings bus;
+
+  // Where values came from, for the checks made after loading (against the URDF, the bus load),
+  // by key path: "robot.urdf", "robot.node_rate_hz", "joints", "joints[2]", "joints[2].name",
+  // "controller.equilibrium_rad", "controller.equilibrium_rad[3]", "bus" and "bus.KEY" (those the
+  // file has). A line of the file, or the --set argument that gave the value.
+  std::map<std::string, Location> locations;
+  // The location of `key_path`; the file as a whole if it was not recorded.
+  Location where(const std::string& key_path) const;
 };
 
-RobotConfig load_robot_config(const std::string& path);
+// `overrides` are the command line's --set KEY=VALUE (config_overrides.hpp), applied to the parsed
+// file before it is read: they pass the file's own checks, and a message names the --set argument
+// for a value it gave and the file's own line for every other.
+RobotConfig load_robot_config(const std::string& path, const std::vector<std::string>& overrides = {});
 // The same from the file's text; `path` names it in messages and resolves the URDF's path.
-RobotConfig parse_robot_config(const std::string& text, const std::string& path);
+RobotConfig parse_robot_config(const std::string& text, const std::string& path,
+                               const std::vector<std::string>& overrides = {});
 
 // The project's default robot (config/robots/lwr7/robot.yaml in the source tree).
 std::string default_robot_config_path();

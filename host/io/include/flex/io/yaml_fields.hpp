@@ -1,5 +1,7 @@
 // Strict reading of YAML maps for the config loaders: every key known, none twice, every value
-// of the expected kind; errors are InputErrors with the file, line and full key path.
+// of the expected kind; errors are InputErrors with where the value came from (the file's line,
+// or the --set argument that gave it: YamlSource) and the key path, a joint's keys after the
+// joint ("joint 3 (joints[2]): unknown key 'dampng_Nms_per_rad'", joint_numbering.hpp).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -10,6 +12,7 @@
 #include <vector>
 
 #include "flex/io/input_error.hpp"
+#include "flex/io/yaml_source.hpp"
 
 namespace flex::io {
 
@@ -42,16 +45,16 @@ std::string read_text_file(const std::string& path);
 // Rejects keys that are not plain names (a complex key, a list or map as key, a null), unknown
 // and duplicate keys of `map` (the path names it in messages, e.g. "joint"), and missing
 // required ones.
-void check_keys(const YAML::Node& map, const std::string& file, const std::string& path,
+void check_keys(const YAML::Node& map, const YamlSource& source, const std::string& path,
                 const std::set<std::string>& allowed, const std::set<std::string>& required);
 
 // One finite number / one string at map[key]; the key must exist.
-double number_at(const YAML::Node& map, const std::string& key, const std::string& file,
+double number_at(const YAML::Node& map, const std::string& key, const YamlSource& source,
                  const std::string& path);
 // A list of finite numbers at map[key]; `size` > 0 requires exactly that many.
-std::vector<double> numbers_at(const YAML::Node& map, const std::string& key, const std::string& file,
+std::vector<double> numbers_at(const YAML::Node& map, const std::string& key, const YamlSource& source,
                                const std::string& path, std::size_t size = 0);
-std::string string_at(const YAML::Node& map, const std::string& key, const std::string& file,
+std::string string_at(const YAML::Node& map, const std::string& key, const YamlSource& source,
                       const std::string& path);
 
 }  // namespace flex::io

@@ -1,5 +1,6 @@
 // A robot as the tools use it: its config (ROBOT.yaml) and its model (the URDF it names), checked
-// against each other (the config's joints are the chain's joints, in order).
+// against each other (model_checks.hpp: the chain's joints in order, the equilibrium within the
+// URDF's joint limits) and against the bus (bus_load.hpp: the node cycle fits on the CAN bus).
 #pragma once
 
 #include <string>
@@ -18,8 +19,10 @@ struct Robot {
 };
 
 // Loads ROBOT.yaml and its URDF; an empty path means the default robot. `overrides` are the
-// command line's --set KEY=VALUE (io::apply_overrides), applied to the file's text before it is
-// read: they pass the file's own checks.
+// command line's --set KEY=VALUE (io::apply_overrides), applied to the parsed file before it is
+// read: they pass the file's own checks. Throws io::InputError ("FILE:LINE: problem", or "FILE:
+// --set ARG: problem" for a value from an override) for a config the checks refuse, a bus load
+// above 100 % among them; a load above bus.load_limit is a warning on stderr.
 Robot load_robot(const std::string& config_path = "", const std::vector<std::string>& overrides = {});
 
 // The plant's physical parameters from the config.

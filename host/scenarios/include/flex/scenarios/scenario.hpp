@@ -2,12 +2,15 @@
 // each a closed-loop run (closed_loop.hpp) that writes a trace and its measured figures.
 #pragma once
 
+#include <deque>
 #include <functional>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "flex/closedloop/closed_loop.hpp"
+#include "flex/trace/node_inputs.hpp"
 
 namespace flex::scenarios {
 
@@ -43,17 +46,50 @@ class Recorder {
   double started_wall_s_ = -1.0;
 };
 
-struct ScenarioResult {
-  nlohmann::json summary;  // the measured figures (scenario-specific keys) and configuration
+// One closed-loop run of a scenario: its trace, what the bus carried (over CAN: the candump -L
+// lines since the boards last powered up, closed_loop.hpp's bus_power_up) and its figures. Its
+// options log the bus into it, so it is neither copied nor moved.
+struct Run {
+  Run(std::string run_name, int n_joints) : name(std::move(run_name)), trace(n_joints) {}
+  Run(const Run&) = delete;
+  Run& operator=(const Run&) = delete;
+  std::string name;  // its folder, runs/NAME, in a scenario of several runs (empty: the only run)
   Recorder trace;
+  std::string can_log;
+  trace::NodeInputs node_inputs;  // the node's parameters beside can_log (node_inputs.json)
+  std::optional<double> fault_injected_at_s;          // when a fault run's log stops replaying bit-exactly
+  nlohmann::json figures = nlohmann::json::object();  // what the index of summary.json says of it
+  closedloop::ClosedLoopOptions options;              // for its closed loop: logs the bus into can_log
 };
 
-using ScenarioFunction = std::function<ScenarioResult(const robot::Robot&, const closedloop::ClosedLoopOptions&)>;
+struct ScenarioResult {
+  explicit ScenarioResult(const robot::Robot& robot);
+  nlohmann::json summary;  // the measured figures (scenario-specific keys) and configuration
+  std::deque<Run> runs;    // a deque: a run stays where it is while others are added
+  // A new run (name: a folder name, unique in the scenario; empty for a scenario's only run) whose
+  // closed loop is to use run.options: `options` with the bus logged into run.can_log.
+  Run& start_run(const std::string& name, const closedloop::ClosedLoopOptions& options);
+
+ private:
+  int n_joints_;
+  double joint_rate_hz_, node_rate_hz_;
+};
+
+// Where the paper's experiments (human-interaction, impact) take their gains from: empty, the
+// paper's tables (their default); otherwise the user gave a robot config or --set controller.*, and
+// this names it (the config's controller: section is used).
+struct ScenarioContext {
+  std::string user_gains;
+};
+
+using ScenarioFunction =
+    std::function<ScenarioResult(const robot::Robot&, const closedloop::ClosedLoopOptions&, const ScenarioContext&)>;
 
 struct ScenarioInfo {
   std::string name;
   std::string description;
   ScenarioFunction run;
+  bool injects_faults = false;  // the node is meant to stop (a fault scenario); otherwise a stop is an error
 };
 
 const std::vector<ScenarioInfo>& registry();
@@ -61,13 +97,29 @@ const std::vector<ScenarioInfo>& registry();
 // Runs a scenario by name and writes DIR/trace.csv, DIR/summary.json (and over CAN the logs);
 // returns the summary. before_writing, if given, is called once the run succeeded, before DIR is
 // created or written (flexctl sim --force clears a previous run's files there).
+// A scenario of one run writes DIR/trace.csv and, over CAN, DIR/can.log and DIR/node_inputs.json;
+// one of several writes each run into DIR/runs/NAME/ and an index, summary.json's "runs":
+// [{"name", "folder", "trace", "can_log", "node_inputs", "fault_injected_at_s", "loop", "figures"}].
 nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
-                            const std::string& out_dir, const std::function<void()>& before_writing = {});
+                            const std::string& out_dir, const std::function<void()>& before_writing = {},
+                            const ScenarioContext& context = {});
 
-// A file name that a run writes into its folder: trace.csv, summary.json, can.log, can_N.log,
-// the plots of tools/plots/plot_sim.py (overview.png, force_position_x.png, force_position_y.png,
-// impact_z.png), and the atomic writer's temporaries of these (NAME.tmp-XXXXXX, left by a killed
-// run). What `flexctl sim --force` may remove from a folder, and nothing else.
+// The registry's entry of a scenario, or nullptr.
+const ScenarioInfo* find_scenario(const std::string& name);
+
+// A file name that a run writes into its folder (or a run's folder runs/NAME/): trace.csv,
+// summary.json, can.log, node_inputs.json, can_N.log (an older layout), the plots of tools/plots/plot_sim.py
+// (overview.png, force_position_x.png, force_position_y.png, impact_z.png), and the atomic
+// writer's temporaries of these (NAME.tmp-XXXXXX, left by a killed run). What `flexctl sim
+// --force` may remove, and nothing else.
 bool written_by_a_run(const std::string& file_name);
+
+// flexctl sim --force: removes from DIR what a previous run wrote (written_by_a_run; in runs/NAME/
+// too, and the folders left empty), and says what it removed and what it left (paths relative to
+// DIR).
+struct ClearedFolder {
+  std::vector<std::string> removed, kept;
+};
+ClearedFolder clear_previous_run(const std::string& dir);
 
 }  // namespace flex::scenarios

@@ -2,7 +2,10 @@
 // check it (length, CRC, padding, ranges), and its signals in SI units. The wide CSV has t_s (the
 // trace's timestamps) and then one column per signal of every frame instance, named
 // <frame>[_<joint or group>].<signal> (e.g. state_3.theta, command.u_5, command_part_2.u_b); each
-// row is one accepted frame with its own signals filled, the others empty.
+// row is one accepted frame with its own signals filled, the others empty. Every number is the
+// shortest text that reads back to the same double (io::format_double): raw * 2^-frac is exact
+// in a double for every signal, so a reader recovers each raw value bit for bit, 32-bit signals
+// included; t_s is the timestamp's nanoseconds written out in full.
 #pragma once
 
 #include <cstdint>

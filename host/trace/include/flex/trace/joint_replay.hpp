@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,8 @@ struct JointReplayResult {
   std::uint64_t steps = 0, frames_compared = 0;
   std::uint64_t corrupted_skipped = 0;  // recorded frames changed on the bus (failing their CRC)
   std::string first_mismatch;
+  std::optional<std::size_t> first_mismatch_frame;  // its index in the trace (none: a frame the trace lacks)
+  double first_mismatch_t_s = -1.0;                 // its time (a frame the trace lacks: the last that matched)
 };
 
 JointReplayResult replay_into_joint(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd, int joint);

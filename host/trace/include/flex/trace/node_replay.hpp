@@ -9,11 +9,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "flex/robot/robot.hpp"
 #include "flex/trace/candump_log.hpp"
+#include "flex/trace/node_inputs.hpp"
 
 namespace flex::trace {
 
@@ -25,13 +27,18 @@ struct NodeReplayResult {
   std::uint64_t cycles = 0, frames_compared = 0;
   std::uint64_t corrupted_skipped = 0;  // recorded frames that fail their end-to-end check: changed on the bus
   std::string first_mismatch;  // empty if none: the frame (index in the trace), its id, the first signal that differs
+  std::optional<std::size_t> first_mismatch_frame;  // its index in the trace (none: a frame the trace lacks)
+  double first_mismatch_t_s = -1.0;                 // its time in the trace, or the computing cycle's
 };
 
 // A frame the node sends: control, command, node heartbeat, parameter write (not scope
 // requests, which a tool sends).
 bool is_node_frame(std::uint32_t id);
 
-NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd);
+// inputs: the node's parameters as the simulated node had them (a simulator log's node_inputs.json);
+// nullptr: the config's (closedloop::node_params).
+NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd,
+                                  const NodeInputs* inputs = nullptr);
 
 // A frame that fails its end-to-end check (CRC, padding): what the trace holds is not what was
 // sent, so it cannot be compared with a recomputation.

@@ -1,0 +1,43 @@
+// The node's inputs that are not on the bus: its parameters (gains, set point, null space, limits:
+// control::ImpedanceParams), from the node cycle they take effect on. flexctl sim writes them
+// beside each CAN log (node_inputs.json) since a scenario moves the set point or uses other gains
+// than the config's; `flexctl replay LOG --into node` applies them, so that the node's frames are
+// recomputed from exactly what the simulated node had. Cycle k: the k-th node cycle of the log,
+// counted from 0 (the start-up's two cycles are 0 and 1).
+//
+// node_inputs.json: {"format": "flexjoint node inputs 1", "changes": [{"cycle": K, "params": {..}}]},
+// the params keys of control::for_each_param, doubles printed to read back to the same bits.
+#pragma once
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "flex/control/impedance_controller.hpp"
+
+namespace flex::trace {
+
+struct NodeInputChange {
+  std::uint64_t cycle = 0;
+  control::ImpedanceParams params;
+};
+
+struct NodeInputs {
+  std::vector<NodeInputChange> changes;  // by cycle, ascending
+  // Appends params as of `cycle` if they differ from the last change (or there is none).
+  void record(std::uint64_t cycle, const control::ImpedanceParams& params);
+  // The params in effect at `cycle` (changes[...] up to it), or nullptr before the first change.
+  const control::ImpedanceParams* at(std::uint64_t cycle) const;
+};
+
+inline constexpr const char* kNodeInputsFile = "node_inputs.json";
+
+bool same_params(const control::ImpedanceParams& a, const control::ImpedanceParams& b);
+nlohmann::json to_json(const NodeInputs& inputs);
+// Throws io::InputError (naming `source` and the key) for a malformed document; `shape` gives the
+// sizes of the robot's vectors and matrices (a document of another robot is refused).
+NodeInputs node_inputs_from_json(const nlohmann::json& j, const control::ImpedanceParams& shape, const std::string& source);
+NodeInputs read_node_inputs(const std::string& path, const control::ImpedanceParams& shape);
+
+}  // namespace flex::trace
