@@ -56,4 +56,14 @@ for text, key in (("scenario: impact\ntransport: ethercat\n", "'transport' must 
     r = subprocess.run([flexctl, "sim", "--scenario", bad, "--out", tempfile.mkdtemp()], capture_output=True, text=True)
     c.check(r.returncode != 0 and key in r.stderr and bad in r.stderr, "error names file and key: " + r.stderr)
 
+# The README's example scenario file runs as it says, and takes its config's gains.
+example = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "config", "scenarios", "impact-soft.yaml")
+out = tempfile.mkdtemp()
+r = subprocess.run([flexctl, "sim", "--scenario", example, "--out", out, "--no-plots"], capture_output=True, text=True)
+c.check(r.returncode == 0, "the example scenario file runs: " + r.stderr[-1000:])
+if r.returncode == 0:
+    s = json.load(open(os.path.join(out, "summary.json")))
+    c.check(s["options"]["sensors"] == "modeled" and s["options"]["seed"] == 7, f"its overrides: {s['options']}")
+    c.check("controller: section of" in s["gains"]["source"], f"its config's gains: {s['gains']}")
+
 c.finish()
