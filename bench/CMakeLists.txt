@@ -40,6 +40,14 @@ flex_warnings(bench_node_timing)
 add_test(NAME bench_node_timing COMMAND bench_node_timing 10)
 set_tests_properties(bench_node_timing PROPERTIES LABELS bench RUN_SERIAL TRUE)
 
+# bench_codec: the cyclic frames' fast path against the table path, and the simulator's real-time
+# factor on free-motion over the simulated bus.
+add_executable(bench_codec bench_codec.cpp)
+target_link_libraries(bench_codec PRIVATE flex_scenarios flex_common nlohmann_json::nlohmann_json)
+flex_warnings(bench_codec)
+add_test(NAME bench_codec COMMAND bench_codec)
+set_tests_properties(bench_codec PROPERTIES LABELS bench RUN_SERIAL TRUE)
+
 # bench_m4_budget: the joint-board image's flash, RAM, stack and instructions per tick (JSON).
 find_program(FLEX_PYTHON3_BENCH NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME bench_m4_budget COMMAND ${FLEX_PYTHON3_BENCH} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE})

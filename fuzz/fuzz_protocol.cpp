@@ -3,13 +3,18 @@
 // fed to every decoder, to the node's and a board's inbox, and tick by tick to a joint-board
 // application that is first brought to enabled (so that commands, controls, parameter and scope
 // frames all reach a live state machine). Properties checked besides "no crash": an accepted
-// command or state re-encodes to the same bytes; the motor torque never exceeds its limit.
+// command or state re-encodes to the same bytes; the cyclic frames' fast path and the table path
+// agree (codec_paths.hpp); the motor torque never exceeds its limit; every safe stop sends its
+// emergency and the heartbeat carries the dropped-frame count. The sensor readings come from the
+// input too, theta over its whole 32 bits.
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 
+#include "codec_paths.hpp"
 #include "flex/firmware/joint_app.hpp"
 #include "flex/protocol/codec.hpp"
+#include "flex/protocol/joint_heartbeat.hpp"
 #include "flex/protocol/messages.hpp"
 
 using namespace flex;
@@ -29,6 +34,19 @@ bool same(const protocol::CanFrame& a, const protocol::CanFrame& b) {
 }
 
 constexpr int kLengths[] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 12, 16, 20, 24, 32, 48, 64};
+
+// Four payload bytes as a 32-bit reading, little-endian: any value, both ends of the range included.
+std::int32_t reading(const std::uint8_t* p) {
+  return static_cast<std::int32_t>(static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+                                   (static_cast<std::uint32_t>(p[2]) << 16) | (static_cast<std::uint32_t>(p[3]) << 24));
+}
+
+bool sent(const fw::JointOutputs& out, bool (*is)(const protocol::CanFrame&)) {
+  for (int i = 0; i < out.frame_count; ++i) {
+    if (is(out.frames[i])) return true;
+  }
+  return false;
+}
 
 }  // namespace
 
@@ -63,6 +81,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     f.len = static_cast<std::uint8_t>(f.fd ? len : (len > 8 ? 8 : len));
     pos += 4;
     for (int i = 0; i < f.len && pos < size; ++i) f.data[i] = data[pos++];
+    fuzz_paths::compare_codec_paths(f);  // the cyclic frames' fast path against the table path
     // Every decoder, for every joint.
     for (int j = 1; j <= protocol::kMaxJoints; ++j) {
       protocol::StateMsg s;
@@ -99,13 +118,33 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (pending == 4 || pos + 4 > size) {
       in.tau_Nm = fw::TorqueQ::from_raw(static_cast<std::int32_t>(f.data[0]) << 14);
       in.theta_dot = protocol::ThetaDotWire::from_raw(static_cast<std::int32_t>(f.data[1]) - 128);
-      in.theta = protocol::ThetaWire::from_raw(static_cast<std::int32_t>(f.data[2]) << 8);
+      // theta near 0 (the encoder check mostly passes, the rest of the board runs on), or with bit
+      // 6 of byte 3 anywhere in its 32 bits (the check's difference at the range's ends).
+      in.theta = protocol::ThetaWire::from_raw((f.data[3] & 0x40u) != 0 ? reading(f.data + 4) : static_cast<std::int32_t>(f.data[2]) << 8);
       in.bus_off = (f.data[3] & 0x80u) != 0;
+      const protocol::JointState before = app.state();
+      const std::uint32_t dropped = app.frames_dropped();
       app.tick(frames, pending, in, out);
       pending = 0;
       const std::int32_t limit = fw::TorqueQ::from_double(config.params.motor_torque_limit_Nm).raw();
       require(out.motor_torque_Nm.raw() <= limit && out.motor_torque_Nm.raw() >= -limit);
-      require(out.frame_count >= 0 && out.frame_count <= 6);
+      require(out.frame_count >= 0 && out.frame_count <= fw::JointOutputs::kFrameSlots);
+      // Every safe stop entered sends its emergency, however many replies the tick had; drops are
+      // counted, saturated, never lost from the count, and the heartbeat carries that count.
+      if (before != protocol::JointState::kSafeStop && app.state() == protocol::JointState::kSafeStop) {
+        require(sent(out, [](const protocol::CanFrame& x) {
+          protocol::EmergencyMsg e;
+          return protocol::decode_emergency(x, 3, e) == protocol::DecodeStatus::kOk;
+        }));
+      }
+      require(app.frames_dropped() >= dropped && app.frames_dropped() <= protocol::kMaxFramesDropped);
+      for (int i = 0; i < out.frame_count; ++i) {
+        protocol::HeartbeatMsg h;
+        protocol::JointHealth health;
+        if (protocol::decode_joint_heartbeat(out.frames[i], 3, h, health) == protocol::DecodeStatus::kOk) {
+          require(health.frames_dropped == app.frames_dropped());
+        }
+      }
     }
   }
   return 0;

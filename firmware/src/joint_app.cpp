@@ -2,6 +2,8 @@
 
 #include <bit>
 
+#include "flex/protocol/joint_heartbeat.hpp"
+
 namespace flex::fw {
 
 namespace {
@@ -38,6 +40,19 @@ double* field(TorqueLoopParams& p, std::uint8_t id) {
   }
 }
 
+// The frames a tick must send whatever else it has to say: the emergency, the state and the
+// heartbeat. At most one emergency a tick (it enters the safe stop, which nothing re-enters
+// within the tick), two state halves (classic) and one heartbeat.
+constexpr int kMaxUrgentFrames = 4;
+static_assert(JointOutputs::kFrameSlots >= kMaxUrgentFrames, "the urgent frames must fit a tick's slots");
+
+bool urgent(std::uint32_t id, int joint) {
+  using namespace protocol;
+  return id == frame_id(kEmergencyLayout, joint) || id == frame_id(kStateLayout, joint) ||
+         id == frame_id(kStateALayout, joint) || id == frame_id(kStateBLayout, joint) ||
+         id == frame_id(kJointHeartbeatLayout, joint);
+}
+
 bool elapsed(std::uint32_t now, std::uint32_t since, std::uint32_t ticks) { return now - since >= ticks; }
 
 }  // namespace
@@ -65,7 +80,7 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   app.residual_ = MotorResidual(rc);
   app.window_theta_ = protocol::ThetaWire::zero();
   app.window_start_ = 0;
-  app.window_step_limit_ = config.encoder_step_limit_rad.raw() * kCheckTicks;
+  app.window_step_limit_ = static_cast<std::int64_t>(config.encoder_step_limit_rad.raw()) * kCheckTicks;  // exact
   app.was_bus_off_ = false;
   app.bus_off_count_ = 0;
   app.frames_dropped_ = 0;
@@ -84,12 +99,23 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   return true;
 }
 
+int JointApp::slot(std::uint32_t id, JointOutputs& out) {
+  if (out.frame_count < JointOutputs::kFrameSlots) return out.frame_count++;
+  // More frames than a tick's slots (several replies at once): one is lost, counted, and the
+  // count saturates at what the heartbeat can carry rather than wrap.
+  if (frames_dropped_ < protocol::kMaxFramesDropped) ++frames_dropped_;
+  if (!urgent(id, config_.joint)) return -1;  // a reply: the latest one is lost
+  // An urgent frame takes the latest reply's slot; the frames after it keep their order.
+  int k = JointOutputs::kFrameSlots - 1;
+  while (k >= 0 && urgent(out.frames[k].id, config_.joint)) --k;
+  if (k < 0) return -1;  // every slot urgent already: this one is the frame lost
+  for (; k < JointOutputs::kFrameSlots - 1; ++k) out.frames[k] = out.frames[k + 1];
+  return JointOutputs::kFrameSlots - 1;
+}
+
 void JointApp::emit(const protocol::CanFrame& f, JointOutputs& out) {
-  if (out.frame_count < static_cast<int>(sizeof out.frames / sizeof out.frames[0])) {
-    out.frames[out.frame_count++] = f;
-  } else {
-    ++frames_dropped_;  // more frames than a tick's slots (several acks at once): counted, never silent
-  }
+  const int k = slot(f.id, out);
+  if (k >= 0) out.frames[k] = f;
 }
 
 void JointApp::enter_safe_stop(FaultCode why, JointOutputs& out) {
@@ -266,7 +292,10 @@ void JointApp::start_checks(const JointInputs& in) {
 FaultCode JointApp::window_checks(const JointInputs& in) {
   if (in.bus_off) return FaultCode::kBusOff;
   // The encoder first: a jump also shows as a huge theta' (differenced from the same encoder).
-  const std::int32_t step = in.theta.raw() - window_theta_.raw();
+  // Exact in 64 bits (two 32-bit readings differ by less than 2^32), neither wrapped nor
+  // saturated: theta is an absolute position, not a count that rolls over, so a move across the
+  // range is a jump and must never wrap into a small step.
+  const std::int64_t step = static_cast<std::int64_t>(in.theta.raw()) - window_theta_.raw();
   window_theta_ = in.theta;
   if (window_step_limit_ > 0 && (step > window_step_limit_ || step < -window_step_limit_)) return FaultCode::kEncoder;
   if (in.theta_dot.raw() > config_.speed_limit_rad_per_s.raw() || in.theta_dot.raw() < -config_.speed_limit_rad_per_s.raw()) {
@@ -387,7 +416,9 @@ void JointApp::tick(const protocol::CanFrame* received, int count, const JointIn
     h.state = state_;
     h.fault = fault_;
     h.counter = heartbeat_counter_++;
-    emit(protocol::encode_joint_heartbeat(h, config_.joint), out);
+    // Its slot first: a reply it pushes out is in its own count.
+    const int k = slot(protocol::frame_id(protocol::kJointHeartbeatLayout, config_.joint), out);
+    if (k >= 0) out.frames[k] = protocol::encode_joint_heartbeat(h, {frames_dropped_}, config_.joint);
   }
 }
 

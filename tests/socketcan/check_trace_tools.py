@@ -58,7 +58,11 @@ def canplayer_sim_log(c, figures, a):
         return
     start = log_time(lines[0])
     part = os.path.join(a.work, "sim_second.log")
-    kept = [ln for ln in lines if log_time(ln) - start <= 1.0]
+    # Every 20th frame of the first second and its last: the log's own timestamps pace canplayer,
+    # not the guest's speed at sending 8000 frames a second (a loaded User-Mode Linux took 4.4 s
+    # for that alone, while the timing it checks was right).
+    second = [ln for ln in lines if log_time(ln) - start <= 1.0]
+    kept = second[::20] + ([second[-1]] if (len(second) - 1) % 20 else [])
     with open(part, "w") as f:
         f.write("\n".join(kept) + "\n")
     span_s = log_time(kept[-1]) - start
@@ -80,7 +84,7 @@ def canplayer_sim_log(c, figures, a):
     c.check(not timing.get("timeout"), "canplayer ended within 30 s (a timestamp misread as microseconds takes 1000 s)")
     c.check(0.5 <= timing.get("wall_s", 0.0) <= 3.0,
             f"canplayer played {span_s:.6f} s of the simulator's log in {timing.get('wall_s', 0.0):.3f} s: expected 0.5 to 3 s")
-    c.check(len(expected) > 1000 and got == expected,
+    c.check(len(expected) > 300 and got == expected,
             f"canplayer of the simulator's log: candump received {len(got)} frames, the file has {len(expected)} (or they differ)")
 
 

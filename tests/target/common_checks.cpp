@@ -8,6 +8,7 @@
 #include "flex/protocol/codec.hpp"
 #include "flex/protocol/crc.hpp"
 #include "flex/protocol/frame_record.hpp"
+#include "flex/protocol/joint_heartbeat.hpp"
 #include "e2e_fault_model.hpp"
 
 namespace flex::target_tests {
@@ -127,6 +128,19 @@ void protocol_round_trip() {
   CHECK(n == 16 && protocol::decode_frame_record_header(record, r) && r.id == sf.id && r.len == sf.len && r.fd);
   record[1] = 0x08;  // identifier beyond 11 bits
   CHECK(!protocol::decode_frame_record_header(record, r));
+
+  // The joint heartbeat's dropped-frame count: carried, and saturated past its 16 bits.
+  protocol::HeartbeatMsg hb;
+  hb.counter = 7;
+  protocol::JointHealth health;
+  protocol::HeartbeatMsg hb_back;
+  const protocol::CanFrame hf = protocol::encode_joint_heartbeat(hb, {opaque(static_cast<std::uint32_t>(1234))}, 4);
+  CHECK(hf.len == 8 && !hf.fd);
+  CHECK(protocol::decode_joint_heartbeat(hf, 4, hb_back, health) == protocol::DecodeStatus::kOk);
+  CHECK(health.frames_dropped == 1234 && hb_back.counter == 7);
+  const protocol::CanFrame full = protocol::encode_joint_heartbeat(hb, {opaque(static_cast<std::uint32_t>(70000))}, 4);
+  CHECK(protocol::decode_joint_heartbeat(full, 4, hb_back, health) == protocol::DecodeStatus::kOk);
+  CHECK(health.frames_dropped == 65535);
 }
 
 // The E2E receiver's fault model (tests/support/e2e_fault_model.hpp): per alive counter, and the

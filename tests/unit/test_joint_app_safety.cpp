@@ -5,10 +5,13 @@
 // board's heartbeat schedule. tests/unit/test_joint_app.cpp has the behaviour around them.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "flex/firmware/joint_app.hpp"
+#include "flex/protocol/joint_heartbeat.hpp"
 #include "joint_bench.hpp"
 
 using namespace joint_bench;
@@ -305,6 +308,56 @@ TEST_CASE("joint safety: an encoder jump either way is a stop, a step of exactly
   }
 }
 
+TEST_CASE("joint safety: an encoder jump across the whole input range is a stop either way: the difference neither overflows nor wraps",
+          "[joint-app]") {
+  // theta is an absolute position in 32 bits: differences of up to 2^32 - 1 counts. In 32-bit
+  // arithmetic these overflowed (undefined), and end to end wrapped into a step of one count.
+  fw::JointAppConfig c;
+  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
+  const std::int32_t window = c.encoder_step_limit_rad.raw() * static_cast<std::int32_t>(fw::JointApp::kCheckTicks);
+  constexpr std::int32_t kMin = INT32_MIN, kMax = INT32_MAX;
+  struct Case {
+    std::int32_t from, to;
+    FaultCode expected;
+  };
+  const Case cases[] = {
+      {kMin, kMax, FaultCode::kEncoder},  // end to end: 2^32 - 1 counts (wrapped: -1)
+      {kMax, kMin, FaultCode::kEncoder},  // (wrapped: +1)
+      {-1, kMax, FaultCode::kEncoder},    // 2^31 counts: one past the 32-bit range
+      {1, kMin, FaultCode::kEncoder},     // -2^31 - 1 counts
+      {kMax - window, kMax, FaultCode::kNone},  // at the range's ends, within the window
+      {kMin + window, kMin, FaultCode::kNone},
+      {kMax - window - 1, kMax, FaultCode::kEncoder},
+      {kMin + window + 1, kMin, FaultCode::kEncoder},
+  };
+  for (const Case& k : cases) {
+    INFO("theta " << k.from << " at the enable, " << k.to << " at the check");
+    JointInputs from, to;
+    from.theta = ThetaWire::from_raw(k.from);
+    to.theta = ThetaWire::from_raw(k.to);
+    CHECK(run_checks(c, from, to, kTicks) == k.expected);
+  }
+}
+
+TEST_CASE("joint safety: an encoder step limit past 2^31 counts a window stays exact: at the window no stop, one count past it a stop",
+          "[joint-app]") {
+  // (2^29 + 1) x 4 counts: beyond int32 (it used to wrap negative, which turned the check off).
+  fw::JointAppConfig c;
+  c.encoder_step_limit_rad = ThetaWire::from_raw((1 << 29) + 1);
+  const std::int64_t window = (std::int64_t{1} << 31) + 4;
+  const std::int32_t low = -(1 << 30) - 2, high = static_cast<std::int32_t>(low + window);
+  REQUIRE(std::int64_t{high} - low == window);
+  for (const int sign : {1, -1}) {
+    INFO("sign " << sign);
+    JointInputs from, at, past;
+    from.theta = ThetaWire::from_raw(sign > 0 ? low : high);
+    at.theta = ThetaWire::from_raw(sign > 0 ? high : low);
+    past.theta = ThetaWire::from_raw(sign > 0 ? high + 1 : low - 1);
+    CHECK(run_checks(c, from, at, kTicks) == FaultCode::kNone);
+    CHECK(run_checks(c, from, past, kTicks) == FaultCode::kEncoder);
+  }
+}
+
 TEST_CASE("joint safety: parameter writes are refused in a safe stop and in fault, and nothing is staged", "[joint-app]") {
   Bench b;
   reach(b, JointState::kSafeStop);
@@ -549,6 +602,125 @@ TEST_CASE("joint safety: a tick with more frames to send than its slots keeps th
     REQUIRE(decode_param_ack(b.last.frames[i], 2, a) == DecodeStatus::kOk);
     CHECK(a.counter == i);  // the first six, in order
   }
+}
+
+TEST_CASE("joint safety: a tick with more replies than slots still sends its emergency, state and heartbeat, and the heartbeat carries the drops",
+          "[joint-app]") {
+  // Joint 2's heartbeat falls on tick 74 (2 x 300 / 8 ticks into each 300); the state phase puts a
+  // state frame on the same tick. Seven parameter writes and a stop arrive on it: seven acks, the
+  // stop's emergency, the state (two halves on classic CAN) and the heartbeat, for six slots.
+  constexpr std::uint32_t kBeatTick = 74;
+  for (const bool classic : {false, true}) {
+    for (const bool stop_first : {false, true}) {
+      INFO((classic ? "classic" : "FD") << ", the stop " << (stop_first ? "before" : "after") << " the writes");
+      fw::JointAppConfig c;
+      c.state_phase_ticks = kBeatTick % c.state_period_ticks;
+      Bench b(2, classic, c);
+      b.tick({b.heartbeat()});
+      while (b.app.now_ticks() < kBeatTick - 1) b.tick();
+      REQUIRE(b.app.frames_dropped() == 0);
+      std::vector<CanFrame> rx;
+      if (stop_first) rx.push_back(b.control(ControlCommand::kStop));
+      for (int k = 0; k < 7; ++k) rx.push_back(b.param(TorqueLoopField::kStiffness, ParamOp::kStage, 1000.0f + static_cast<float>(k)));
+      if (!stop_first) rx.push_back(b.control(ControlCommand::kStop));
+      b.tick(rx);
+      REQUIRE(b.app.now_ticks() == kBeatTick);
+      REQUIRE(b.app.state() == JointState::kSafeStop);
+      const int states = classic ? 2 : 1;
+      const int urgent = 1 + states + 1, acks_kept = fw::JointOutputs::kFrameSlots - urgent;
+      CHECK(b.last.frame_count == fw::JointOutputs::kFrameSlots);
+      CHECK(b.app.frames_dropped() == static_cast<std::uint32_t>(7 + urgent - fw::JointOutputs::kFrameSlots));
+      // What went out, in order: the first acks, then emergency, state, heartbeat as emitted.
+      std::vector<char> kinds;
+      std::vector<int> ack_counters;
+      JointHealth health{99999};
+      for (int i = 0; i < b.last.frame_count; ++i) {
+        const CanFrame& f = b.last.frames[i];
+        EmergencyMsg e;
+        ParamAckMsg a;
+        StateMsg st;
+        HeartbeatMsg h;
+        if (decode_emergency(f, 2, e) == DecodeStatus::kOk) {
+          kinds.push_back('E');
+          CHECK(e.fault == FaultCode::kNodeRequest);
+        } else if (decode_param_ack(f, 2, a) == DecodeStatus::kOk) {
+          kinds.push_back('A');
+          ack_counters.push_back(a.counter);
+        } else if (decode_state(f, 2, st) == DecodeStatus::kOk || decode_state_a(f, 2, st) == DecodeStatus::kOk ||
+                   decode_state_b(f, 2, st) == DecodeStatus::kOk) {
+          kinds.push_back('S');
+        } else if (decode_joint_heartbeat(f, 2, h, health) == DecodeStatus::kOk) {
+          kinds.push_back('H');
+          CHECK(h.state == JointState::kSafeStop);
+        } else {
+          kinds.push_back('?');
+        }
+      }
+      const std::string sent(kinds.begin(), kinds.end());
+      const std::string expected_urgent = std::string("E") + std::string(static_cast<std::size_t>(states), 'S') + "H";
+      CHECK(sent == (stop_first ? "E" + std::string(static_cast<std::size_t>(acks_kept), 'A') + expected_urgent.substr(1)
+                                : std::string(static_cast<std::size_t>(acks_kept), 'A') + expected_urgent));
+      for (std::size_t i = 0; i < ack_counters.size(); ++i) CHECK(ack_counters[i] == static_cast<int>(i));  // the first ones kept
+      CHECK(health.frames_dropped == b.app.frames_dropped());  // this tick's drops included
+      // The next heartbeat still carries them (a count, not a per-tick figure).
+      const std::uint32_t dropped = b.app.frames_dropped();
+      while (b.app.now_ticks() < kBeatTick + c.heartbeat_ticks) b.tick();
+      JointHealth next{0};
+      HeartbeatMsg h;
+      bool beat = false;
+      for (int i = 0; i < b.last.frame_count; ++i) beat = beat || decode_joint_heartbeat(b.last.frames[i], 2, h, next) == DecodeStatus::kOk;
+      REQUIRE(beat);
+      CHECK(next.frames_dropped == dropped);
+      CHECK(b.app.frames_dropped() == dropped);
+    }
+  }
+}
+
+TEST_CASE("joint safety: the dropped-frame count saturates at the heartbeat's 65535, never wraps", "[joint-app]") {
+  fw::JointAppConfig c;
+  c.joint = 2;
+  c.heartbeat_ticks = 64;
+  JointApp app;
+  REQUIRE(JointApp::create(c, app));
+  HeartbeatMsg nh;
+  const CanFrame start = encode_node_heartbeat(nh);
+  fw::JointOutputs out;
+  app.tick(&start, 1, JointInputs{}, out);
+  REQUIRE(app.state() == JointState::kReady);
+  // Eight stage writes a tick: eight acks for six slots, two or more dropped every tick.
+  std::vector<CanFrame> writes;
+  for (int n = 0; n < 256; ++n) {
+    writes.push_back(encode_param_write({static_cast<std::uint8_t>(TorqueLoopField::kStiffness), ParamOp::kStage, 0x447A0000u,
+                                         static_cast<std::uint8_t>(n)}, 2));
+  }
+  std::uint32_t last_beat = 0, beats = 0, ticks = 0;
+  const auto run = [&](std::uint32_t n) {
+    for (std::uint32_t k = 0; k < n; ++k, ++ticks) {
+      const std::uint32_t before = app.frames_dropped();
+      CanFrame rx[8];
+      for (int i = 0; i < 8; ++i) rx[i] = writes[(8 * ticks + static_cast<std::uint32_t>(i)) % 256];
+      app.tick(rx, 8, JointInputs{}, out);
+      REQUIRE(app.frames_dropped() >= before);  // never back to a small count
+      REQUIRE(app.frames_dropped() <= kMaxFramesDropped);
+      for (int i = 0; i < out.frame_count; ++i) {
+        HeartbeatMsg h;
+        JointHealth health;
+        if (decode_joint_heartbeat(out.frames[i], 2, h, health) == DecodeStatus::kOk) {
+          REQUIRE(health.frames_dropped >= last_beat);
+          REQUIRE(health.frames_dropped == app.frames_dropped());
+          last_beat = health.frames_dropped;
+          ++beats;
+        }
+      }
+    }
+  };
+  run(32768);  // at least 65536 drops
+  CHECK(app.counts().total_rejected() == 0);
+  CHECK(app.frames_dropped() == kMaxFramesDropped);
+  run(1000);
+  CHECK(app.frames_dropped() == kMaxFramesDropped);
+  CHECK(beats > 500);
+  CHECK(last_beat == kMaxFramesDropped);
 }
 
 TEST_CASE("joint safety: an abort and a commit each end the staging: a second commit finds nothing staged", "[joint-app]") {

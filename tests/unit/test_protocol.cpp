@@ -4,6 +4,7 @@
 
 #include "flex/protocol/codec.hpp"
 #include "flex/protocol/crc.hpp"
+#include "flex/protocol/joint_heartbeat.hpp"
 
 using namespace flex::protocol;
 
@@ -187,6 +188,56 @@ TEST_CASE("protocol: the sporadic frames round-trip", "[protocol]") {
   REQUIRE(decode_joint_heartbeat(encode_joint_heartbeat(h, 7), 7, hb) == DecodeStatus::kOk);
   CHECK((hb.version_major == kVersionMajor && hb.state == JointState::kReady && hb.counter == 77));
   REQUIRE(decode_node_heartbeat(encode_node_heartbeat(h), hb) == DecodeStatus::kOk);
+}
+
+TEST_CASE("protocol: the joint heartbeat carries the board's dropped frames, saturated at 65535, in a classic frame",
+          "[protocol]") {
+  CHECK(kJointHeartbeatLayout.length == 8);  // still a classic CAN frame
+  CHECK_FALSE(kJointHeartbeatLayout.fd);
+  CHECK(kMaxFramesDropped == 65535);
+  HeartbeatMsg h;
+  h.state = JointState::kSafeStop;
+  h.fault = FaultCode::kNodeRequest;
+  h.counter = 201;
+  // A count of 0: the bytes of the codec's encoder, which carries none.
+  const CanFrame plain = encode_joint_heartbeat(h, 3);
+  const CanFrame zero = encode_joint_heartbeat(h, JointHealth{0}, 3);
+  REQUIRE(plain.len == 8);
+  CHECK((zero.id == plain.id && zero.len == plain.len && zero.fd == plain.fd));
+  CHECK(std::memcmp(zero.data, plain.data, plain.len) == 0);
+  for (const std::uint32_t n : {1u, 4660u, 65534u, 65535u}) {
+    INFO("frames dropped " << n);
+    HeartbeatMsg hb;
+    JointHealth health;
+    REQUIRE(decode_joint_heartbeat(encode_joint_heartbeat(h, JointHealth{n}, 3), 3, hb, health) == DecodeStatus::kOk);
+    CHECK(health.frames_dropped == n);
+    CHECK((hb.state == JointState::kSafeStop && hb.fault == FaultCode::kNodeRequest && hb.counter == 201));
+    CHECK(hb.version_major == kVersionMajor);
+  }
+  // Past the signal's width: the maximum, never a wrap to a small count.
+  for (const std::uint32_t n : {65536u, 65537u, 131072u, 4294967295u}) {
+    INFO("frames dropped " << n);
+    HeartbeatMsg hb;
+    JointHealth health;
+    REQUIRE(decode_joint_heartbeat(encode_joint_heartbeat(h, JointHealth{n}, 3), 3, hb, health) == DecodeStatus::kOk);
+    CHECK(health.frames_dropped == 65535);
+  }
+  // A refused frame leaves both untouched; the codec's decoder reads the same frame, count aside.
+  CanFrame bad = encode_joint_heartbeat(h, JointHealth{7}, 3);
+  HeartbeatMsg plain_decoded;
+  REQUIRE(decode_joint_heartbeat(bad, 3, plain_decoded) == DecodeStatus::kOk);
+  CHECK(plain_decoded.counter == 201);
+  bad.data[4] = static_cast<std::uint8_t>(bad.data[4] ^ 1u);
+  HeartbeatMsg untouched;
+  untouched.counter = 9;
+  JointHealth kept{123};
+  CHECK(decode_joint_heartbeat(bad, 3, untouched, kept) == DecodeStatus::kBadCrc);
+  CHECK(untouched.counter == 9);
+  CHECK(kept.frames_dropped == 123);
+  // The old 6-byte heartbeat is refused by its length.
+  CanFrame short_frame = encode_joint_heartbeat(h, 3);
+  short_frame.len = 6;
+  CHECK(decode_joint_heartbeat(short_frame, 3, untouched, kept) == DecodeStatus::kWrongLength);
 }
 
 TEST_CASE("protocol: decoding refuses and changes nothing", "[protocol]") {

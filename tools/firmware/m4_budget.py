@@ -95,6 +95,11 @@ def main():
         "instructions_per_tick_with_protocol": b["cycle_counts"] * per_count / b["cycle_ticks"],
         "with_protocol_definition": "mean over 3000 ticks at a 1 kHz node: a command frame decoded (CRC-32) and a "
                                     "state frame encoded (CRC-16) every third tick",
+        "worst_tick_with_protocol_instructions": b["cycle_worst_counts"] * per_count,
+        "decode_command_instructions": b["decode_command_counts"] * per_count / b["codec_runs"],
+        "encode_state_instructions": b["encode_state_counts"] * per_count / b["codec_runs"],
+        "codec_definition": "protocol::decode_command of a valid command frame (CRC-32P4, 20 bytes) and "
+                            "protocol::encode_state (CRC-16, 12 bytes), each the mean of 300 calls",
         "instruction_method": "QEMU -icount shift=0 (1 instruction per ns of virtual time); SysTick at 25 MHz, "
                               "calibrated on a loop of 200000 instructions",
         "forbidden_symbols_linked": linked,

@@ -31,11 +31,12 @@ TARGETS = {
     "firmware/src/joint_app.cpp": ["clamp", "elapsed", "JointApp::create", "JointApp::enter_safe_stop",
                                    "JointApp::limited_command", "JointApp::handle_param", "JointApp::handle",
                                    "JointApp::start_checks", "JointApp::window_checks", "JointApp::tick",
-                                   "JointApp::emit", "field"],
+                                   "JointApp::emit", "JointApp::slot", "urgent", "field"],
     "firmware/src/motor_residual.cpp": ["design_motor_residual"],
     "common/src/protocol/codec.cpp": ["AliveCounter::check", "JointInbox::JointInbox", "JointInbox::reset_counters",
                                       "JointInbox::receive", "NodeInbox::receive", "NodeInbox::reset_counters"],
     "common/src/protocol/layout.cpp": ["decode_raw", "compute_crc", "crc_over"],
+    "common/src/protocol/joint_heartbeat.cpp": ["encode_joint_heartbeat", "decode_joint_heartbeat"],
 }
 # The tests that cover it (Catch2 executables of the host build; -a: stop at the first failure).
 TESTS = [["tests/test_firmware_torque_loop", "-a"], ["tests/test_e2e", "-a"], ["tests/test_common", "-a", "[protocol]"]]

@@ -1,5 +1,7 @@
 #include "flex/protocol/codec.hpp"
 
+#include "flex/protocol/fixed_layout.hpp"
+
 namespace flex::protocol {
 
 namespace {
@@ -20,6 +22,14 @@ CanFrame encode(const Layout& l, int joint, const std::int32_t* raw) {
   return f;
 }
 
+// The cyclic frames (command, state, heartbeats): the table compiled in (fixed_layout.hpp).
+template <const Layout& L>
+CanFrame encode_fast(int joint, const std::int32_t* raw) {
+  CanFrame f;
+  if (raw_in_range<L>(raw)) fill_fixed<L>(joint, raw, f);  // they do by construction (enums, clamped values)
+  return f;
+}
+
 std::uint8_t u8of(std::int32_t v) { return static_cast<std::uint8_t>(v & 0xFF); }
 
 bool finite_binary32(std::uint32_t bits) { return ((bits >> 23) & 0xFFu) != 0xFFu; }
@@ -31,7 +41,7 @@ CanFrame encode_command(const CommandMsg& m) {
   raw[command::kCounter] = m.counter;
   raw[command::kMode] = static_cast<std::int32_t>(m.mode);
   for (int j = 0; j < kMaxJoints; ++j) raw[command::kU1 + j] = wire(m.u[j], kCommandLayout.signals[command::kU1 + j]);
-  return encode(kCommandLayout, 0, raw);
+  return encode_fast<kCommandLayout>(0, raw);
 }
 
 CanFrame encode_command_part(const CommandMsg& m, int group) {
@@ -42,7 +52,7 @@ CanFrame encode_command_part(const CommandMsg& m, int group) {
     const int j = 3 * (group - 1) + k;
     raw[command_part::kUa + k] = j < kMaxJoints ? wire(m.u[j], kCommandPartLayout.signals[command_part::kUa + k]) : 0;
   }
-  return encode(kCommandPartLayout, group, raw);
+  return encode_fast<kCommandPartLayout>(group, raw);
 }
 
 CanFrame encode_state(const StateMsg& m, int joint) {
@@ -53,7 +63,7 @@ CanFrame encode_state(const StateMsg& m, int joint) {
   raw[state::kState] = static_cast<std::int32_t>(m.state);
   raw[state::kFault] = static_cast<std::int32_t>(m.fault);
   raw[state::kCounter] = m.counter;
-  return encode(kStateLayout, joint, raw);
+  return encode_fast<kStateLayout>(joint, raw);
 }
 
 CanFrame encode_state_a(const StateMsg& m, int joint) {
@@ -61,7 +71,7 @@ CanFrame encode_state_a(const StateMsg& m, int joint) {
   raw[state_a::kTheta] = wire(m.theta, kStateALayout.signals[state_a::kTheta]);
   raw[state_a::kThetaDot] = wire(m.theta_dot, kStateALayout.signals[state_a::kThetaDot]);
   raw[state_a::kCounter] = m.counter;
-  return encode(kStateALayout, joint, raw);
+  return encode_fast<kStateALayout>(joint, raw);
 }
 
 CanFrame encode_state_b(const StateMsg& m, int joint) {
@@ -70,7 +80,7 @@ CanFrame encode_state_b(const StateMsg& m, int joint) {
   raw[state_b::kState] = static_cast<std::int32_t>(m.state);
   raw[state_b::kFault] = static_cast<std::int32_t>(m.fault);
   raw[state_b::kCounter] = m.counter;
-  return encode(kStateBLayout, joint, raw);
+  return encode_fast<kStateBLayout>(joint, raw);
 }
 
 CanFrame encode_control(const ControlMsg& m) {
@@ -117,18 +127,14 @@ CanFrame encode_scope_data(const ScopeDataMsg& m, int joint) {
 
 CanFrame encode_node_heartbeat(const HeartbeatMsg& m) {
   const std::int32_t raw[kMaxSignals] = {m.version_major, m.version_minor, static_cast<std::int32_t>(m.state), m.counter};
-  return encode(kNodeHeartbeatLayout, 0, raw);
+  return encode_fast<kNodeHeartbeatLayout>(0, raw);
 }
 
-CanFrame encode_joint_heartbeat(const HeartbeatMsg& m, int joint) {
-  const std::int32_t raw[kMaxSignals] = {m.version_major, m.version_minor, static_cast<std::int32_t>(m.state),
-                                         static_cast<std::int32_t>(m.fault), m.counter};
-  return encode(kJointHeartbeatLayout, joint, raw);
-}
+// encode_joint_heartbeat(m, joint): joint_heartbeat.cpp, with the board's health counts.
 
 DecodeStatus decode_command(const CanFrame& f, CommandMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kCommandLayout, 0, f, raw);
+  const DecodeStatus s = decode_fixed<kCommandLayout>(0, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m.counter = u8of(raw[command::kCounter]);
   m.mode = static_cast<Mode>(raw[command::kMode]);
@@ -138,7 +144,7 @@ DecodeStatus decode_command(const CanFrame& f, CommandMsg& m) {
 
 DecodeStatus decode_command_part(const CanFrame& f, int group, CommandMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kCommandPartLayout, group, f, raw);
+  const DecodeStatus s = decode_fixed<kCommandPartLayout>(group, f, raw);
   if (s != DecodeStatus::kOk) return s;
   // The last group's unused slots must be zero (nothing is addressed to a joint that is not there).
   for (int k = 0; k < 3; ++k) {
@@ -155,7 +161,7 @@ DecodeStatus decode_command_part(const CanFrame& f, int group, CommandMsg& m) {
 
 DecodeStatus decode_state(const CanFrame& f, int joint, StateMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kStateLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kStateLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m.theta = ThetaWire::from_raw(raw[state::kTheta]);
   m.theta_dot = ThetaDotWire::from_raw(raw[state::kThetaDot]);
@@ -168,7 +174,7 @@ DecodeStatus decode_state(const CanFrame& f, int joint, StateMsg& m) {
 
 DecodeStatus decode_state_a(const CanFrame& f, int joint, StateMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kStateALayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kStateALayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m.theta = ThetaWire::from_raw(raw[state_a::kTheta]);
   m.theta_dot = ThetaDotWire::from_raw(raw[state_a::kThetaDot]);
@@ -178,7 +184,7 @@ DecodeStatus decode_state_a(const CanFrame& f, int joint, StateMsg& m) {
 
 DecodeStatus decode_state_b(const CanFrame& f, int joint, StateMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kStateBLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kStateBLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m.tau = TorqueWire::from_raw(raw[state_b::kTau]);
   m.state = static_cast<JointState>(raw[state_b::kState]);
@@ -257,7 +263,7 @@ DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m) {
 
 DecodeStatus decode_node_heartbeat(const CanFrame& f, HeartbeatMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kNodeHeartbeatLayout, 0, f, raw);
+  const DecodeStatus s = decode_fixed<kNodeHeartbeatLayout>(0, f, raw);
   if (s != DecodeStatus::kOk) return s;
   if (raw[node_heartbeat::kNodeState] > static_cast<std::int32_t>(JointState::kFault)) return DecodeStatus::kOutOfRange;
   m.version_major = u8of(raw[node_heartbeat::kMajor]);
@@ -270,7 +276,7 @@ DecodeStatus decode_node_heartbeat(const CanFrame& f, HeartbeatMsg& m) {
 
 DecodeStatus decode_joint_heartbeat(const CanFrame& f, int joint, HeartbeatMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kJointHeartbeatLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kJointHeartbeatLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {u8of(raw[joint_heartbeat::kMajor]), u8of(raw[joint_heartbeat::kMinor]),
        static_cast<JointState>(raw[joint_heartbeat::kState]), static_cast<FaultCode>(raw[joint_heartbeat::kFault]),

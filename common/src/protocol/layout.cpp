@@ -28,24 +28,7 @@ std::uint32_t compute_crc(const Layout& l, std::uint32_t id, const std::uint8_t*
   }
 }
 
-std::int32_t sign_extend(std::uint32_t v, int length) {
-  if (length >= 32) return static_cast<std::int32_t>(v);
-  const std::uint32_t sign = 1u << (length - 1);
-  return static_cast<std::int32_t>((v ^ sign)) - static_cast<std::int32_t>(sign);
-}
-
 bool in_range(const Signal& s, std::int32_t raw) { return raw >= s.min_raw && raw <= s.max_raw; }
-
-// True if bit b of the payload belongs to a signal or to the CRC.
-bool bit_used(const Layout& l, int b) {
-  const int crc_start = l.crc_byte * 8, crc_end = crc_start + 8 * crc_bytes(l.crc);
-  if (b >= crc_start && b < crc_end) return true;
-  for (int i = 0; i < l.signal_count; ++i) {
-    const Signal& s = l.signals[i];
-    if (b >= s.start_bit && b < s.start_bit + s.length) return true;
-  }
-  return false;
-}
 
 }  // namespace
 
@@ -67,26 +50,7 @@ const char* describe(DecodeStatus s) {
   return "unknown status";
 }
 
-std::uint32_t get_bits(const std::uint8_t* data, int start_bit, int length) {
-  std::uint32_t v = 0;
-  for (int i = 0; i < length; ++i) {
-    const int b = start_bit + i;
-    v |= static_cast<std::uint32_t>((data[b / 8] >> (b % 8)) & 1u) << i;
-  }
-  return v;
-}
-
-void put_bits(std::uint8_t* data, int start_bit, int length, std::uint32_t value) {
-  for (int i = 0; i < length; ++i) {
-    const int b = start_bit + i;
-    const auto mask = static_cast<std::uint8_t>(1u << (b % 8));
-    if ((value >> i) & 1u) {
-      data[b / 8] = static_cast<std::uint8_t>(data[b / 8] | mask);
-    } else {
-      data[b / 8] = static_cast<std::uint8_t>(data[b / 8] & ~mask);
-    }
-  }
-}
+std::uint32_t frame_crc(const Layout& l, std::uint32_t id, const std::uint8_t* data) { return compute_crc(l, id, data); }
 
 bool encode_raw(const Layout& l, int joint, const std::int32_t* raw, CanFrame& out) {
   for (int i = 0; i < l.signal_count; ++i) {
@@ -113,8 +77,9 @@ DecodeStatus decode_raw(const Layout& l, int joint, const CanFrame& in, std::int
   std::uint32_t crc = 0;
   for (int k = 0; k < crc_bytes(l.crc); ++k) crc |= static_cast<std::uint32_t>(in.data[l.crc_byte + k]) << (8 * k);
   if (crc != compute_crc(l, in.id, in.data)) return DecodeStatus::kBadCrc;
-  for (int b = 0; b < 8 * l.length; ++b) {
-    if (!bit_used(l, b) && ((in.data[b / 8] >> (b % 8)) & 1u)) return DecodeStatus::kBadPadding;
+  const UsedBits used = used_bits(l);
+  for (int k = 0; k < l.length; ++k) {
+    if ((in.data[k] & ~used.byte[k]) != 0) return DecodeStatus::kBadPadding;
   }
   std::int32_t values[kMaxSignals] = {};
   for (int i = 0; i < l.signal_count; ++i) {

@@ -157,7 +157,7 @@ int budget() {
   fw::JointAppConfig d;
   if (!fw::JointApp::create(d, g_app)) return 1;
   g_app.tick(start, 3, in);
-  std::uint32_t cycle_counts = 0;
+  std::uint32_t cycle_counts = 0, worst_counts = 0;
   for (std::uint32_t k = 0; k < kTicks; ++k) {
     protocol::CanFrame f[1];
     int count = 0;
@@ -168,18 +168,38 @@ int budget() {
     }
     const std::uint32_t s = hal::mps2::counter_now();
     g_app.tick(f, count, in, g_out);
-    cycle_counts += elapsed_counts(s);
+    const std::uint32_t took = elapsed_counts(s);
+    cycle_counts += took;
+    worst_counts = took > worst_counts ? took : worst_counts;
   }
+  // The cyclic codec alone: a command decoded, a state encoded (kCodecRuns each).
+  constexpr std::uint32_t kCodecRuns = 300;
+  const protocol::CanFrame command_frame = protocol::encode_command(cmd);
+  protocol::CommandMsg decoded;
+  std::uint32_t bad = 0;
+  t0 = hal::mps2::counter_now();
+  for (std::uint32_t k = 0; k < kCodecRuns; ++k) bad += protocol::decode_command(command_frame, decoded) != protocol::DecodeStatus::kOk;
+  const std::uint32_t decode_counts = elapsed_counts(t0);
+  protocol::StateMsg state;
+  state.theta = protocol::ThetaWire::from_double(0.5);
+  t0 = hal::mps2::counter_now();
+  for (std::uint32_t k = 0; k < kCodecRuns; ++k) {
+    state.counter = static_cast<std::uint8_t>(k);
+    g_start[0] = protocol::encode_state(state, 3);
+  }
+  const std::uint32_t encode_counts = elapsed_counts(t0);
   const bool still_enabled = g_app.state() == protocol::JointState::kEnabled;
   Text& t = g_text;
   t = Text{};
   t << "{\"mode\":\"budget\",\"spin_instructions\":" << 2 * kSpin << ",\"spin_counts\":" << spin_counts
     << ",\"loop_ticks\":" << kTicks << ",\"loop_counts\":" << loop_counts << ",\"cycle_ticks\":" << kTicks
-    << ",\"cycle_counts\":" << cycle_counts << ",\"enabled\":" << (enabled && still_enabled ? 1u : 0u);
+    << ",\"cycle_counts\":" << cycle_counts << ",\"cycle_worst_counts\":" << worst_counts << ",\"codec_runs\":" << kCodecRuns
+    << ",\"decode_command_counts\":" << decode_counts << ",\"encode_state_counts\":" << encode_counts
+    << ",\"enabled\":" << (enabled && still_enabled && bad == 0 ? 1u : 0u);
   report_stack(t);
   t << "}\n";
   hal::mps2::semihost_write0(t.buf);
-  return enabled && still_enabled ? 0 : 1;
+  return enabled && still_enabled && bad == 0 ? 0 : 1;
 }
 
 }  // namespace

@@ -23,9 +23,15 @@ std::optional<double> parse_double(std::string_view text) {
 }
 
 std::string format_double(double value) {
+  std::string s;
+  append_double(s, value);
+  return s;
+}
+
+void append_double(std::string& out, double value) {
   std::array<char, 32> buffer{};
   const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-  return std::string(buffer.data(), result.ptr);
+  out.append(buffer.data(), result.ptr);
 }
 
 }  // namespace flex::io

@@ -60,9 +60,15 @@ void Recorder::write_csv(const std::string& path) const {
   auto& out = file.stream();
   for (std::size_t c = 0; c < columns_.size(); ++c) out << (c ? "," : "") << columns_[c];
   out << "\n";
+  std::string line;  // a row at a time, numbers appended without temporaries
   for (std::size_t r = 0; r < rows(); ++r) {
-    for (std::size_t c = 0; c < columns_.size(); ++c) out << (c ? "," : "") << io::format_double(at(r, c));
-    out << "\n";
+    line.clear();
+    for (std::size_t c = 0; c < columns_.size(); ++c) {
+      if (c) line += ',';
+      io::append_double(line, at(r, c));
+    }
+    line += '\n';
+    out << line;
   }
   file.commit();
 }

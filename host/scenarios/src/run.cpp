@@ -22,7 +22,7 @@ Run& ScenarioResult::start_run(const std::string& name, const closedloop::Closed
   const double joint_rate_hz = joint_rate_hz_, node_rate_hz = node_rate_hz_;
   run.options.bus_monitor = [log, joint_rate_hz, node_rate_hz](const protocol::CanFrame& f, double t_s) {
     const std::int64_t t_ns = trace::sim_log_time_ns(std::llround(t_s * 1e9), joint_rate_hz, node_rate_hz);
-    *log += trace::format_line(trace::from_frame(f, t_ns, trace::kSimInterface));
+    trace::append_line(*log, trace::from_frame(f, t_ns, trace::kSimInterface));
     *log += '\n';
   };
   trace::NodeInputs* inputs = &run.node_inputs;

@@ -124,40 +124,66 @@ TraceFrame parse_line(const std::string& text, const std::string& file, int line
   return f;
 }
 
-std::string format_line(const TraceFrame& f) {
-  char ts[48];
+namespace {
+
+// n as exactly `digits` decimal digits (leading zeros), appended.
+void append_decimal(std::string& out, std::uint64_t n, int digits) {
+  char buf[20];
+  for (int k = digits - 1; k >= 0; --k) {
+    buf[k] = static_cast<char>('0' + n % 10);
+    n /= 10;
+  }
+  out.append(buf, static_cast<std::size_t>(digits));
+}
+
+void append_hex(std::string& out, std::uint32_t v, int digits) {
+  static const char* kHex = "0123456789ABCDEF";
+  for (int k = digits - 1; k >= 0; --k) out += kHex[(v >> (4 * k)) & 15u];
+}
+
+}  // namespace
+
+void append_line(std::string& out, const TraceFrame& f) {
   const std::int64_t sec = f.t_ns / 1000000000LL, ns = f.t_ns % 1000000000LL;
   // candump -L's own "(%010lu.%06lu)"; 9 decimals only for a time that has nanoseconds (read from
-  // another tool's log), so that nothing is lost.
-  if (ns % 1000 == 0) {
-    std::snprintf(ts, sizeof ts, "(%010lld.%06lld)", static_cast<long long>(sec), static_cast<long long>(ns / 1000));
-  } else {
-    std::snprintf(ts, sizeof ts, "(%010lld.%09lld)", static_cast<long long>(sec), static_cast<long long>(ns));
+  // another tool's log), so that nothing is lost. Hand-formatted: the simulator logs every frame.
+  out += '(';
+  if (sec >= 0 && ns >= 0) {
+    int digits = 10;  // at least 10, as %010lld
+    for (std::uint64_t rest = static_cast<std::uint64_t>(sec) / 10000000000ULL; rest > 0; rest /= 10) ++digits;
+    append_decimal(out, static_cast<std::uint64_t>(sec), digits);
+    out += '.';
+    if (ns % 1000 == 0) {
+      append_decimal(out, static_cast<std::uint64_t>(ns / 1000), 6);
+    } else {
+      append_decimal(out, static_cast<std::uint64_t>(ns), 9);
+    }
+  } else {  // before the epoch: never written by this project, kept readable
+    char ts[48];
+    std::snprintf(ts, sizeof ts, "%010lld.%09lld", static_cast<long long>(sec), static_cast<long long>(ns));
+    out += ts;
   }
-  std::string s = std::string(ts) + " " + f.iface + " ";
-  char id[16];
+  out += ") ";
+  out += f.iface;
+  out += ' ';
   const std::uint32_t wire_id = f.id | (f.error ? kErrFlag : 0u);
-  if (f.extended || f.error) {
-    std::snprintf(id, sizeof id, "%08X", wire_id);
-  } else {
-    std::snprintf(id, sizeof id, "%03X", wire_id);
-  }
-  s += id;
-  s += '#';
+  append_hex(out, wire_id, f.extended || f.error ? 8 : 3);
+  out += '#';
   if (f.remote) {
-    s += 'R';
-    if (f.remote_dlc > 0) s += static_cast<char>('0' + f.remote_dlc);
-    return s;
+    out += 'R';
+    if (f.remote_dlc > 0) out += static_cast<char>('0' + f.remote_dlc);
+    return;
   }
-  static const char* kHex = "0123456789ABCDEF";
   if (f.frame.fd) {
-    s += '#';
-    s += kHex[(f.frame.brs ? 1 : 0) | (f.esi ? 2 : 0)];
+    out += '#';
+    append_hex(out, (f.frame.brs ? 1u : 0u) | (f.esi ? 2u : 0u), 1);
   }
-  for (int i = 0; i < f.frame.len; ++i) {
-    s += kHex[f.frame.data[i] >> 4];
-    s += kHex[f.frame.data[i] & 15];
-  }
+  for (int i = 0; i < f.frame.len; ++i) append_hex(out, f.frame.data[i], 2);
+}
+
+std::string format_line(const TraceFrame& f) {
+  std::string s;
+  append_line(s, f);
   return s;
 }
 

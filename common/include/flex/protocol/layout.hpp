@@ -77,8 +77,46 @@ bool encode_raw(const Layout& l, int joint, const std::int32_t* raw, CanFrame& o
 // writes raw only when everything passed (nothing is partly applied).
 DecodeStatus decode_raw(const Layout& l, int joint, const CanFrame& in, std::int32_t* raw);
 
-// Bit access on a payload (Intel order).
-std::uint32_t get_bits(const std::uint8_t* data, int start_bit, int length);
-void put_bits(std::uint8_t* data, int start_bit, int length, std::uint32_t value);
+// Bit access on a payload (Intel order), a byte at a time (a signal spans at most 5 bytes).
+// Inline: with a layout's constant start and length (fixed_layout.hpp) they fold to a few loads
+// and shifts.
+constexpr std::uint32_t get_bits(const std::uint8_t* data, int start_bit, int length) {
+  const int first = start_bit / 8, shift = start_bit % 8, bytes = (shift + length + 7) / 8;
+  std::uint64_t w = 0;
+  for (int k = 0; k < bytes; ++k) w |= static_cast<std::uint64_t>(data[first + k]) << (8 * k);
+  return static_cast<std::uint32_t>((w >> shift) & ((std::uint64_t{1} << length) - 1u));
+}
+
+constexpr void put_bits(std::uint8_t* data, int start_bit, int length, std::uint32_t value) {
+  const int first = start_bit / 8, shift = start_bit % 8, bytes = (shift + length + 7) / 8;
+  const std::uint64_t mask = ((std::uint64_t{1} << length) - 1u) << shift;
+  const std::uint64_t bits = (static_cast<std::uint64_t>(value) << shift) & mask;
+  for (int k = 0; k < bytes; ++k) {
+    const auto m = static_cast<std::uint8_t>(mask >> (8 * k));
+    data[first + k] = static_cast<std::uint8_t>((data[first + k] & ~m) | static_cast<std::uint8_t>(bits >> (8 * k)));
+  }
+}
+
+constexpr std::int32_t sign_extend(std::uint32_t v, int length) {
+  if (length >= 32) return static_cast<std::int32_t>(v);
+  const std::uint32_t sign = 1u << (length - 1);
+  return static_cast<std::int32_t>(v ^ sign) - static_cast<std::int32_t>(sign);
+}
+
+// The bits of a layout's payload that belong to a signal or to the CRC, byte by byte (the rest is
+// padding, which must be zero).
+struct UsedBits {
+  std::uint8_t byte[kMaxPayload];
+};
+constexpr UsedBits used_bits(const Layout& l) {
+  UsedBits u{};
+  for (int i = 0; i < l.signal_count; ++i) put_bits(u.byte, l.signals[i].start_bit, l.signals[i].length, 0xFFFFFFFFu);
+  for (int k = 0; k < crc_bytes(l.crc); ++k) u.byte[l.crc_byte + k] = 0xFF;
+  return u;
+}
+
+// The end-to-end CRC of a payload under identifier id (the data ID, little-endian, then every
+// byte but the CRC's own).
+std::uint32_t frame_crc(const Layout& l, std::uint32_t id, const std::uint8_t* data);
 
 }  // namespace flex::protocol

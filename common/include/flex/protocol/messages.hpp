@@ -15,7 +15,7 @@
 //   0x600 + j    param write  node -> joint j  stage one value, commit the staged set, or abort
 //   0x640 + j    scope request node -> joint j arm a capture (ticks, trigger), upload it, or abort
 //   0x700        heartbeat    node -> joints   protocol version, node state, counter
-//   0x700 + j    heartbeat    joint j -> node  protocol version, state, fault, counter
+//   0x700 + j    heartbeat    joint j -> node  protocol version, state, fault, counter, frames dropped
 // Joints are numbered 1 ... kMaxJoints.
 //
 // Wire formats (two's complement, powers of two so that they map to the boards' fixed point by
@@ -74,7 +74,7 @@ namespace scope_status { enum : std::uint8_t { kPhase, kCaptured, kCounter, kPre
 namespace scope_data { enum : std::uint8_t { kIndex, kCounter, kRecord0 }; }  // then tau, u, tau_m per record
 namespace param_ack { enum : std::uint8_t { kParam, kOp, kStatus, kCounter }; }
 namespace node_heartbeat { enum : std::uint8_t { kMajor, kMinor, kNodeState, kCounter }; }
-namespace joint_heartbeat { enum : std::uint8_t { kMajor, kMinor, kState, kFault, kCounter }; }
+namespace joint_heartbeat { enum : std::uint8_t { kMajor, kMinor, kState, kFault, kCounter, kFramesDropped }; }
 
 namespace detail {
 inline constexpr std::int32_t kI16Min = -32768, kI16Max = 32767, kI24Min = -8388608, kI24Max = 8388607;
@@ -143,11 +143,13 @@ inline constexpr Layout kNodeHeartbeatLayout{
     "node_heartbeat", 0x700, false, false, 6, Direction::kNodeToJoint, Timing::kSporadic, CrcKind::kCrc16Ccitt, 4,
     node_heartbeat::kCounter, 4, {u8("version_major", 0), u8("version_minor", 8), u8("node_state", 16), u8("counter", 24)}};
 
+// frames_dropped: the frames the board could not send since its start (JointApp::frames_dropped()),
+// saturated at 65535, never wrapped.
 inline constexpr Layout kJointHeartbeatLayout{
-    "joint_heartbeat", 0x700, true, false, 6, Direction::kJointToNode, Timing::kSporadic, CrcKind::kCrc16Ccitt, 4,
-    joint_heartbeat::kCounter, 5,
+    "joint_heartbeat", 0x700, true, false, 8, Direction::kJointToNode, Timing::kSporadic, CrcKind::kCrc16Ccitt, 6,
+    joint_heartbeat::kCounter, 6,
     {u8("version_major", 0), u8("version_minor", 8), {"state", 16, 3, false, 0, 0, 4, ""},
-     {"fault", 19, 5, false, 0, 0, 9, ""}, u8("counter", 24)}};
+     {"fault", 19, 5, false, 0, 0, 9, ""}, u8("counter", 24), {"frames_dropped", 32, 16, false, 0, 0, 65535, "frame"}}};
 
 // Every layout, for the DBC test, the budget and the receivers.
 inline constexpr Layout kScopeRequestLayout{

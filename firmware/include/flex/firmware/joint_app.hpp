@@ -27,6 +27,11 @@
 // A stop control frame (the node lost a joint or its law failed) is a safe stop from ready or
 // enabled, fault kNodeRequest.
 //
+// Frames out: at most JointOutputs::kFrameSlots a tick. A tick with more (several replies at once)
+// drops replies (parameter acks, scope frames), the latest first: the emergency, the state and the
+// heartbeat always go out. Every frame dropped is counted (frames_dropped(), saturated at 65535)
+// and the count travels in the heartbeat (flex/protocol/joint_heartbeat.hpp).
+//
 // Scope (CAN FD only): a scope request arms a capture of K ticks (K <= protocol::kScopeCapacity)
 // that starts now, at the next enable, or at the next safe stop; each captured tick records the
 // torque loop's inputs (tau, the u it tracked) and output (tau_m) as raw fixed point, and the
@@ -79,9 +84,10 @@ struct JointInputs {
 };
 
 struct JointOutputs {
+  static constexpr int kFrameSlots = 6;
   TorqueQ motor_torque_Nm{};
   bool brake = true;
-  protocol::CanFrame frames[6];  // a tick's state, heartbeat, emergency, ack and scope frames
+  protocol::CanFrame frames[kFrameSlots];  // a tick's state, heartbeat, emergency, ack and scope frames
   int frame_count = 0;
 };
 
@@ -107,7 +113,8 @@ class JointApp {
   protocol::ScopePhase scope_phase() const { return scope_phase_; }
   int scope_captured() const { return scope_count_; }
   std::uint32_t bus_off_count() const { return bus_off_count_; }  // bus-off events seen (rising edges)
-  std::uint32_t frames_dropped() const { return frames_dropped_; }  // frames past a tick's output slots
+  // Frames past a tick's output slots, saturated at protocol::kMaxFramesDropped; also in the heartbeat.
+  std::uint32_t frames_dropped() const { return frames_dropped_; }
   TorqueQ motor_residual_Nm() const { return residual_.value(); }
 
  private:
@@ -115,6 +122,9 @@ class JointApp {
   void handle_param(const protocol::ParamWriteMsg& p, JointOutputs& out);
   void enter_safe_stop(protocol::FaultCode why, JointOutputs& out);
   void emit(const protocol::CanFrame& f, JointOutputs& out);
+  // The slot this tick for a frame with identifier id (a reply pushed out for an urgent frame),
+  // or -1: lost. Every frame lost is counted.
+  int slot(std::uint32_t id, JointOutputs& out);
   TorqueQ limited_command(TorqueQ u);
   void handle_scope(const protocol::ScopeRequestMsg& r, JointOutputs& out);
   void emit_scope_status(protocol::ScopePhase phase, JointOutputs& out);
@@ -131,7 +141,7 @@ class JointApp {
   MotorResidual residual_{};
   protocol::ThetaWire window_theta_{};  // theta at the start of the sensor checks' window
   std::uint32_t window_start_ = 0;      // the tick of the last check (or of the enable)
-  std::int32_t window_step_limit_ = 0;   // encoder_step_limit_rad over kCheckTicks
+  std::int64_t window_step_limit_ = 0;   // encoder_step_limit_rad over kCheckTicks
   bool was_bus_off_ = false;
   std::uint32_t bus_off_count_ = 0;
   std::uint32_t frames_dropped_ = 0;

@@ -13,6 +13,8 @@ std::optional<double> parse_double(std::string_view text);
 
 // The shortest text that reads back as exactly `value` (std::to_chars round trip).
 std::string format_double(double value);
+// The same text appended to out (no temporary string: the simulator writes millions of them).
+void append_double(std::string& out, double value);
 
 // Spaces, tabs and a trailing carriage return removed from both ends.
 std::string_view trim(std::string_view text);

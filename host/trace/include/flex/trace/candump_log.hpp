@@ -46,6 +46,7 @@ class TraceError : public io::InputError {
 TraceFrame parse_line(const std::string& text, const std::string& file, int line);
 // The line for a frame, without newline.
 std::string format_line(const TraceFrame& f);
+void append_line(std::string& out, const TraceFrame& f);  // the same line, appended to out (no newline)
 
 struct ReadResult {
   std::vector<TraceFrame> frames;
