@@ -103,6 +103,14 @@ r = run(["sim", "--scenario", "node-silent", "--out", folder, "--no-plots"])
 c.check(r.returncode == 1 and r.stderr.startswith(
     f"flexctl: error: --out {folder} is not empty (can.log, node_inputs.json, overview.png, summary.json, trace.csv): give a new or empty "
     "folder, or --force to remove what a previous flexctl sim wrote there"), f"non-empty --out refused: {r.stderr!r}")
+# --force only where a previous run left its summary: someone else's can.log and trace.csv stay.
+foreign = os.path.join(work, "foreign")
+os.mkdir(foreign)
+write(os.path.join(foreign, "can.log"), "(0000000000.000000) vcan0 123#00\n")
+write(os.path.join(foreign, "trace.csv"), "mine\n")
+r = run(["sim", "--scenario", "node-silent", "--out", foreign, "--no-plots", "--force"])
+c.check(r.returncode == 1 and "holds no summary.json of a flexctl sim run" in r.stderr and
+        sorted(os.listdir(foreign)) == ["can.log", "trace.csv"], f"--force on a folder of no run: {r.returncode} {r.stderr!r}")
 c.check({name: content(os.path.join(folder, name)) for name in os.listdir(folder)} == before, "the refused run touched nothing")
 write(os.path.join(folder, "notes.txt"), "mine\n")
 write(os.path.join(folder, "can_7.log"), "stale\n")

@@ -62,6 +62,7 @@ for scenario in wanted or scenarios:
         continue
     summary = json.load(open(os.path.join(out, "summary.json")))
     joints = summary["robot"]["joints"]
+    cycle_s = 1.0 / summary["robot"]["node_rate_hz"]
     logs = runs_of(out, summary)
     c.check(len(logs) > 0, f"{scenario}: over CAN (the default) it writes a CAN log")
     for name, log, fault_s in logs:
@@ -83,7 +84,10 @@ for scenario in wanted or scenarios:
             frame, mismatch_s = result["first_mismatch_frame"], result["first_mismatch_t_s"]
             if frame is not None:
                 c.check(abs(times[frame] - mismatch_s) < 1e-9, f"{where}: the named frame {frame} is at {mismatch_s} s")
-            up_to_fault = fault_s is not None and mismatch_s is not None and mismatch_s >= fault_s - 1e-9
+            # The fault's time is when its first frame ended on the bus (the first lost frame, for
+            # loss); the cycle that sent that frame, or the last frame that matched before it, may
+            # be named: up to one node cycle earlier.
+            up_to_fault = fault_s is not None and mismatch_s is not None and mismatch_s >= fault_s - cycle_s - 1e-9
             c.check(up_to_fault, f"{where} into {' '.join(into)}: bit-exact "
                     + (f"up to the fault at {fault_s} s" if fault_s is not None else "(no fault injected)")
                     + f"; first mismatch at {mismatch_s} s: {result['first_mismatch']}")

@@ -148,7 +148,9 @@ else
   command -v linux >/dev/null || { echo "vcan_robot: no vcan here and no User-Mode Linux (Debian user-mode-linux)"; exit 1; }
   echo "vcan_robot: booting User-Mode Linux"
   # Unknown key=value kernel parameters reach init as its environment.
-  timeout $((120 + 3 * ${DURATION%.*})) linux mem=1536M root=/dev/root rootfstype=hostfs rootflags=/ rw \
+  # A guard against a hung guest, not a figure: a loaded 2-core machine took 150 s for the session
+  # and the trace tools (idle: ~100 s); ctest's own limit is 600 s.
+  timeout $((300 + 3 * ${DURATION%.*})) linux mem=1536M root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$SELF" FLEX_VCAN_GUEST=1 FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" \
     FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" \
     FLEX_SIM_LOG="$SIM_LOG" con0=fd:0,fd:1 con=null \

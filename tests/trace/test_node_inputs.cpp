@@ -98,6 +98,15 @@ TEST_CASE("node inputs: a malformed file or another robot's is refused, naming t
   CHECK_THROWS_WITH(trace::node_inputs_from_json(bad, designed, "f.json"),
                     Catch::Contains("'torque_limit_Nm' must hold 7 numbers (the robot's size)"));
   bad = good;
+  bad["changes"][0]["params"]["mode"] = 7;
+  CHECK_THROWS_WITH(trace::node_inputs_from_json(bad, designed, "f.json"), Catch::Contains("'mode' must be a whole number from 0 to 1"));
+  bad = good;
+  bad["changes"][0]["params"]["gravity_max_iterations"] = 1e300;
+  CHECK_THROWS_WITH(trace::node_inputs_from_json(bad, designed, "f.json"), Catch::Contains("'gravity_max_iterations' must be a whole number"));
+  bad = good;
+  bad["format"] = 3;
+  CHECK_THROWS_WITH(trace::node_inputs_from_json(bad, designed, "f.json"), Catch::Contains("not a node inputs file"));
+  bad = good;
   bad["changes"].push_back(good["changes"][0]);
   CHECK_THROWS_WITH(trace::node_inputs_from_json(bad, designed, "f.json"), Catch::Contains("cycles must ascend"));
   CHECK_THROWS_AS(trace::read_node_inputs("/nonexistent/node_inputs.json", designed), io::InputError);

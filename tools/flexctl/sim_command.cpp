@@ -113,10 +113,15 @@ void check_out_folder(const std::string& out, bool force) {
   if (!std::filesystem::exists(status)) return;  // created once the run succeeded
   if (!std::filesystem::is_directory(status)) throw std::runtime_error("--out " + out + " exists and is not a folder");
   const std::vector<std::string> names = entries_of(out);
-  if (names.empty() || force) return;
+  if (names.empty()) return;
+  if (force && scenarios::holds_a_run(out)) return;
+  if (force) {
+    throw std::runtime_error("--force: --out " + out + " holds no summary.json of a flexctl sim run (" + some_names(names) +
+                             "): nothing there is taken for a previous run's; give a new or empty folder");
+  }
   throw std::runtime_error("--out " + out + " is not empty (" + some_names(names) +
-                           "): give a new or empty folder, or --force to remove what a previous flexctl sim wrote there "
-                           "(trace.csv, summary.json, can.log, can_N.log, the PNG plots) and nothing else");
+                           "): give a new or empty folder, or --force to remove what a previous flexctl sim wrote there (" +
+                           scenarios::kWrittenByARunText + ") and nothing else");
 }
 
 // --force: removes the files of a previous run (scenarios::clear_previous_run) and says which;
@@ -220,8 +225,9 @@ void add_sim_command(CLI::App& app, Action& action) {
   cmd->add_option("--scenario", o->scenario, "a scenario name (" + names + ") or a scenario FILE.yaml")->excludes(list);
   cmd->add_option("--out", o->out, "output folder: new or empty (created), or see --force")->excludes(list);
   cmd->add_flag("--force", o->force,
-                "use a non-empty --out: remove what a previous flexctl sim wrote there (trace.csv, summary.json, can.log, "
-                "can_N.log, the PNG plots), leave everything else");
+                std::string("use a non-empty --out that holds a previous flexctl sim run (its summary.json): remove what that "
+                            "run wrote there (") +
+                    scenarios::kWrittenByARunText + "), leave everything else");
   cmd->add_option("--config", o->config, "ROBOT.yaml (default: the project's lwr7, or the scenario file's)");
   add_set_option(cmd, o->sets);
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
@@ -249,10 +255,10 @@ void add_sim_command(CLI::App& app, Action& action) {
       if (!o->config.empty()) setup.config = o->config;
       if (!o->transport.empty()) setup.options.can_bus = o->transport == "can";
       const robot::Robot robot = robot::load_robot(setup.config, o->sets);
-      check_out_folder(o->out, o->force);
       refuse_input_in_out_folder(o->out, {{"--scenario", is_file ? o->scenario : ""},
                                           {"the config", robot.config.source},
                                           {"the config's URDF", robot.config.urdf_path}});
+      check_out_folder(o->out, o->force);
       setup.options.bus.fd = robot.config.bus.format == "fd";
       setup.options.bus.nominal_bitrate_bps = robot.config.bus.nominal_bitrate_bps;
       setup.options.bus.data_bitrate_bps = robot.config.bus.data_bitrate_bps;

@@ -22,13 +22,6 @@ CanFrame encode(const Layout& l, int joint, const std::int32_t* raw) {
   return f;
 }
 
-// The cyclic frames (command, state, heartbeats): the table compiled in (fixed_layout.hpp).
-template <const Layout& L>
-CanFrame encode_fast(int joint, const std::int32_t* raw) {
-  CanFrame f;
-  if (raw_in_range<L>(raw)) fill_fixed<L>(joint, raw, f);  // they do by construction (enums, clamped values)
-  return f;
-}
 
 std::uint8_t u8of(std::int32_t v) { return static_cast<std::uint8_t>(v & 0xFF); }
 
@@ -41,7 +34,7 @@ CanFrame encode_command(const CommandMsg& m) {
   raw[command::kCounter] = m.counter;
   raw[command::kMode] = static_cast<std::int32_t>(m.mode);
   for (int j = 0; j < kMaxJoints; ++j) raw[command::kU1 + j] = wire(m.u[j], kCommandLayout.signals[command::kU1 + j]);
-  return encode_fast<kCommandLayout>(0, raw);
+  return encode_cyclic<kCommandLayout>(0, raw);
 }
 
 CanFrame encode_command_part(const CommandMsg& m, int group) {
@@ -52,7 +45,7 @@ CanFrame encode_command_part(const CommandMsg& m, int group) {
     const int j = 3 * (group - 1) + k;
     raw[command_part::kUa + k] = j < kMaxJoints ? wire(m.u[j], kCommandPartLayout.signals[command_part::kUa + k]) : 0;
   }
-  return encode_fast<kCommandPartLayout>(group, raw);
+  return encode_cyclic<kCommandPartLayout>(group, raw);
 }
 
 CanFrame encode_state(const StateMsg& m, int joint) {
@@ -63,7 +56,7 @@ CanFrame encode_state(const StateMsg& m, int joint) {
   raw[state::kState] = static_cast<std::int32_t>(m.state);
   raw[state::kFault] = static_cast<std::int32_t>(m.fault);
   raw[state::kCounter] = m.counter;
-  return encode_fast<kStateLayout>(joint, raw);
+  return encode_cyclic<kStateLayout>(joint, raw);
 }
 
 CanFrame encode_state_a(const StateMsg& m, int joint) {
@@ -71,7 +64,7 @@ CanFrame encode_state_a(const StateMsg& m, int joint) {
   raw[state_a::kTheta] = wire(m.theta, kStateALayout.signals[state_a::kTheta]);
   raw[state_a::kThetaDot] = wire(m.theta_dot, kStateALayout.signals[state_a::kThetaDot]);
   raw[state_a::kCounter] = m.counter;
-  return encode_fast<kStateALayout>(joint, raw);
+  return encode_cyclic<kStateALayout>(joint, raw);
 }
 
 CanFrame encode_state_b(const StateMsg& m, int joint) {
@@ -80,7 +73,7 @@ CanFrame encode_state_b(const StateMsg& m, int joint) {
   raw[state_b::kState] = static_cast<std::int32_t>(m.state);
   raw[state_b::kFault] = static_cast<std::int32_t>(m.fault);
   raw[state_b::kCounter] = m.counter;
-  return encode_fast<kStateBLayout>(joint, raw);
+  return encode_cyclic<kStateBLayout>(joint, raw);
 }
 
 CanFrame encode_control(const ControlMsg& m) {
@@ -127,7 +120,7 @@ CanFrame encode_scope_data(const ScopeDataMsg& m, int joint) {
 
 CanFrame encode_node_heartbeat(const HeartbeatMsg& m) {
   const std::int32_t raw[kMaxSignals] = {m.version_major, m.version_minor, static_cast<std::int32_t>(m.state), m.counter};
-  return encode_fast<kNodeHeartbeatLayout>(0, raw);
+  return encode_cyclic<kNodeHeartbeatLayout>(0, raw);
 }
 
 // encode_joint_heartbeat(m, joint): joint_heartbeat.cpp, with the board's health counts.

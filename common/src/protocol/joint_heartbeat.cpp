@@ -14,9 +14,7 @@ CanFrame encode_joint_heartbeat(const HeartbeatMsg& m, const JointHealth& health
   // Saturated, never wrapped: a count past the signal's width still reads as "at least this many".
   raw[joint_heartbeat::kFramesDropped] =
       static_cast<std::int32_t>(health.frames_dropped < kMaxFramesDropped ? health.frames_dropped : kMaxFramesDropped);
-  CanFrame f;
-  if (raw_in_range<kJointHeartbeatLayout>(raw)) fill_fixed<kJointHeartbeatLayout>(joint, raw, f);  // they are by construction
-  return f;
+  return encode_cyclic<kJointHeartbeatLayout>(joint, raw);
 }
 
 CanFrame encode_joint_heartbeat(const HeartbeatMsg& m, int joint) { return encode_joint_heartbeat(m, JointHealth{}, joint); }

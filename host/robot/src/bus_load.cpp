@@ -11,14 +11,6 @@ namespace flex::robot {
 
 namespace {
 
-std::string fixed(double value, int decimals) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(decimals);
-  out << value;
-  return out.str();
-}
-
 // "state_a_3" -> {"state_a", 3}; a name without a trailing _N -> {name, 0}.
 std::pair<std::string, int> stem_and_number(const std::string& name) {
   const auto underscore = name.rfind('_');
@@ -50,10 +42,10 @@ std::string frame_list(const canbus::Budget& budget) {
     const std::size_t count = end - i;
     const double us = first.worst_case_time_s * 1e6;
     if (count == 1) {
-      parts.push_back(first.name + " " + fixed(us, 1) + " us");
+      parts.push_back(first.name + " " + io::format_fixed(us, 1) + " us");
     } else {
       parts.push_back(first.name + ".." + std::to_string(number + static_cast<int>(count) - 1) + " " + std::to_string(count) + " x " +
-                      fixed(us, 1) + " us = " + fixed(us * static_cast<double>(count), 1) + " us");
+                      io::format_fixed(us, 1) + " us = " + io::format_fixed(us * static_cast<double>(count), 1) + " us");
     }
     i = end;
   }
@@ -98,15 +90,15 @@ canbus::Budget config_bus_budget(const io::RobotConfig& config) {
 
 BusLoadCheck check_bus_load(const io::RobotConfig& config, const canbus::Budget& b) {
   const std::string where = io::to_string(where_the_bus_is(config));
-  const std::string load = fixed(b.load * 100.0, 1) + " %";
-  const std::string limit = "bus.load_limit " + fixed(b.bus.load_limit * 100.0, 0) + " %";
-  const std::string frames = "the cycle's frames need " + fixed(b.worst_case_bus_time_s * 1e6, 1) + " us of its " +
-                             fixed(1e6 / b.cycle_rate_hz, 1) + " us (" + fixed(b.cycle_rate_hz, 0) + " Hz) on " + bus_name(b.bus) +
+  const std::string load = io::format_fixed(b.load * 100.0, 1) + " %";
+  const std::string limit = "bus.load_limit " + io::format_fixed(b.bus.load_limit * 100.0, 0) + " %";
+  const std::string frames = "the cycle's frames need " + io::format_fixed(b.worst_case_bus_time_s * 1e6, 1) + " us of its " +
+                             io::format_fixed(1e6 / b.cycle_rate_hz, 1) + " us (" + io::format_fixed(b.cycle_rate_hz, 0) + " Hz) on " + bus_name(b.bus) +
                              " with " + std::to_string(b.joints) + " joints: " + frame_list(b);
   if (b.load > 1.0) {
     return {BusLoadVerdict::kOverloaded,
             where + ": the CAN bus cannot carry the node cycle (load " + load + ", at most 100 % fits): " + frames +
-                "; this bus carries at most " + fixed(b.max_rate_hz, 0) + " Hz (" + fixed(b.max_rate_at_load_limit_hz, 0) + " Hz within " +
+                "; this bus carries at most " + io::format_fixed(b.max_rate_hz, 0) + " Hz (" + io::format_fixed(b.max_rate_at_load_limit_hz, 0) + " Hz within " +
                 limit + "). Refused: use " + std::string(b.bus.fd ? "" : "bus.format fd, ") +
                 "a higher bit rate, fewer bus.sporadic_reserve_frames or a lower robot.node_rate_hz (flexctl bus-budget --config "
                 "shows the budget)"};
@@ -114,7 +106,7 @@ BusLoadCheck check_bus_load(const io::RobotConfig& config, const canbus::Budget&
   if (b.load > b.bus.load_limit) {
     return {BusLoadVerdict::kAboveLimit, where + ": warning: the CAN bus load of the node cycle is " + load + ", above " + limit + ": " +
                                              frames + "; little room is left for retransmissions and sporadic frames (" +
-                                             fixed(b.max_rate_at_load_limit_hz, 0) + " Hz would stay within the limit)"};
+                                             io::format_fixed(b.max_rate_at_load_limit_hz, 0) + " Hz would stay within the limit)"};
   }
   return {};
 }

@@ -10,17 +10,9 @@ namespace flex::robot {
 
 namespace {
 
-std::string fixed(double value, int decimals) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(decimals);
-  out << value;
-  return out.str();
-}
-
 constexpr double kPi = 3.14159265358979323846;
 
-std::string degrees(double rad, int decimals) { return fixed(rad * 180.0 / kPi, decimals); }
+std::string degrees(double rad, int decimals) { return io::format_fixed(rad * 180.0 / kPi, decimals); }
 
 std::string chain_of(const io::RobotConfig& config) {
   return "the chain " + config.base_link + " -> " + config.tip_link + " of " + config.urdf_path;
@@ -50,7 +42,7 @@ void check_config_against_model(const io::RobotConfig& config, const model::Mode
     throw io::InputError(config.where(entry),
                          "joint " + std::to_string(i + 1) + " (" + entry + "): the equilibrium " + io::format_double(theta0[i]) + " rad (" +
                              degrees(theta0[i], 1) + " deg) is outside the URDF's limits of " + model.joint_names[i] + ", [" +
-                             fixed(lower, 4) + ", " + fixed(upper, 4) + "] rad ([" + degrees(lower, 1) + ", " + degrees(upper, 1) +
+                             io::format_fixed(lower, 4) + ", " + io::format_fixed(upper, 4) + "] rad ([" + degrees(lower, 1) + ", " + degrees(upper, 1) +
                              "] deg, " + config.urdf_path + "); the controller would pull the arm against its limit");
   }
 }

@@ -2,10 +2,10 @@
 #pragma once
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "flex/closedloop/closed_loop.hpp"
+#include "flex/io/numbers.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/robot/controller_setup.hpp"
 #include "flex/scenarios/scenario.hpp"
@@ -13,13 +13,7 @@
 namespace flex::scenarios {
 
 // v with `digits` decimals (messages, run names).
-inline std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
+inline std::string fixed(double v, int digits) { return io::format_fixed(v, digits); }
 
 // A constant wrench at the tip (the stiffness probe's load).
 class ConstantWrench : public sim::TipForce {

@@ -240,7 +240,8 @@ nlohmann::json loss(const robot::Robot& robot, Run& run, double p, UnderLoss pro
       explained = in_a_row >= 3;
     }
   }
-  const nlohmann::json figures = {{"fault_injected_at_s", t0},  // lossy from the start
+  // Lossy from the start; the first frame lost is where a replay can first differ.
+  const nlohmann::json figures = {{"fault_injected_at_s", lost_at_s.empty() ? t0 : lost_at_s.front()},
                                   {"loss_probability", p},
                                   {"frames_sent", bus.transmitted},
                                   {"frames_lost", bus.lost},

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
+#include <fstream>
 #include <set>
 
 #include "flex/scenarios/scenario.hpp"
@@ -75,9 +76,17 @@ bool clear_files(const fs::path& dir, const std::string& prefix, ClearedFolder& 
 
 }  // namespace
 
+bool holds_a_run(const std::string& dir) {
+  std::ifstream in(fs::path(dir) / "summary.json");
+  if (!in) return false;
+  const nlohmann::json summary = nlohmann::json::parse(in, nullptr, false);
+  return summary.is_object() && summary.contains("scenario") && summary.contains("robot") && summary.contains("loop");
+}
+
 ClearedFolder clear_previous_run(const std::string& dir) {
   ClearedFolder out;
-  if (is_folder(dir)) clear_files(dir, "", out);
+  // The folder itself may be a link to it; what is inside is judged without following links.
+  if (fs::is_directory(dir)) clear_files(dir, "", out);
   return out;
 }
 

@@ -50,11 +50,18 @@ struct Reader {
     if (!v.is_number()) throw io::InputError(where + ": '" + name + "' must hold numbers");
     return v.get<double>();
   }
+  // A whole number in [lo, hi], checked before any conversion (a cast of 1e300 is undefined).
+  int whole(const nlohmann::json& v, const char* name, int lo, int hi) const {
+    if (!v.is_number_integer() || v.get<std::int64_t>() < lo || v.get<std::int64_t>() > hi) {
+      throw io::InputError(where + ": '" + name + "' must be a whole number from " + std::to_string(lo) + " to " + std::to_string(hi));
+    }
+    return static_cast<int>(v.get<std::int64_t>());
+  }
   template <typename T>
   void operator()(const char* name, T& v) const {
     const nlohmann::json& j = field(name);
     if constexpr (std::is_enum_v<T>) {
-      v = static_cast<T>(static_cast<int>(number(j, name)));
+      v = static_cast<T>(whole(j, name, 0, 1));  // every enum of ImpedanceParams has the values 0 and 1
     } else if constexpr (std::is_same_v<T, Eigen::Quaterniond>) {
       if (!j.is_array() || j.size() != 4) throw io::InputError(where + ": '" + name + "' must be [w, x, y, z]");
       v = Eigen::Quaterniond(number(j[0], name), number(j[1], name), number(j[2], name), number(j[3], name));
@@ -68,7 +75,7 @@ struct Reader {
         for (Eigen::Index c = 0; c < v.cols(); ++c) v(r, c) = number(j[k++], name);
       }
     } else if constexpr (std::is_same_v<T, int>) {
-      v = static_cast<int>(number(j, name));
+      v = whole(j, name, 0, 1 << 30);
     } else {
       v = number(j, name);
     }
@@ -129,7 +136,7 @@ nlohmann::json to_json(const NodeInputs& inputs) {
 }
 
 NodeInputs node_inputs_from_json(const nlohmann::json& j, const control::ImpedanceParams& shape, const std::string& source) {
-  if (!j.is_object() || j.value("format", "") != kFormat) {
+  if (!j.is_object() || !j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != kFormat) {
     throw io::InputError(source + ": not a node inputs file (\"format\": \"" + kFormat + "\")");
   }
   if (!j.contains("changes") || !j["changes"].is_array()) throw io::InputError(source + ": no \"changes\" list");

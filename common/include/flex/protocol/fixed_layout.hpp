@@ -137,6 +137,15 @@ bool raw_in_range(const std::int32_t* raw) {
   return detail::signals_in_range<L>(raw, std::make_index_sequence<L.signal_count>{});
 }
 
+// A frame of L from raw values that are in range by construction (enums, clamped values): the
+// encoders of codec.hpp. Out of range after all, the frame stays empty, as the table path's does.
+template <const Layout& L>
+CanFrame encode_cyclic(int joint, const std::int32_t* raw) {
+  CanFrame f;
+  if (raw_in_range<L>(raw)) fill_fixed<L>(joint, raw, f);
+  return f;
+}
+
 // encode_raw(L, joint, raw, out), with L's table compiled in.
 template <const Layout& L>
 bool encode_fixed(int joint, const std::int32_t* raw, CanFrame& out) {

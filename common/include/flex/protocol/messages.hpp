@@ -30,7 +30,7 @@
 namespace flex::protocol {
 
 inline constexpr std::uint8_t kVersionMajor = 1;
-inline constexpr std::uint8_t kVersionMinor = 0;
+inline constexpr std::uint8_t kVersionMinor = 1;  // 1.1: the joint heartbeat carries frames_dropped (8 bytes)
 inline constexpr int kMaxJoints = 7;  // one FD command frame carries u of 7 joints
 
 // Fractional bits of the wire formats.

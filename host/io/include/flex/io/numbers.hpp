@@ -16,6 +16,9 @@ std::string format_double(double value);
 // The same text appended to out (no temporary string: the simulator writes millions of them).
 void append_double(std::string& out, double value);
 
+// value with `decimals` digits after the point (%.Nf), for messages.
+std::string format_fixed(double value, int decimals);
+
 // Spaces, tabs and a trailing carriage return removed from both ends.
 std::string_view trim(std::string_view text);
 

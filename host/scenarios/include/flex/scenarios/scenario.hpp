@@ -113,6 +113,9 @@ const ScenarioInfo* find_scenario(const std::string& name);
 // writer's temporaries of these (NAME.tmp-XXXXXX, left by a killed run). What `flexctl sim
 // --force` may remove, and nothing else.
 bool written_by_a_run(const std::string& file_name);
+// The same, said for messages and help texts.
+inline constexpr const char* kWrittenByARunText =
+    "trace.csv, summary.json, can.log, node_inputs.json, can_N.log, the PNG plots, also in runs/NAME/";
 
 // flexctl sim --force: removes from DIR what a previous run wrote (written_by_a_run; in runs/NAME/
 // too, and the folders left empty), and says what it removed and what it left (paths relative to
@@ -121,5 +124,8 @@ struct ClearedFolder {
   std::vector<std::string> removed, kept;
 };
 ClearedFolder clear_previous_run(const std::string& dir);
+// DIR/summary.json is a summary flexctl sim wrote (what --force requires before it removes anything
+// by its name: a folder of someone else's can.log and trace.csv is not cleared).
+bool holds_a_run(const std::string& dir);
 
 }  // namespace flex::scenarios
