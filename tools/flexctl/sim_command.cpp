@@ -98,13 +98,6 @@ std::string some_names(const std::vector<std::string>& names, std::size_t most =
   return text;
 }
 
-std::vector<std::string> entries_of(const std::filesystem::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : std::filesystem::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
-
 // --out: a new or empty folder; a folder with anything in it only with --force (a new run's files
 // must not sit beside a previous run's stale can_N.log or plots). Checked before the run.
 void check_out_folder(const std::string& out, bool force) {
@@ -112,7 +105,7 @@ void check_out_folder(const std::string& out, bool force) {
   const auto status = std::filesystem::status(out, error);
   if (!std::filesystem::exists(status)) return;  // created once the run succeeded
   if (!std::filesystem::is_directory(status)) throw std::runtime_error("--out " + out + " exists and is not a folder");
-  const std::vector<std::string> names = entries_of(out);
+  const std::vector<std::string> names = scenarios::sorted_entries(out);
   if (names.empty()) return;
   if (force && scenarios::holds_a_run(out)) return;
   if (force) {

@@ -11,6 +11,13 @@ namespace flex::scenarios {
 
 namespace fs = std::filesystem;
 
+std::vector<std::string> sorted_entries(const std::filesystem::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 bool written_by_a_run(const std::string& file_name) {
   std::string name = file_name;
   // An atomic writer's temporary: NAME.tmp- and 6 letters or digits (io::AtomicFile).
@@ -30,12 +37,6 @@ bool written_by_a_run(const std::string& file_name) {
 
 namespace {
 
-std::vector<std::string> sorted_entries(const fs::path& dir) {
-  std::vector<std::string> names;
-  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
 
 bool is_file(const fs::path& p) { return fs::is_regular_file(fs::symlink_status(p)); }
 bool is_folder(const fs::path& p) { return fs::is_directory(fs::symlink_status(p)); }

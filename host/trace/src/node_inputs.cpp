@@ -1,5 +1,6 @@
 #include "flex/trace/node_inputs.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -117,12 +118,10 @@ void NodeInputs::record(std::uint64_t cycle, const control::ImpedanceParams& par
 }
 
 const control::ImpedanceParams* NodeInputs::at(std::uint64_t cycle) const {
-  const control::ImpedanceParams* p = nullptr;
-  for (const auto& c : changes) {
-    if (c.cycle > cycle) break;
-    p = &c.params;
-  }
-  return p;
+  // The last change at or before `cycle` (changes ascend; a replay asks once per cycle).
+  const auto after = std::upper_bound(changes.begin(), changes.end(), cycle,
+                                      [](std::uint64_t k, const NodeInputChange& c) { return k < c.cycle; });
+  return after == changes.begin() ? nullptr : &std::prev(after)->params;
 }
 
 nlohmann::json to_json(const NodeInputs& inputs) {

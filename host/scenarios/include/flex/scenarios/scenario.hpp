@@ -3,6 +3,7 @@
 #pragma once
 
 #include <deque>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <nlohmann/json.hpp>
@@ -116,6 +117,9 @@ bool written_by_a_run(const std::string& file_name);
 // The same, said for messages and help texts.
 inline constexpr const char* kWrittenByARunText =
     "trace.csv, summary.json, can.log, node_inputs.json, can_N.log, the PNG plots, also in runs/NAME/";
+
+// The names in a folder, sorted (what --out holds, for messages and --force).
+std::vector<std::string> sorted_entries(const std::filesystem::path& dir);
 
 // flexctl sim --force: removes from DIR what a previous run wrote (written_by_a_run; in runs/NAME/
 // too, and the folders left empty), and says what it removed and what it left (paths relative to
