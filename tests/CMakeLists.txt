@@ -23,7 +23,7 @@ flex_test(test_common unit SOURCES unit/test_fixed.cpp unit/test_det_math.cpp un
           unit/test_protocol_names.cpp
           LIBS flex_common)
 flex_test(test_firmware_torque_loop unit SOURCES unit/test_tau_dot_estimator.cpp unit/test_torque_loop.cpp unit/test_joint_app.cpp
-          unit/test_joint_app_safety.cpp
+          unit/test_joint_app_safety.cpp unit/test_board_channels.cpp
           LIBS flex_firmware)
 flex_test(test_e2e unit SOURCES unit/test_e2e.cpp LIBS flex_firmware)
 flex_test(test_io unit SOURCES unit/test_io.cpp unit/test_robot_config.cpp unit/test_config_overrides.cpp LIBS flex_io flex_offline)

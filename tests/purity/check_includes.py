@@ -10,8 +10,10 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 from checks import Checks  # noqa: E402
 
+# <atomic>: freestanding, for the board's lock-free channels between its contexts (each use asserts
+# is_always_lock_free, so no libatomic lock can appear).
 ALLOWED_STD = {"cstdint", "cstddef", "climits", "limits", "type_traits", "array", "utility",
-               "concepts", "bit", "span"}
+               "concepts", "bit", "span", "atomic"}
 FORBIDDEN_CALLS = re.compile(r"\b(new|delete|malloc|free|calloc|realloc|throw|try|catch|typeid|dynamic_cast)\b")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 

@@ -315,6 +315,8 @@ TEST_CASE("scope: a capture while enabled, uploaded once disabled, recomputed bi
   Board b;
   protocol::HeartbeatMsg hb;
   b.tick({protocol::encode_node_heartbeat(hb), b.command(10.0), protocol::encode_control({0, protocol::ControlCommand::kEnable, 0})}, 9.0);
+  CHECK(b.app.state() == protocol::JointState::kReady);  // one request a tick: the heartbeat's, then the enable
+  b.tick({}, 9.0);
   REQUIRE(b.app.state() == protocol::JointState::kEnabled);
   for (int k = 0; k < 20; ++k) b.tick({b.command(10.0)}, 9.0 + 0.2 * k);  // tau moving: tau' is not 0 at the start
   b.tick({b.request(protocol::ScopeOp::kArm, 101)}, 13.0);

@@ -657,9 +657,10 @@ TEST_CASE("joint safety: a tick with more replies than slots still sends its eme
         }
       }
       const std::string sent(kinds.begin(), kinds.end());
+      // Either order: the stop takes effect at the control interrupt's tick boundary, so its
+      // emergency follows the replies the background wrote while it decoded the tick's frames.
       const std::string expected_urgent = std::string("E") + std::string(static_cast<std::size_t>(states), 'S') + "H";
-      CHECK(sent == (stop_first ? "E" + std::string(static_cast<std::size_t>(acks_kept), 'A') + expected_urgent.substr(1)
-                                : std::string(static_cast<std::size_t>(acks_kept), 'A') + expected_urgent));
+      CHECK(sent == std::string(static_cast<std::size_t>(acks_kept), 'A') + expected_urgent);
       for (std::size_t i = 0; i < ack_counters.size(); ++i) CHECK(ack_counters[i] == static_cast<int>(i));  // the first ones kept
       CHECK(health.frames_dropped == b.app.frames_dropped());  // this tick's drops included
       // The next heartbeat still carries them (a count, not a per-tick figure).

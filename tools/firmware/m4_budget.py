@@ -3,10 +3,13 @@
 (painted at reset and measured at the end of a run under QEMU, beside the largest frames of
 -fstack-usage), and instructions per torque-loop tick on the M4.
 
-Instructions are counted exactly: QEMU runs the image with `-icount shift=0`, so every guest
-instruction advances virtual time by 1 ns, and SysTick, clocked at the AN386's 25 MHz, counts one
-step per 40 instructions. The image measures 3000 ticks back to back between two SysTick reads
-and calibrates the ratio on a loop of known length (subs + bne, 200000 instructions).
+Instructions are counted exactly: QEMU runs the image with `-icount shift=5`, so every guest
+instruction advances virtual time by a fixed step and SysTick counts about 0.8 instruction per
+step, fine enough to time one call of each context. The image times the control interrupt's
+work over 3000 ticks back to back, then each context per call (worst and total) in a 1 kHz node
+run and in a stress run through every state and fault, and calibrates the ratio on a loop of
+known length (subs + bne, 200000 instructions). The issue's per-context targets are reported
+beside the figures (issue_targets_missed).
 
   m4_budget.py --image joint-board-mps2.elf [--check]
 --check also fails (exit 1) if a goal is missed (flash 32 KiB, static RAM 8 KiB, stack 2 KiB,
@@ -31,8 +34,32 @@ FORBIDDEN = {
     "__cxa_allocate_exception": "exceptions", "__cxa_begin_catch": "exceptions", "__gxx_personality_v0": "exceptions",
     "_Unwind_Resume": "exceptions", "__cxa_pure_virtual": "pure virtual call handler",
 }
+# 32 ns of virtual time per instruction: SysTick's 25 MHz count (40 ns) resolves 0.8 instruction,
+# fine enough to time one interrupt; the spin calibrates the ratio whatever it is.
+ICOUNT_SHIFT = 5
 GOALS = {"flash_bytes": 32 * 1024, "ram_static_bytes": 8 * 1024, "stack_used_bytes": 2 * 1024,
          "instructions_per_tick": 300}
+
+
+# The issue's per-context targets (issue 14, item 4), reported beside the figures; asserted once met.
+TARGETS = {"control_worst_instructions": 400, "rx_per_frame_worst_instructions": 60,
+           "background_per_node_cycle_worst_instructions": 800, "instructions_per_tick_with_protocol": 600}
+
+
+def contexts(b, per_count):
+    """Worst and mean instructions per context from the image's counts."""
+    out = {}
+    for run_name in ("cycle", "stress"):
+        for ctx in ("rx", "control", "background"):
+            key = f"{run_name}_{ctx}"
+            calls = max(1, b[f"{key}_calls"])
+            out[key] = {"worst": b[f"{key}_worst_counts"] * per_count, "mean": b[f"{key}_total_counts"] * per_count / calls,
+                        "calls": b[f"{key}_calls"]}
+        out[f"{run_name}_background_per_node_cycle"] = {"worst": b[f"{run_name}_node_background_worst_counts"] * per_count}
+    for ring in ("rx_room", "rx_full"):
+        out[ring.replace("rx_full", "rx_full_ring").replace("rx_room", "rx_ring_with_room")] = {
+            "worst": b[f"{ring}_worst_counts"] * per_count, "mean": b[f"{ring}_total_counts"] * per_count / max(1, b[f"{ring}_calls"])}
+    return out
 
 
 def run(cmd, **kw):
@@ -62,7 +89,7 @@ def main():
     stack_reserved = int(symbols["__stack_top"], 16) - int(symbols["__stack_bottom"], 16)
     linked = sorted({what for name, what in FORBIDDEN.items() if name in symbols})
     p = subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none",
-                        "-semihosting-config", "enable=on,target=native", "-icount", "shift=0", "-kernel", a.image,
+                        "-semihosting-config", "enable=on,target=native", "-icount", f"shift={ICOUNT_SHIFT}", "-kernel", a.image,
                         "-append", "budget"], capture_output=True, text=True, timeout=120)
     lines = [l for l in (p.stdout + p.stderr).splitlines() if l.startswith("{")]
     if p.returncode != 0 or not lines:
@@ -90,23 +117,43 @@ def main():
         "largest_stack_frames": frames[:5],
         "instructions_per_count": per_count,
         "instructions_per_tick": b["loop_counts"] * per_count / b["loop_ticks"],
-        "instructions_per_tick_definition": "JointApp::tick enabled, no frame in or out: tau' filter, eq. (17), "
-                                             "torque and rate limits, watchdog, over-speed check, state machine",
+        "instructions_per_tick_definition": "the control interrupt's work (JointApp::control_tick) enabled, no "
+                                             "request or command: tau' filter, eq. (17), torque and rate limits, watchdog, "
+                                             "supervision, state machine, telemetry",
         "instructions_per_tick_with_protocol": b["cycle_counts"] * per_count / b["cycle_ticks"],
-        "with_protocol_definition": "mean over 3000 ticks at a 1 kHz node: a command frame decoded (CRC-32) and a "
+        "with_protocol_definition": "the whole board (receive interrupt, background, control interrupt, background) "
+                                    "mean over 3000 ticks at a 1 kHz node: a command frame decoded (CRC-32) and a "
                                     "state frame encoded (CRC-16) every third tick",
-        "worst_tick_with_protocol_instructions": b["cycle_worst_counts"] * per_count,
+        "worst_tick_with_protocol_instructions": (b["cycle_rx_worst_counts"] + b["cycle_control_worst_counts"] +
+                                                  b["cycle_background_worst_counts"]) * per_count,
+        "contexts": contexts(b, per_count),
+        "contexts_definition": "each context timed on its own, per call: rx = JointApp::receive (the CAN receive "
+                               "interrupt's copy into the ring, per frame; rx_full_ring: into a full ring, counted "
+                               "lost); control = JointApp::control_tick; background = background_receive + "
+                               "background_after_tick per tick, and per node cycle (3 ticks). 'cycle': the 1 kHz "
+                               "node run above; 'stress': boot, enable, a scope capture, a watchdog safe stop to "
+                               "fault, a reset, a parameter set staged and committed (software double), a scope "
+                               "upload, an enable, an encoder jump to fault",
         "decode_command_instructions": b["decode_command_counts"] * per_count / b["codec_runs"],
         "encode_state_instructions": b["encode_state_counts"] * per_count / b["codec_runs"],
         "codec_definition": "protocol::decode_command of a valid command frame (CRC-32P4, 20 bytes) and "
                             "protocol::encode_state (CRC-16, 12 bytes), each the mean of 300 calls",
-        "instruction_method": "QEMU -icount shift=0 (1 instruction per ns of virtual time); SysTick at 25 MHz, "
-                              "calibrated on a loop of 200000 instructions",
+        "instruction_method": f"QEMU -icount shift={ICOUNT_SHIFT} (a fixed virtual time per instruction); SysTick "
+                              "calibrated on a loop of 200000 instructions (the measurement's own cost removed "
+                              "per call)",
         "forbidden_symbols_linked": linked,
         "goals": GOALS,
     }
     missed = [k for k, limit in GOALS.items() if result[k] > limit]
     result["goals_missed"] = missed
+    ctx = result["contexts"]
+    measured = {"control_worst_instructions": max(ctx["cycle_control"]["worst"], ctx["stress_control"]["worst"]),
+                "rx_per_frame_worst_instructions": max(ctx["cycle_rx"]["worst"], ctx["rx_full_ring"]["worst"]),
+                "background_per_node_cycle_worst_instructions": ctx["cycle_background_per_node_cycle"]["worst"],
+                "instructions_per_tick_with_protocol": result["instructions_per_tick_with_protocol"]}
+    result["issue_targets"] = TARGETS
+    result["issue_targets_measured"] = measured
+    result["issue_targets_missed"] = [k for k, limit in TARGETS.items() if measured[k] > limit]
     print(json.dumps(result, indent=1))
     if a.check:
         for k, limit in GOALS.items():

@@ -7,6 +7,7 @@
 //                   instruction per ns of virtual time, SysTick at 25 MHz counts them), stack
 //   (none)          budget
 // Exit code: 0 done, 1 a failed run, 2 usage. Console lines are JSON.
+#include <bit>
 #include <cstdint>
 
 #include "flex/firmware/board_io.hpp"
@@ -21,7 +22,7 @@ namespace {
 
 // Text helpers without a C library.
 struct Text {
-  char buf[384];  // a path of the vector files (the host's absolute paths), or a JSON line
+  char buf[1536];  // a path of the vector files (the host's absolute paths), or a JSON line
   int n = 0;
   Text& operator<<(const char* s) {
     while (*s != '\0' && n < static_cast<int>(sizeof buf) - 1) buf[n++] = *s++;
@@ -112,22 +113,157 @@ __attribute__((noinline)) void spin(std::uint32_t iterations) {
   __asm__ volatile("1: subs %0, %0, #1\n bne 1b" : "+r"(iterations) : : "cc");
 }
 
+// Worst and total per context over a run, in SysTick counts, the measurement's own cost removed.
+struct ContextBudget {
+  std::uint32_t worst = 0, total = 0, calls = 0;
+  void add(std::uint32_t counts) {
+    worst = counts > worst ? counts : worst;
+    total += counts;
+    ++calls;
+  }
+};
+
+std::uint32_t g_overhead = 0;  // counts of two back-to-back counter reads
+
+template <typename F>
+std::uint32_t timed(F&& f) {
+  const std::uint32_t s = hal::mps2::counter_now();
+  f();
+  const std::uint32_t took = elapsed_counts(s);
+  return took > g_overhead ? took - g_overhead : 0;
+}
+
+// The three contexts of one tick, each timed: the frames into the receive ring (the receive
+// interrupt, per frame), the background's pass over them, the control interrupt, the background's
+// frames of the tick.
+struct BoardBudget {
+  ContextBudget rx, control, background;
+  std::uint32_t background_cycle = 0, background_cycle_worst = 0;  // per node cycle (3 ticks)
+  void tick(const protocol::CanFrame* frames, int count, const fw::JointInputs& in, std::uint32_t k) {
+    for (int i = 0; i < count; ++i) rx.add(timed([&] { g_app.receive(frames[i]); }));
+    std::uint32_t bg = timed([] { g_app.background_receive(); });
+    control.add(timed([&] { (void)g_app.control_tick(in); }));
+    bg += timed([] { g_app.background_after_tick(); });
+    g_app.transmit_queue().clear();  // on the bus
+    background.add(bg);
+    background_cycle += bg;
+    if (k % 3 == 2) {
+      background_cycle_worst = background_cycle > background_cycle_worst ? background_cycle : background_cycle_worst;
+      background_cycle = 0;
+    }
+  }
+};
+
+BoardBudget g_stress;
+
+void emit(Text& t, const char* name, const ContextBudget& b) {
+  t << ",\"" << name << "_worst_counts\":" << b.worst << ",\"" << name << "_total_counts\":" << b.total << ",\"" << name
+    << "_calls\":" << b.calls;
+}
+
+// Every state and fault the board has, with all its checks on, each tick's contexts timed: boot,
+// enable, a scope capture while enabled, a watchdog timeout (safe stop, brake, fault), a reset,
+// a parameter set staged and committed, a scope upload, an enable again, an encoder jump.
+std::uint32_t g_stress_steps = 0;  // bit k: the stress run's step k reached its state
+
+bool stress(fw::JointInputs in) {
+  fw::JointAppConfig c;
+  c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
+  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
+  c.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
+  if (!fw::JointApp::create(c, g_app)) return false;
+  protocol::CommandMsg cmd;
+  std::uint8_t control_counter = 0, param_counter = 0, scope_counter = 0;
+  std::uint32_t k = 0;
+  auto command = [&](double u) {
+    cmd.counter = static_cast<std::uint8_t>(cmd.counter + 1);
+    for (int j = 0; j < protocol::kMaxJoints; ++j) cmd.u[j] = protocol::TorqueWire::from_double(u);
+    return protocol::encode_command(cmd);
+  };
+  auto control = [&](protocol::ControlCommand what) { return protocol::encode_control({0, what, control_counter++}); };
+  auto scope = [&](protocol::ScopeOp op, protocol::ScopeTrigger trigger) {
+    protocol::ScopeRequestMsg r;
+    r.op = op;
+    r.ticks = protocol::kScopeCapacity;
+    r.trigger = trigger;
+    r.counter = scope_counter++;
+    return protocol::encode_scope_request(r, 1);
+  };
+  auto one = [&](const protocol::CanFrame& f) {
+    g_start[0] = f;
+    g_stress.tick(g_start, 1, in, k++);
+  };
+  auto idle = [&](std::uint32_t ticks, bool commands) {
+    for (std::uint32_t i = 0; i < ticks; ++i) {
+      in.tau_Nm = fw::TorqueQ::from_raw(in.tau_Nm.raw() + ((k & 7u) == 0 ? 4096 : -512));
+      if (commands && k % 3 == 0) {
+        one(command(3.0 + 0.01 * static_cast<double>(k % 50)));
+      } else {
+        g_stress.tick(nullptr, 0, in, k++);
+      }
+    }
+  };
+  protocol::HeartbeatMsg hb;
+  one(protocol::encode_node_heartbeat(hb));
+  idle(3, false);
+  one(scope(protocol::ScopeOp::kArm, protocol::ScopeTrigger::kEnable));
+  one(control(protocol::ControlCommand::kEnable));
+  idle(600, true);  // the capture's 256 ticks and beyond
+  const bool captured = g_app.scope_phase() == protocol::ScopePhase::kComplete;
+  g_stress_steps |= captured ? 1u : 0u;
+  one(scope(protocol::ScopeOp::kArm, protocol::ScopeTrigger::kSafeStop));
+  idle(80, false);  // no command: the watchdog's safe stop (9 ticks), captured, the brake (60 ticks), the fault
+  const bool faulted = g_app.state() == protocol::JointState::kFault;
+  g_stress_steps |= faulted ? 2u : 0u;
+  one(control(protocol::ControlCommand::kReset));
+  idle(3, false);
+  const TorqueLoopParams& p = g_app.params();
+  const double values[] = {p.rate_hz, p.motor_inertia_kgm2, p.desired_motor_inertia_kgm2, p.stiffness_Nm_per_rad,
+                           p.damping_Nms_per_rad, p.torque_derivative_gain_Nms_per_rad, p.tau_dot_cutoff_hz, p.motor_torque_limit_Nm};
+  for (std::uint8_t f = 0; f < 8; ++f) {  // the whole set staged again (binary32 on the wire), then committed
+    protocol::ParamWriteMsg w;
+    w.param = f;
+    w.op = protocol::ParamOp::kStage;
+    w.value_bits = std::bit_cast<std::uint32_t>(static_cast<float>(values[f]));
+    w.counter = param_counter++;
+    one(protocol::encode_param_write(w, 1));
+  }
+  protocol::ParamWriteMsg commit;
+  commit.op = protocol::ParamOp::kCommit;
+  commit.counter = param_counter++;
+  one(protocol::encode_param_write(commit, 1));
+  idle(3, false);
+  one(scope(protocol::ScopeOp::kUpload, protocol::ScopeTrigger::kNow));
+  idle(protocol::kScopeCapacity / protocol::kScopeRecordsPerFrame + 4, false);  // the upload, one frame a tick
+  one(control(protocol::ControlCommand::kEnable));
+  idle(30, true);
+  in.theta = protocol::ThetaWire::from_double(0.5);  // an encoder jump: a safe stop from the supervision
+  idle(70, true);
+  g_stress_steps |= g_app.fault() == protocol::FaultCode::kEncoder ? 4u : 0u;
+  g_stress_steps |= static_cast<std::uint32_t>(g_app.state()) << 4 | static_cast<std::uint32_t>(g_app.fault()) << 8;
+  return captured && faulted && g_app.fault() == protocol::FaultCode::kEncoder;
+}
+
 int budget() {
   hal::mps2::start_counter();
-  // Calibration: instructions per SysTick count (40 under -icount shift=0 at 25 MHz).
+  // Calibration: instructions per SysTick count (m4_budget.py chooses the icount shift).
   constexpr std::uint32_t kSpin = 100000;
   std::uint32_t t0 = hal::mps2::counter_now();
   spin(kSpin);
   const std::uint32_t spin_counts = elapsed_counts(t0);
+  {
+    const std::uint32_t s = hal::mps2::counter_now();
+    g_overhead = elapsed_counts(s);
+  }
 
-  // The tick alone (filter, eq. 17, limits, watchdog, state machine), enabled, no frames: a
-  // config whose state and heartbeat frames never fall due in the measured ticks.
+  // The control interrupt alone, enabled, no request or command: a config whose watchdog never
+  // trips in the measured ticks. Every sensor check on, at the default robot's joint 1 values
+  // (closedloop::board_config).
   fw::JointAppConfig c;
   c.watchdog_ticks = 1000000;
   c.state_period_ticks = 1000000;
   c.state_phase_ticks = 999999;
   c.heartbeat_ticks = 1000000;
-  // Every sensor check on, at the default robot's joint 1 values (closedloop::board_config).
   c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
   c.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
   c.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
@@ -141,23 +277,23 @@ int budget() {
   start[2] = protocol::encode_control({0, protocol::ControlCommand::kEnable, 0});
   fw::JointInputs in;
   in.tau_Nm = fw::TorqueQ::from_double(2.5);
-  g_app.tick(start, 3, in);
+  for (int i = 0; i < 3; ++i) g_app.tick(start + i, 1, in, g_out);  // one request a tick
   constexpr std::uint32_t kTicks = 3000;
   std::int32_t tau_raw = in.tau_Nm.raw();
   t0 = hal::mps2::counter_now();
   for (std::uint32_t k = 0; k < kTicks; ++k) {
     in.tau_Nm = fw::TorqueQ::from_raw(tau_raw + static_cast<std::int32_t>(k & 255u) * 4096);  // a varying torque
-    g_app.tick(nullptr, 0, in, g_out);
+    (void)g_app.control_tick(in);
   }
   const std::uint32_t loop_counts = elapsed_counts(t0);
   const bool enabled = g_app.state() == protocol::JointState::kEnabled;
 
-  // A 1 kHz node cycle's worth: every third tick a command frame (decode, CRC-32) and a state
-  // frame out (encode, CRC-16), the default config.
+  // A 1 kHz node cycle's worth with the default config: every third tick a command frame
+  // (decode, CRC-32) and a state frame out (encode, CRC-16), each context timed.
   fw::JointAppConfig d;
   if (!fw::JointApp::create(d, g_app)) return 1;
-  g_app.tick(start, 3, in);
-  std::uint32_t cycle_counts = 0, worst_counts = 0;
+  for (int i = 0; i < 3; ++i) g_app.tick(start + i, 1, in, g_out);
+  BoardBudget cycle;
   for (std::uint32_t k = 0; k < kTicks; ++k) {
     protocol::CanFrame f[1];
     int count = 0;
@@ -166,12 +302,16 @@ int budget() {
       f[0] = protocol::encode_command(cmd);
       count = 1;
     }
-    const std::uint32_t s = hal::mps2::counter_now();
-    g_app.tick(f, count, in, g_out);
-    const std::uint32_t took = elapsed_counts(s);
-    cycle_counts += took;
-    worst_counts = took > worst_counts ? took : worst_counts;
+    cycle.tick(f, count, in, k);
   }
+  const bool still_enabled = g_app.state() == protocol::JointState::kEnabled;
+  // The receive interrupt's two paths: into a ring with room, into a full one (counted lost).
+  if (!fw::JointApp::create(d, g_app)) return 1;
+  ContextBudget rx_room, rx_full;
+  for (std::uint32_t i = 0; i < fw::BoardChannels::kRxFrames; ++i) rx_room.add(timed([] { g_app.receive(g_start[1]); }));
+  for (std::uint32_t i = 0; i < fw::BoardChannels::kRxFrames; ++i) rx_full.add(timed([] { g_app.receive(g_start[1]); }));
+  const bool stressed = stress(in);
+
   // The cyclic codec alone: a command decoded, a state encoded (kCodecRuns each).
   constexpr std::uint32_t kCodecRuns = 300;
   const protocol::CanFrame command_frame = protocol::encode_command(cmd);
@@ -188,18 +328,28 @@ int budget() {
     g_start[0] = protocol::encode_state(state, 3);
   }
   const std::uint32_t encode_counts = elapsed_counts(t0);
-  const bool still_enabled = g_app.state() == protocol::JointState::kEnabled;
+  const bool ok = enabled && still_enabled && stressed && bad == 0;
   Text& t = g_text;
   t = Text{};
   t << "{\"mode\":\"budget\",\"spin_instructions\":" << 2 * kSpin << ",\"spin_counts\":" << spin_counts
     << ",\"loop_ticks\":" << kTicks << ",\"loop_counts\":" << loop_counts << ",\"cycle_ticks\":" << kTicks
-    << ",\"cycle_counts\":" << cycle_counts << ",\"cycle_worst_counts\":" << worst_counts << ",\"codec_runs\":" << kCodecRuns
-    << ",\"decode_command_counts\":" << decode_counts << ",\"encode_state_counts\":" << encode_counts
-    << ",\"enabled\":" << (enabled && still_enabled && bad == 0 ? 1u : 0u);
+    << ",\"cycle_counts\":" << cycle.rx.total + cycle.control.total + cycle.background.total
+    << ",\"cycle_node_background_worst_counts\":" << cycle.background_cycle_worst;
+  emit(t, "cycle_rx", cycle.rx);
+  emit(t, "cycle_control", cycle.control);
+  emit(t, "cycle_background", cycle.background);
+  emit(t, "stress_rx", g_stress.rx);
+  emit(t, "stress_control", g_stress.control);
+  emit(t, "stress_background", g_stress.background);
+  t << ",\"stress_node_background_worst_counts\":" << g_stress.background_cycle_worst << ",\"stress_steps\":" << g_stress_steps;
+  emit(t, "rx_room", rx_room);
+  emit(t, "rx_full", rx_full);
+  t << ",\"codec_runs\":" << kCodecRuns << ",\"decode_command_counts\":" << decode_counts
+    << ",\"encode_state_counts\":" << encode_counts << ",\"enabled\":" << (ok ? 1u : 0u);
   report_stack(t);
   t << "}\n";
   hal::mps2::semihost_write0(t.buf);
-  return enabled && still_enabled && bad == 0 ? 0 : 1;
+  return ok ? 0 : 1;
 }
 
 }  // namespace

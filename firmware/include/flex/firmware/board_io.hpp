@@ -55,22 +55,6 @@ inline bool decode_inputs(const std::uint8_t* s, JointInputs& in) {
   return true;
 }
 
-// One tick's frames from a can_rx stream. -1: end of stream; -2: a bad record; -3: too many.
-template <typename Source>
-int read_frames(Source& src, protocol::CanFrame* frames, int max) {
-  std::uint8_t count = 0;
-  if (src.read(&count, 1) != 1) return -1;
-  if (count > max) return -3;
-  for (int i = 0; i < count; ++i) {
-    std::uint8_t header[protocol::kFrameRecordHeaderBytes];
-    if (src.read(header, protocol::kFrameRecordHeaderBytes) != protocol::kFrameRecordHeaderBytes ||
-        !protocol::decode_frame_record_header(header, frames[i]) || src.read(frames[i].data, frames[i].len) != frames[i].len) {
-      return -2;
-    }
-  }
-  return count;
-}
-
 template <typename Sink>
 bool write_frames(Sink& sink, const protocol::CanFrame* frames, int count) {
   const auto n = static_cast<std::uint8_t>(count);
@@ -82,43 +66,64 @@ bool write_frames(Sink& sink, const protocol::CanFrame* frames, int count) {
   return true;
 }
 
-// A CAN port (hal::CanPort, plus end_tick) on two byte streams: receive() hands out the next
-// tick's group of can_rx, send() collects the board's frames, end_tick() writes them as one
-// can_tx group. On the M4 the streams are semihosting files (the board has no CAN controller
-// in QEMU), on the host stdio files.
+// A CAN port on two byte streams: receive() hands the next tick's group of can_rx to the board's
+// receive ring one frame at a time (what the CAN receive interrupt does on a board), end_tick()
+// writes the board's transmit queue as one can_tx group and empties it. On the M4 the streams are
+// semihosting files (the board has no CAN controller in QEMU), on the host stdio files.
 template <typename Source, typename Sink>
 class FileCanPort {
  public:
   FileCanPort(Source& rx, Sink& tx) : rx_(rx), tx_(tx) {}
-  int receive(protocol::CanFrame* out, int max) {
-    const int n = read_frames(rx_, out, max < kMaxFramesPerTick ? max : kMaxFramesPerTick);
-    if (n >= 0) return n;
-    status_ = n == -1 ? RunStatus::kTruncated : n == -2 ? RunStatus::kBadFrame : RunStatus::kTooManyFrames;
-    return 0;
+  // The frames of one tick into app.receive(); -1 and status() set at the end of the stream or on a bad record.
+  int receive(JointApp& app) {
+    std::uint8_t count = 0;
+    if (rx_.read(&count, 1) != 1) return fail(RunStatus::kTruncated);
+    if (count > kMaxFramesPerTick) return fail(RunStatus::kTooManyFrames);
+    for (int i = 0; i < count; ++i) {
+      std::uint8_t header[protocol::kFrameRecordHeaderBytes];
+      if (rx_.read(header, protocol::kFrameRecordHeaderBytes) != protocol::kFrameRecordHeaderBytes ||
+          !protocol::decode_frame_record_header(header, frame_) || rx_.read(frame_.data, frame_.len) != frame_.len) {
+        return fail(RunStatus::kBadFrame);
+      }
+      app.receive(frame_);  // a full ring counts the frame lost
+    }
+    return count;
   }
-  bool send(const protocol::CanFrame& f) {
-    if (pending_count_ >= kMaxFramesPerTick) return false;
-    pending_[pending_count_++] = f;
-    return true;
-  }
-  bool end_tick() {
-    const bool ok = write_frames(tx_, pending_, pending_count_);
-    pending_count_ = 0;
+  bool end_tick(TxQueue& tx) {
+    const auto n = static_cast<std::uint8_t>(tx.size());
+    bool ok = tx_.write(&n, 1);
+    for (int i = 0; ok && i < tx.size(); ++i) {
+      std::uint8_t record[protocol::kMaxFrameRecordBytes];
+      ok = tx_.write(record, protocol::encode_frame_record(tx.at(i), record));
+    }
+    tx.clear();
     if (!ok) status_ = RunStatus::kWriteFailed;
     return ok;
   }
   RunStatus status() const { return status_; }
 
  private:
+  int fail(RunStatus s) {
+    status_ = s;
+    return -1;
+  }
   Source& rx_;
   Sink& tx_;
-  protocol::CanFrame pending_[kMaxFramesPerTick];
-  int pending_count_ = 0;
+  protocol::CanFrame frame_{};
   RunStatus status_ = RunStatus::kOk;
 };
 
-// Runs the board over the streams until the sensors end; wait() is called before every tick (on
-// the M4 it waits for the tick interrupt). ticks_run counts the ticks.
+// One motor record (kMotorBytes).
+inline void encode_motor(const MotorOutputs& m, const JointApp& app, std::uint8_t* out) {
+  put_i32(m.motor_torque_Nm.raw(), out);
+  out[4] = m.brake ? 1 : 0;
+  out[5] = static_cast<std::uint8_t>(app.state());
+  out[6] = static_cast<std::uint8_t>(app.fault());
+  out[7] = 0;
+}
+
+// Runs the board over the streams until the sensors end, its contexts in the fixed order of a
+// tick (JointApp::tick); wait() is called before the control tick. ticks_run counts the ticks.
 template <typename Config, typename Sensors, typename Port, typename Motor, typename Wait>
 RunStatus run(Config& config, Sensors& sensors, Port& port, Motor& motor, Wait&& wait, JointApp& app,
               std::uint32_t& ticks_run) {
@@ -134,22 +139,15 @@ RunStatus run(Config& config, Sensors& sensors, Port& port, Motor& motor, Wait&&
     if (got != kSensorBytes) return RunStatus::kTruncated;
     JointInputs in;
     if (!decode_inputs(s, in)) return RunStatus::kBadFrame;
-    static protocol::CanFrame frames[kMaxFramesPerTick];  // static: the board's stack budget
-    const int count = port.receive(frames, kMaxFramesPerTick);
-    if (port.status() != RunStatus::kOk) return port.status();
+    if (port.receive(app) < 0) return port.status();
+    app.background_receive();
     wait();
-    static JointOutputs out;  // static: the board's stack budget
-    app.tick(frames, count, in, out);
-    std::uint8_t m[kMotorBytes] = {};
-    put_i32(out.motor_torque_Nm.raw(), m);
-    m[4] = out.brake ? 1 : 0;
-    m[5] = static_cast<std::uint8_t>(app.state());
-    m[6] = static_cast<std::uint8_t>(app.fault());
+    const MotorOutputs out = app.control_tick(in);
+    app.background_after_tick();
+    std::uint8_t m[kMotorBytes];
+    encode_motor(out, app, m);
     if (!motor.write(m, kMotorBytes)) return RunStatus::kWriteFailed;
-    for (int i = 0; i < out.frame_count; ++i) {
-      if (!port.send(out.frames[i])) return RunStatus::kTooManyFrames;
-    }
-    if (!port.end_tick()) return RunStatus::kWriteFailed;
+    if (!port.end_tick(app.transmit_queue())) return RunStatus::kWriteFailed;
     ++ticks_run;
   }
 }

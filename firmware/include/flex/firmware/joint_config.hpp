@@ -1,0 +1,43 @@
+// A joint board's configuration: its joint, its torque loop at boot, its periods, limits and
+// sensor checks. Validated by JointApp::create; sent to the M4 image by board_io's config record.
+#pragma once
+
+#include <cstdint>
+
+#include "flex/common/joint_params.hpp"
+#include "flex/firmware/torque_formats.hpp"
+#include "flex/protocol/codec.hpp"
+
+namespace flex::fw {
+
+using DampingQ = fx::Q<10, 21>;  // local motor damping, Nms/rad
+
+struct JointAppConfig {
+  int joint = 1;          // 1 ... protocol::kMaxJoints
+  bool classic = false;   // classic CAN 2.0 frames instead of CAN FD
+  TorqueLoopParams params{};  // the torque loop at boot (validated by JointApp::create)
+  // Periods and timeouts in ticks of the torque loop.
+  std::uint32_t state_period_ticks = 3;     // one state frame per node cycle (3 kHz / 1 kHz)
+  std::uint32_t watchdog_ticks = 9;         // 3 ms: three node cycles at 1 kHz (issue: at most 5 ms)
+  std::uint32_t brake_engage_ticks = 60;    // 20 ms: a spring-applied holding brake's engage time (estimate)
+  std::uint32_t heartbeat_ticks = 300;      // 100 ms
+  std::uint32_t state_phase_ticks = 0;      // the state goes out when ticks % state_period_ticks == this
+  std::int32_t max_counter_gap = 2;         // frames a stream may lose in a row
+  std::int32_t counter_sync_frames = 2;     // in-order frames after a counter jump before a stream is trusted again
+  TorqueQ torque_limit_Nm = TorqueQ::from_raw(176 << 21);               // |u| clamp
+  TorqueQ torque_step_limit_Nm = TorqueQ::from_raw(33 << 21);           // |u[k] - u[k-1]| per tick
+  DampingQ safe_stop_damping_Nms_per_rad = DampingQ::from_raw(20 << 21);  // local damping in safe stop
+  protocol::ThetaDotWire speed_limit_rad_per_s = protocol::ThetaDotWire::from_raw(4 << 15);
+  // Sensor plausibility while enabled, each check off at 0: a failed sensor is a safe stop.
+  TorqueQ torque_sensor_limit_Nm = TorqueQ::zero();                         // |tau| >= this: at full scale (saturated)
+  protocol::ThetaWire encoder_step_limit_rad = protocol::ThetaWire::zero();  // |theta_k - theta_k-1| > this: a jump
+  TorqueQ residual_limit_Nm = TorqueQ::zero();  // |r| of the motor residual (motor_residual.hpp) > this: tau is wrong
+  double residual_bandwidth_rad_per_s = 50.0;   // K_O of that residual
+};
+
+// The ticks that send a state frame (the control interrupt samples for it, the background encodes it).
+constexpr bool state_due(std::uint32_t tick, std::uint32_t period_ticks, std::uint32_t phase_ticks) {
+  return tick % period_ticks == phase_ticks % period_ticks;
+}
+
+}  // namespace flex::fw

@@ -1,0 +1,53 @@
+// The supervision of an enabled board (control interrupt): bus-off, the encoder's motion,
+// over-speed, the torque sensor's range and the motor residual (motor_residual.hpp), checked every
+// kCheckTicks ticks over the window since the last check (the control interrupt's budget is per
+// tick). Started at enable (the motor was off until then).
+#pragma once
+
+#include <cstdint>
+
+#include "flex/firmware/board_channels.hpp"
+#include "flex/firmware/motor_residual.hpp"
+#include "flex/protocol/codec.hpp"
+
+namespace flex::fw {
+
+struct SupervisorLimits {
+  protocol::ThetaDotWire speed_limit_rad_per_s{};   // |theta'| above: over-speed
+  TorqueQ torque_sensor_limit_Nm = TorqueQ::zero();   // |tau| at or above: at full scale; 0: off
+  protocol::ThetaWire encoder_step_limit_rad{};     // per tick; |theta_k - theta_k-1| above: a jump; 0: off
+  TorqueQ residual_limit_Nm = TorqueQ::zero();        // |r| above: tau is wrong; 0: off
+};
+
+class Supervisor {
+ public:
+  static constexpr std::uint32_t kCheckTicks = 4;  // supervision period (a power of two)
+  static_assert(kCheckTicks <= static_cast<std::uint32_t>(MotorResidual::kMaxTicks), "the residual's sum must not overflow");
+
+  void reset(const SupervisorLimits& limits, const MotorResidualCoefficients& residual);
+  void set_residual(const MotorResidualCoefficients& residual) { residual_ = MotorResidual(residual); }
+
+  static bool check_due(std::uint32_t now) { return (now & (kCheckTicks - 1)) == 0; }
+  // Every check tick, in every state: counts bus-off events (rising edges).
+  void track_bus_off(bool bus_off) {
+    if (bus_off && !was_bus_off_) ++bus_off_count_;
+    was_bus_off_ = bus_off;
+  }
+  void start(const JointInputs& in, std::uint32_t now);             // at enable
+  void accumulate(TorqueQ motor_torque_Nm, TorqueQ tau_Nm) { residual_.accumulate(motor_torque_Nm, tau_Nm); }
+  protocol::FaultCode check(const JointInputs& in, std::uint32_t now);  // on check ticks while enabled
+
+  std::uint32_t bus_off_count() const { return bus_off_count_; }
+  TorqueQ residual_Nm() const { return residual_.value(); }
+
+ private:
+  SupervisorLimits limits_{};
+  std::int64_t window_step_limit_ = 0;  // encoder_step_limit_rad over kCheckTicks
+  MotorResidual residual_{};
+  protocol::ThetaWire window_theta_{};  // theta at the start of the window
+  std::uint32_t window_start_ = 0;      // the tick of the last check (or of the enable)
+  bool was_bus_off_ = false;
+  std::uint32_t bus_off_count_ = 0;
+};
+
+}  // namespace flex::fw

@@ -1,0 +1,219 @@
+#include "flex/firmware/joint_background.hpp"
+
+#include "flex/protocol/joint_heartbeat.hpp"
+
+namespace flex::fw {
+
+namespace {
+
+using protocol::ControlCommand;
+using protocol::JointState;
+using protocol::ScopePhase;
+
+// u from the wire (Q9.6) in the loop's format (Q10.21): exact, a shift.
+TorqueQ from_wire(protocol::TorqueWire u) { return fx::convert<TorqueQ::kFracBits>(u); }
+
+template <typename Q>
+Q clamp(Q v, Q lo, Q hi) {
+  return v.raw() < lo.raw() ? lo : v.raw() > hi.raw() ? hi : v;
+}
+
+ControlRequest request(RequestKind kind) {
+  ControlRequest r;
+  r.kind = kind;
+  return r;
+}
+
+}  // namespace
+
+void JointBackground::reset(const JointAppConfig& config) {
+  joint_ = config.joint;
+  classic_ = config.classic;
+  state_period_ticks_ = config.state_period_ticks;
+  state_phase_ticks_ = config.state_phase_ticks;
+  heartbeat_ticks_ = config.heartbeat_ticks;
+  torque_limit_Nm_ = config.torque_limit_Nm;
+  inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap, config.counter_sync_frames);
+  stager_.reset(config.params, config.residual_bandwidth_rad_per_s);
+  tx_ = TxQueue(config.joint);
+  view_ = JointState::kBoot;
+  latest_ = Telemetry{};
+  posted_ = 0;
+  uploading_ = false;
+  upload_index_ = 0;
+  last_tick_ = ticks_missed_ = rx_lost_ = events_lost_ = 0;
+  state_counter_ = emergency_counter_ = ack_counter_ = heartbeat_counter_ = 0;
+  scope_status_counter_ = scope_data_counter_ = 0;
+}
+
+void JointBackground::refresh_view(BoardChannels& ch) {
+  ch.telemetry.read(latest_);
+  if (latest_.requests_applied == posted_) view_ = latest_.state;  // else the prediction (pending requests) stands
+}
+
+void JointBackground::post(const ControlRequest& r, BoardChannels& ch) {
+  ch.requests.push(r);  // room: receive() takes a frame only while the queue has some
+  ++posted_;
+  view_ = after_request(view_, r.kind);
+}
+
+void JointBackground::receive(BoardChannels& ch) {
+  if (ch.rx.front() == nullptr) return;
+  refresh_view(ch);
+  while (const protocol::CanFrame* f = ch.rx.front()) {
+    if (ch.requests.full()) break;  // the frame waits for the control interrupt to take a request
+    const auto m = inbox_.receive(*f);
+    ch.rx.pop();
+    if (m.kind != protocol::JointInbox::Kind::kNone) handle(m, ch);
+  }
+}
+
+void JointBackground::emit_scope_status(ScopePhase phase, std::uint16_t captured, const TauDotState& start) {
+  protocol::ScopeStatusMsg st;
+  st.phase = phase;
+  st.captured = captured;
+  st.counter = scope_status_counter_++;
+  st.previous_tau_raw = start.previous_tau.raw();
+  st.tau_dot_raw = start.tau_dot.raw();
+  st.has_previous = start.has_previous;
+  tx_.push(protocol::encode_scope_status(st, joint_));
+}
+
+void JointBackground::handle_upload() {
+  const bool pending = latest_.requests_applied != posted_;  // an arm or abort may be on its way
+  const bool complete = latest_.scope_phase == ScopePhase::kComplete && !pending;
+  if (complete && view_ == JointState::kEnabled) {
+    emit_scope_status(ScopePhase::kRefusedEnabled, latest_.scope_captured, latest_.scope_start);
+  } else if (complete) {
+    uploading_ = true;
+    upload_index_ = 0;
+    emit_scope_status(ScopePhase::kComplete, latest_.scope_captured, latest_.scope_start);  // the header: count and start state
+  } else {
+    emit_scope_status(latest_.scope_phase, latest_.scope_captured, latest_.scope_start);  // nothing to upload yet
+  }
+}
+
+void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChannels& ch) {
+  using Kind = protocol::JointInbox::Kind;
+  switch (m.kind) {
+    case Kind::kNodeHeartbeat:
+      if (m.heartbeat.version_major != protocol::kVersionMajor) {
+        if (after_request(view_, RequestKind::kVersionMismatch) != view_) post(request(RequestKind::kVersionMismatch), ch);
+      } else if (view_ == JointState::kBoot) {
+        post(request(RequestKind::kNodeAlive), ch);
+      }
+      break;
+    case Kind::kCommand: {
+      if (view_ == JointState::kFault || view_ == JointState::kSafeStop) break;  // nothing is kept until a reset
+      Command& c = ch.command.next();
+      // |u| clamped here, once per command rather than every tick (the limit is the config's).
+      c.u_Nm = clamp(from_wire(m.command.u[joint_ - 1]), -torque_limit_Nm_, torque_limit_Nm_);
+      c.after_requests = posted_;
+      ch.command.publish();
+      break;
+    }
+    case Kind::kControl: {
+      RequestKind k = RequestKind::kEnable;
+      switch (m.control.command) {
+        case ControlCommand::kEnable: k = RequestKind::kEnable; break;
+        case ControlCommand::kDisable: k = RequestKind::kDisable; break;
+        case ControlCommand::kStop: k = RequestKind::kStop; break;
+        case ControlCommand::kReset: k = RequestKind::kReset; break;
+        default: return;
+      }
+      if (after_request(view_, k) == view_) break;  // does not apply in this state
+      if (k == RequestKind::kReset) inbox_.reset_counters();  // every stream resynchronizes after the reset
+      post(request(k), ch);
+      break;
+    }
+    case Kind::kParamWrite: {
+      ControlRequest r;
+      const ParamStager::Result result = stager_.handle(m.param, view_, r);
+      if (result.commit) post(r, ch);  // takes effect at the control interrupt's next tick boundary
+      tx_.push(protocol::encode_param_ack({m.param.param, m.param.op, static_cast<std::uint8_t>(result.status), ack_counter_++}, joint_));
+      break;
+    }
+    case Kind::kScopeRequest:
+      if (m.scope.op == protocol::ScopeOp::kUpload) {
+        handle_upload();
+      } else {
+        uploading_ = false;  // a new capture or an abort ends an upload
+        ControlRequest r = request(m.scope.op == protocol::ScopeOp::kArm ? RequestKind::kScopeArm : RequestKind::kScopeAbort);
+        r.trigger = m.scope.trigger;
+        r.scope_ticks = m.scope.ticks;
+        post(r, ch);
+      }
+      break;
+    case Kind::kNone:
+      break;
+  }
+}
+
+// Frames lost in the receive ring or as events: in the count the heartbeat carries.
+void JointBackground::count_lost(BoardChannels& ch) {
+  const std::uint32_t rx = ch.rx.overflows(), events = ch.events.overflows();
+  tx_.count_dropped((rx - rx_lost_) + (events - events_lost_));
+  rx_lost_ = rx;
+  events_lost_ = events;
+}
+
+void JointBackground::after_tick(BoardChannels& ch, const ScopeRecorder& scope) {
+  refresh_view(ch);
+  const Telemetry& t = latest_;
+  while (const ControlEvent* e = ch.events.front()) {
+    if (e->kind == ControlEvent::Kind::kEmergency) {
+      tx_.push(protocol::encode_emergency({e->fault, e->state, emergency_counter_++}, joint_));
+    } else {
+      emit_scope_status(e->phase, e->captured, e->start);
+    }
+    ch.events.pop();
+  }
+  count_lost(ch);
+  if (t.tick == last_tick_) return;  // no new tick
+  if (t.tick - last_tick_ > 1) ticks_missed_ += t.tick - last_tick_ - 1;
+  last_tick_ = t.tick;
+
+  if (uploading_ && (t.scope_phase != ScopePhase::kComplete || t.requests_applied != posted_)) uploading_ = false;
+  if (uploading_ && t.state != JointState::kEnabled) {
+    protocol::ScopeDataMsg d;
+    d.index = upload_index_;
+    d.counter = scope_data_counter_++;
+    for (int r = 0; r < protocol::kScopeRecordsPerFrame; ++r) {
+      const int k = upload_index_ + r;
+      if (k < t.scope_captured) d.records[r] = scope.at(k);
+    }
+    tx_.push(protocol::encode_scope_data(d, joint_));
+    upload_index_ = static_cast<std::uint16_t>(upload_index_ + protocol::kScopeRecordsPerFrame);
+    if (upload_index_ >= t.scope_captured) uploading_ = false;
+  }
+
+  if (t.state != JointState::kBoot && state_due(t.tick, state_period_ticks_, state_phase_ticks_)) {
+    protocol::StateMsg s;
+    s.theta = t.sample.theta;
+    s.theta_dot = t.sample.theta_dot;
+    s.tau = fx::convert<protocol::kTorqueFrac>(t.sample.tau_Nm);
+    s.state = t.state;
+    s.fault = t.fault;
+    s.counter = state_counter_++;
+    if (classic_) {
+      tx_.push(protocol::encode_state_a(s, joint_));
+      tx_.push(protocol::encode_state_b(s, joint_));
+    } else {
+      tx_.push(protocol::encode_state(s, joint_));
+    }
+  }
+  // Heartbeats staggered by joint, so that no two fall into the same node cycle.
+  const std::uint32_t phase = static_cast<std::uint32_t>(joint_) * (heartbeat_ticks_ / (protocol::kMaxJoints + 1));
+  if (t.tick % heartbeat_ticks_ == phase) {
+    protocol::HeartbeatMsg h;
+    h.state = t.state;
+    h.fault = t.fault;
+    h.counter = heartbeat_counter_++;
+    // Its slot first: a reply it pushes out is in its own count.
+    if (protocol::CanFrame* f = tx_.slot(protocol::frame_id(protocol::kJointHeartbeatLayout, joint_))) {
+      *f = protocol::encode_joint_heartbeat(h, {tx_.dropped()}, joint_);
+    }
+  }
+}
+
+}  // namespace flex::fw

@@ -1,0 +1,67 @@
+#include "flex/firmware/param_stager.hpp"
+
+#include <bit>
+
+namespace flex::fw {
+
+namespace {
+
+using protocol::AckStatus;
+using protocol::ParamOp;
+
+double binary32(std::uint32_t bits) { return static_cast<double>(std::bit_cast<float>(bits)); }
+
+// The staged set's field for a parameter id (the TorqueLoopField numbering); nullptr if unknown.
+double* field(TorqueLoopParams& p, std::uint8_t id) {
+  switch (static_cast<TorqueLoopField>(id)) {
+    case TorqueLoopField::kRate: return &p.rate_hz;
+    case TorqueLoopField::kMotorInertia: return &p.motor_inertia_kgm2;
+    case TorqueLoopField::kDesiredMotorInertia: return &p.desired_motor_inertia_kgm2;
+    case TorqueLoopField::kStiffness: return &p.stiffness_Nm_per_rad;
+    case TorqueLoopField::kDamping: return &p.damping_Nms_per_rad;
+    case TorqueLoopField::kTorqueDerivativeGain: return &p.torque_derivative_gain_Nms_per_rad;
+    case TorqueLoopField::kCutoff: return &p.tau_dot_cutoff_hz;
+    case TorqueLoopField::kMotorTorqueLimit: return &p.motor_torque_limit_Nm;
+    default: return nullptr;
+  }
+}
+
+}  // namespace
+
+void ParamStager::reset(const TorqueLoopParams& active, double residual_bandwidth_rad_per_s) {
+  active_ = active;
+  staged_ = TorqueLoopParams{};
+  staging_ = false;
+  residual_bandwidth_rad_per_s_ = residual_bandwidth_rad_per_s;
+}
+
+ParamStager::Result ParamStager::handle(const protocol::ParamWriteMsg& p, protocol::JointState state, ControlRequest& request) {
+  if (!accepts_parameters(state)) return {AckStatus::kNotWhileEnabled};  // never while the loop runs, nor in a safe stop or fault
+  if (p.op == ParamOp::kAbort) {
+    staging_ = false;
+    return {AckStatus::kAborted};
+  }
+  if (p.op == ParamOp::kStage) {
+    if (!staging_) staged_ = active_;
+    double* f = field(staged_, p.param);
+    if (f == nullptr) return {AckStatus::kUnknownParam};
+    *f = binary32(p.value_bits);
+    staging_ = true;
+    return {AckStatus::kStaged};
+  }
+  if (!staging_) return {AckStatus::kNothingStaged};
+  // Commit: the whole staged set is validated and converted, then swapped in at once.
+  staging_ = false;
+  ParamCheck check = design_torque_loop(staged_, request.loop);
+  if (check.ok() && !design_motor_residual(residual_bandwidth_rad_per_s_, staged_.motor_inertia_kgm2, staged_.rate_hz, request.residual)) {
+    check = {ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kMotorInertia};
+  }
+  if (!check.ok()) {
+    return {static_cast<AckStatus>(static_cast<std::uint8_t>(AckStatus::kInvalidBase) + static_cast<std::uint8_t>(check.status))};
+  }
+  active_ = staged_;
+  request.kind = RequestKind::kCoefficients;
+  return {AckStatus::kApplied, true};
+}
+
+}  // namespace flex::fw
