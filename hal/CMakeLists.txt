@@ -20,32 +20,43 @@ endif()
 # The MPS2 AN386 board (Cortex-M4F; QEMU -M mps2-an386): start-up, semihosting, SysTick, and the
 # joint-board image with its .bin and .hex, in the m4 cross build.
 if(CMAKE_CROSSCOMPILING)
-  add_library(flex_hal_mps2 STATIC mps2_an386/src/startup.cpp mps2_an386/src/semihosting.cpp mps2_an386/src/board.cpp)
+  add_library(flex_hal_mps2 STATIC mps2_an386/src/startup.cpp mps2_an386/src/semihosting.cpp mps2_an386/src/board.cpp
+              mps2_an386/src/fault_record.cpp mps2_an386/src/runtime.cpp mps2_an386/src/replay.cpp)
   target_include_directories(flex_hal_mps2 PUBLIC mps2_an386/include)
-  target_link_libraries(flex_hal_mps2 PUBLIC flex_hal)
+  target_link_libraries(flex_hal_mps2 PUBLIC flex_firmware flex_hal)
   flex_embedded(flex_hal_mps2)
+  # The interrupt handlers are the control and receive contexts: for speed, as the firmware's control path.
+  set_source_files_properties(mps2_an386/src/runtime.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 
   set(FLEX_MPS2_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld CACHE INTERNAL "the MPS2 AN386 linker script")
-  add_executable(joint-board-mps2.elf mps2_an386/src/joint_board_main.cpp)
-  target_link_libraries(joint-board-mps2.elf PRIVATE flex_firmware flex_hal_mps2)
-  flex_embedded(joint-board-mps2.elf)
-  # -fstack-usage: per-function stack frames, for the budget's static estimate beside the painted stack.
-  target_compile_options(joint-board-mps2.elf PRIVATE -fstack-usage)
-  target_link_options(joint-board-mps2.elf PRIVATE -T${FLEX_MPS2_LD} -nostartfiles --specs=nano.specs
-                      -Wl,--gc-sections -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.map)
-  set_target_properties(joint-board-mps2.elf PROPERTIES LINK_DEPENDS ${FLEX_MPS2_LD})
-  add_custom_command(TARGET joint-board-mps2.elf POST_BUILD
-    COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:joint-board-mps2.elf> ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.bin
-    COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:joint-board-mps2.elf> ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.hex
-    COMMAND ${CMAKE_SIZE} $<TARGET_FILE:joint-board-mps2.elf>
-    BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.bin ${CMAKE_CURRENT_BINARY_DIR}/joint-board-mps2.hex
-    VERBATIM)
+  # The product image (the board's runtime) and the test image (the same firmware with the
+  # budget and fault-test modes), each with its .bin and .hex.
+  foreach(image joint-board-mps2 joint-board-mps2-test)
+    if(image STREQUAL "joint-board-mps2")
+      add_executable(${image}.elf mps2_an386/src/joint_board_main.cpp)
+    else()
+      add_executable(${image}.elf mps2_an386/src/joint_board_test_main.cpp)
+    endif()
+    target_link_libraries(${image}.elf PRIVATE flex_firmware flex_hal_mps2)
+    flex_embedded(${image}.elf)
+    # -fstack-usage: per-function stack frames, for the budget's static estimate beside the painted stack.
+    target_compile_options(${image}.elf PRIVATE -fstack-usage)
+    target_link_options(${image}.elf PRIVATE -T${FLEX_MPS2_LD} -nostartfiles --specs=nano.specs
+                        -Wl,--gc-sections -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${image}.map)
+    set_target_properties(${image}.elf PROPERTIES LINK_DEPENDS ${FLEX_MPS2_LD})
+    add_custom_command(TARGET ${image}.elf POST_BUILD
+      COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:${image}.elf> ${CMAKE_CURRENT_BINARY_DIR}/${image}.bin
+      COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:${image}.elf> ${CMAKE_CURRENT_BINARY_DIR}/${image}.hex
+      COMMAND ${CMAKE_SIZE} $<TARGET_FILE:${image}.elf>
+      BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/${image}.bin ${CMAKE_CURRENT_BINARY_DIR}/${image}.hex
+      VERBATIM)
+  endforeach()
 
-  # Boot the image in QEMU (its default mode: the instruction and stack budget, a JSON line).
+  # Boot the test image in QEMU (its default mode: the instruction and stack budget, a JSON line).
   add_custom_target(run-qemu
     COMMAND qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none
-            -semihosting-config enable=on,target=native -icount shift=0 -kernel $<TARGET_FILE:joint-board-mps2.elf>
-    DEPENDS joint-board-mps2.elf USES_TERMINAL VERBATIM)
+            -semihosting-config enable=on,target=native -icount shift=5 -kernel $<TARGET_FILE:joint-board-mps2-test.elf>
+    DEPENDS joint-board-mps2-test.elf USES_TERMINAL VERBATIM)
   # Load the image onto a real board through OpenOCD (CMSIS-DAP over SWD; see mps2_an386/openocd.cfg).
   add_custom_target(flash
     COMMAND openocd -f ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/openocd.cfg

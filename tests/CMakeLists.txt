@@ -103,9 +103,18 @@ add_test(NAME "firmware: joint-board image under QEMU bit-exact with the host bu
 set_tests_properties("firmware: joint-board image under QEMU bit-exact with the host build" PROPERTIES LABELS firmware)
 # The image's budgets (flash, static RAM, painted stack, instructions per tick under QEMU -icount)
 # and no heap or exception support linked.
+get_filename_component(FLEX_M4_IMAGE_DIR ${FLEX_M4_IMAGE} DIRECTORY)
+set(FLEX_M4_TEST_IMAGE "${FLEX_M4_IMAGE_DIR}/joint-board-mps2-test.elf" CACHE FILEPATH
+    "the joint-board test image of the m4 preset (budgets, fault tests)")
 add_test(NAME "firmware: joint-board image within its budgets, no heap or exceptions linked"
-         COMMAND ${FLEX_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE} --check)
+         COMMAND ${FLEX_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE}
+                 --test-image ${FLEX_M4_TEST_IMAGE} --check)
 set_tests_properties("firmware: joint-board image within its budgets, no heap or exceptions linked" PROPERTIES LABELS firmware)
+# The board's own safety under QEMU: a stalled background (watchdog NMI), a HardFault, a receive
+# ring overflow: outputs safe, a fault record across the reset, the heartbeat reporting it.
+add_test(NAME "firmware: watchdog, HardFault and receive-ring overflow under QEMU"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fault_tests.py --image ${FLEX_M4_TEST_IMAGE})
+set_tests_properties("firmware: watchdog, HardFault and receive-ring overflow under QEMU" PROPERTIES LABELS firmware)
 add_subdirectory(target)  # the target checks of common/, on the host
 # The flash path for a real board: OpenOCD parses the board configuration (no probe needed).
 add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"

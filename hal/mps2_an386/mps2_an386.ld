@@ -44,6 +44,13 @@ SECTIONS
   } > RAM AT > FLASH
   __data_load = LOADADDR(.data);
 
+  /* Kept across a reset (neither loaded nor zeroed): the fault record. */
+  .noinit (NOLOAD) : {
+    . = ALIGN(4);
+    *(.noinit .noinit.*)
+    . = ALIGN(4);
+  } > RAM
+
   .bss (NOLOAD) : {
     . = ALIGN(4);
     __bss_start = .;

@@ -3,7 +3,14 @@
 source, bit for bit: joint_vector records a board's inputs from the simulated robot over CAN,
 the host build and the image each run them, and every output (motor torque, brake, state and
 fault per tick; every frame the board sent) must be equal. A mismatch names the first tick and
-field that differ. Each joint of the robot is a separate vector (different parameters)."""
+field that differ. Each joint of the robot is a separate vector (different parameters).
+
+The image runs its three contexts (hal/mps2_an386/runtime.hpp) under QEMU -icount: the control
+interrupt from a CMSDK timer, each frame delivered by a second, lower-priority interrupt at a
+seeded random point of its tick (the seed differs per joint), the background in thread mode.
+Besides bit-exactness the run must show no late tick, no frame the background had not taken
+before the next tick, none undelivered, and a command latency within one tick plus the
+background's worst case."""
 import argparse
 import json
 import os
@@ -67,8 +74,9 @@ def main():
         recorded = json.loads(rec.stdout)
         host = subprocess.run([a.joint_vector, "replay", d, "host_"], capture_output=True, text=True)
         image = subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none",
-                                "-semihosting-config", "enable=on,target=native", "-kernel", a.image,
-                                "-append", f"replay {d} {d}/m4_"], capture_output=True, text=True, timeout=600)
+                                "-semihosting-config", "enable=on,target=native", "-icount", "shift=3", "-kernel", a.image,
+                                "-append", f"replay {d} {d}/m4_ {1000 + joint}"], capture_output=True, text=True,
+                               timeout=600)
         if not c.check(host.returncode == 0 and image.returncode == 0,
                        f"joint {joint}: host rc {host.returncode} {host.stdout}{host.stderr} / image rc "
                        f"{image.returncode} {image.stdout}{image.stderr}"):
@@ -86,8 +94,17 @@ def main():
         frames_out = sum(len(t[1]) for t in h)
         entry = {"joint": joint, "ticks": len(h), "frames_out": frames_out, "states_seen": states, "faults_seen": faults,
                  "frames_rejected_in_sim": recorded["frames_rejected"], "bit_exact": diff is None and h_ok and m_ok,
-                 "image_stack_used_bytes": image_summary.get("stack_used_bytes")}
+                 "image_stack_used_bytes": image_summary.get("stack_used_bytes"),
+                 "frames_delivered_by_interrupt": image_summary.get("frames_delivered"),
+                 "command_latency_worst_ticks": image_summary.get("command_latency_worst_counts", 0) / image_summary.get("tick_counts", 1),
+                 "background_worst_ticks": image_summary.get("background_worst_counts", 0) / image_summary.get("tick_counts", 1)}
         report.append(entry)
+        runtime = {k: image_summary.get(k) for k in ("overruns", "late_frames", "frames_never_delivered", "ticks_missed")}
+        c.check(all(v == 0 for v in runtime.values()), f"joint {joint}: the image's runtime was late or lost frames: {runtime}")
+        c.check(image_summary.get("frames_delivered", 0) > 0, f"joint {joint}: no frame came through the receive interrupt")
+        c.check(image_summary.get("command_latency_worst_counts", 1 << 30) <=
+                image_summary.get("tick_counts", 0) + image_summary.get("background_worst_counts", 0),
+                f"joint {joint}: a command's latency above one tick plus the background's worst: {image_summary}")
         c.check(diff is None and h_ok and m_ok, f"joint {joint}: first difference: {diff or 'a truncated can_tx stream'}")
         # The vector must exercise what the issue names: enable, a watchdog expiry, a fault, rejects.
         c.check(len(h) >= 3000 and {2, 3, 4}.issubset(set(states)) and {1, 7}.issubset(set(faults))

@@ -27,7 +27,9 @@ TEST_CASE("protocol names: every enum value by its name", "[protocol]") {
   CHECK(std::string(fault_name(FaultCode::kNodeRequest)) == "node_request");
   CHECK(std::string(fault_name(FaultCode::kParameters)) == "parameters");
   CHECK(std::string(fault_name(FaultCode::kInternal)) == "internal");
-  CHECK(fault_name(static_cast<FaultCode>(10)) == nullptr);
+  CHECK(std::string(fault_name(FaultCode::kWatchdogReset)) == "watchdog_reset");
+  CHECK(std::string(fault_name(FaultCode::kHardFault)) == "hard_fault");
+  CHECK(fault_name(static_cast<FaultCode>(kMaxFaultCode + 1)) == nullptr);
   CHECK(std::string(value_name(kControlCommandNames, static_cast<std::uint8_t>(ControlCommand::kStop))) == "stop");
   CHECK(std::string(value_name(kModeNames, static_cast<std::uint8_t>(Mode::kDamp))) == "damp");
   CHECK(value_name(kModeNames, 0) == nullptr);

@@ -11,7 +11,10 @@ run and in a stress run through every state and fault, and calibrates the ratio 
 known length (subs + bne, 200000 instructions). The issue's per-context targets are reported
 beside the figures (issue_targets_missed).
 
-  m4_budget.py --image joint-board-mps2.elf [--check]
+  m4_budget.py --image joint-board-mps2.elf [--test-image joint-board-mps2-test.elf] [--check]
+Flash and static RAM are the product image's (--image); the instruction and stack figures come
+from the test image (the same firmware and runtime with the budget mode; by default the one
+beside --image).
 --check also fails (exit 1) if a goal is missed (flash 32 KiB, static RAM 8 KiB, stack 2 KiB,
 300 instructions per tick) or the image links malloc, free, operator new or delete, or
 exception support."""
@@ -69,6 +72,7 @@ def run(cmd, **kw):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--image", required=True)
+    ap.add_argument("--test-image", help="default: joint-board-mps2-test.elf beside --image")
     ap.add_argument("--check", action="store_true")
     a = ap.parse_args()
     c = Checks()
@@ -88,8 +92,15 @@ def main():
             symbols[parts[1]] = None  # undefined: referenced, not defined
     stack_reserved = int(symbols["__stack_top"], 16) - int(symbols["__stack_bottom"], 16)
     linked = sorted({what for name, what in FORBIDDEN.items() if name in symbols})
+    test_image = a.test_image or os.path.join(os.path.dirname(a.image), "joint-board-mps2-test.elf")
+    if not os.path.exists(test_image):
+        print(json.dumps({"error": f"no test image at {test_image}: build the m4 preset (tools/run build)"}))
+        if a.check:
+            c.check(False, f"no test image at {test_image}")
+            c.finish()
+        return 1
     p = subprocess.run(["qemu-system-arm", "-M", "mps2-an386", "-nographic", "-monitor", "none", "-serial", "none",
-                        "-semihosting-config", "enable=on,target=native", "-icount", f"shift={ICOUNT_SHIFT}", "-kernel", a.image,
+                        "-semihosting-config", "enable=on,target=native", "-icount", f"shift={ICOUNT_SHIFT}", "-kernel", test_image,
                         "-append", "budget"], capture_output=True, text=True, timeout=120)
     lines = [l for l in (p.stdout + p.stderr).splitlines() if l.startswith("{")]
     if p.returncode != 0 or not lines:
@@ -109,6 +120,7 @@ def main():
     frames.sort(key=lambda f: -f["bytes"])
     result = {
         "image": os.path.basename(a.image),
+        "test_image": os.path.basename(test_image),
         "flash_bytes": text + data,
         "ram_static_bytes": data + bss - stack_reserved,
         "stack_reserved_bytes": stack_reserved,

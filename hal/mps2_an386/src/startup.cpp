@@ -1,4 +1,5 @@
-// Vector table and reset for the MPS2 AN386 (Cortex-M4F): copy .data, zero .bss, paint the
+// Vector table and reset for the MPS2 AN386 (Cortex-M4F): copy .data, zero .bss (never .noinit:
+// the fault record, fault_record.hpp), paint the
 // stack (for the high-water mark), enable the FPU (CP10/CP11 full access), run the static
 // constructors, call main. No heap: _sbrk traps, so nothing that allocates can work unnoticed.
 #include <cstdint>
@@ -18,8 +19,11 @@ int main();
 }
 
 void Default_Handler() { fault_stop("joint-board: unexpected interrupt\n"); }
-void HardFault_Handler() { fault_stop("joint-board: hard fault\n"); }
+void NMI_Handler();        // fault_record.cpp: the watchdog
+void HardFault_Handler();  // fault_record.cpp: outputs safe, a record, a reset
 void SysTick_Handler();
+void TIMER0_Handler();  // runtime.cpp: the control interrupt
+void TIMER1_Handler();  // runtime.cpp: the CAN receive interrupt
 
 // The heap does not exist on the board.
 void* _sbrk(int) { fault_stop("joint-board: heap use (_sbrk)\n"); }
@@ -42,7 +46,7 @@ using Handler = void (*)();
 // Cortex-M4 exceptions 0-15 and the AN386's 32 external interrupts (unused: default handler).
 __attribute__((section(".isr_vector"), used)) const Handler g_vectors[16 + 32] = {
     reinterpret_cast<Handler>(__stack_top), Reset_Handler,
-    Default_Handler,    // NMI
+    NMI_Handler,        // NMI: the CMSDK watchdog
     HardFault_Handler,  // HardFault
     HardFault_Handler,  // MemManage
     HardFault_Handler,  // BusFault
@@ -53,8 +57,8 @@ __attribute__((section(".isr_vector"), used)) const Handler g_vectors[16 + 32] =
     nullptr,
     Default_Handler,    // PendSV
     SysTick_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,  // IRQ 0-5
+    Default_Handler, Default_Handler, TIMER0_Handler, TIMER1_Handler, Default_Handler, Default_Handler,    // IRQ 6-11
     Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
     Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
     Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,

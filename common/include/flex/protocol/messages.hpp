@@ -30,7 +30,7 @@
 namespace flex::protocol {
 
 inline constexpr std::uint8_t kVersionMajor = 1;
-inline constexpr std::uint8_t kVersionMinor = 1;  // 1.1: the joint heartbeat carries frames_dropped (8 bytes)
+inline constexpr std::uint8_t kVersionMinor = 2;  // 1.1: the joint heartbeat carries frames_dropped (8 bytes); 1.2: faults watchdog_reset, hard_fault
 inline constexpr int kMaxJoints = 7;  // one FD command frame carries u of 7 joints
 
 // Fractional bits of the wire formats.
@@ -57,8 +57,11 @@ enum class ScopePhase : std::uint8_t { kIdle = 0, kArmed = 1, kCapturing = 2, kC
 // Why a joint faulted (5 bits; latched until a reset).
 enum class FaultCode : std::uint8_t {
   kNone = 0, kCommandTimeout = 1, kVersionMismatch = 2, kTorqueSensor = 3, kEncoder = 4, kOverSpeed = 5,
-  kBusOff = 6, kNodeRequest = 7, kParameters = 8, kInternal = 9
+  kBusOff = 6, kNodeRequest = 7, kParameters = 8, kInternal = 9,
+  kWatchdogReset = 10,  // the board reset by its hardware watchdog (a stalled background), latched at boot
+  kHardFault = 11,      // the board reset after a processor fault, latched at boot
 };
+inline constexpr std::uint8_t kMaxFaultCode = static_cast<std::uint8_t>(FaultCode::kHardFault);
 
 // Layout table indices of the signals, per frame.
 namespace command { enum : std::uint8_t { kCounter, kMode, kU1 }; }
@@ -106,7 +109,7 @@ inline constexpr Layout kStateLayout{
      {"theta_dot", 24, 24, true, kThetaDotFrac, detail::kI24Min, detail::kI24Max, "rad/s"},
      torque16("tau", 48),
      {"state", 64, 3, false, 0, 0, 4, ""},
-     {"fault", 67, 5, false, 0, 0, 9, ""},
+     {"fault", 67, 5, false, 0, 0, kMaxFaultCode, ""},
      u8("counter", 72)}};
 
 inline constexpr Layout kStateALayout{
@@ -117,7 +120,7 @@ inline constexpr Layout kStateALayout{
 
 inline constexpr Layout kStateBLayout{
     "state_b", 0x120, true, false, 5, Direction::kJointToNode, Timing::kCyclic, CrcKind::kCrc8J1850, 4, state_b::kCounter, 4,
-    {torque16("tau", 0), {"state", 16, 3, false, 0, 0, 4, ""}, {"fault", 19, 5, false, 0, 0, 9, ""}, u8("counter", 24)}};
+    {torque16("tau", 0), {"state", 16, 3, false, 0, 0, 4, ""}, {"fault", 19, 5, false, 0, 0, kMaxFaultCode, ""}, u8("counter", 24)}};
 
 inline constexpr Layout kControlLayout{
     "control", 0x002, false, false, 5, Direction::kNodeToJoint, Timing::kSporadic, CrcKind::kCrc16Ccitt, 3,
@@ -125,7 +128,7 @@ inline constexpr Layout kControlLayout{
 
 inline constexpr Layout kEmergencyLayout{
     "emergency", 0x010, true, false, 5, Direction::kJointToNode, Timing::kSporadic, CrcKind::kCrc16Ccitt, 3,
-    emergency::kCounter, 3, {u8("fault", 0, 1, 9), u8("state", 8, 0, 4), u8("counter", 16)}};
+    emergency::kCounter, 3, {u8("fault", 0, 1, kMaxFaultCode), u8("state", 8, 0, 4), u8("counter", 16)}};
 
 inline constexpr Layout kParamWriteLayout{
     "param_write", 0x600, true, false, 8, Direction::kNodeToJoint, Timing::kSporadic, CrcKind::kCrc16Ccitt, 6,
@@ -149,7 +152,7 @@ inline constexpr Layout kJointHeartbeatLayout{
     "joint_heartbeat", 0x700, true, false, 8, Direction::kJointToNode, Timing::kSporadic, CrcKind::kCrc16Ccitt, 6,
     joint_heartbeat::kCounter, 6,
     {u8("version_major", 0), u8("version_minor", 8), {"state", 16, 3, false, 0, 0, 4, ""},
-     {"fault", 19, 5, false, 0, 0, 9, ""}, u8("counter", 24), {"frames_dropped", 32, 16, false, 0, 0, 65535, "frame"}}};
+     {"fault", 19, 5, false, 0, 0, kMaxFaultCode, ""}, u8("counter", 24), {"frames_dropped", 32, 16, false, 0, 0, 65535, "frame"}}};
 
 // Every layout, for the DBC test, the budget and the receivers.
 inline constexpr Layout kScopeRequestLayout{

@@ -37,7 +37,9 @@ inline constexpr ValueName kFaultCodeNames[] = {
     {static_cast<std::uint8_t>(FaultCode::kBusOff), "bus_off"},
     {static_cast<std::uint8_t>(FaultCode::kNodeRequest), "node_request"},
     {static_cast<std::uint8_t>(FaultCode::kParameters), "parameters"},
-    {static_cast<std::uint8_t>(FaultCode::kInternal), "internal"}};
+    {static_cast<std::uint8_t>(FaultCode::kInternal), "internal"},
+    {static_cast<std::uint8_t>(FaultCode::kWatchdogReset), "watchdog_reset"},
+    {static_cast<std::uint8_t>(FaultCode::kHardFault), "hard_fault"}};
 inline constexpr ValueName kControlCommandNames[] = {
     {static_cast<std::uint8_t>(ControlCommand::kEnable), "enable"},
     {static_cast<std::uint8_t>(ControlCommand::kDisable), "disable"},

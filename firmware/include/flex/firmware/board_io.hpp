@@ -74,8 +74,10 @@ template <typename Source, typename Sink>
 class FileCanPort {
  public:
   FileCanPort(Source& rx, Sink& tx) : rx_(rx), tx_(tx) {}
-  // The frames of one tick into app.receive(); -1 and status() set at the end of the stream or on a bad record.
-  int receive(JointApp& app) {
+  // The frames of one tick, each handed to deliver(const CanFrame&) (the board's receive ring, or
+  // a controller's mailbox); -1 and status() set at the end of the stream or on a bad record.
+  template <typename Deliver>
+  int receive(Deliver&& deliver) {
     std::uint8_t count = 0;
     if (rx_.read(&count, 1) != 1) return fail(RunStatus::kTruncated);
     if (count > kMaxFramesPerTick) return fail(RunStatus::kTooManyFrames);
@@ -85,7 +87,7 @@ class FileCanPort {
           !protocol::decode_frame_record_header(header, frame_) || rx_.read(frame_.data, frame_.len) != frame_.len) {
         return fail(RunStatus::kBadFrame);
       }
-      app.receive(frame_);  // a full ring counts the frame lost
+      deliver(frame_);
     }
     return count;
   }
@@ -139,7 +141,7 @@ RunStatus run(Config& config, Sensors& sensors, Port& port, Motor& motor, Wait&&
     if (got != kSensorBytes) return RunStatus::kTruncated;
     JointInputs in;
     if (!decode_inputs(s, in)) return RunStatus::kBadFrame;
-    if (port.receive(app) < 0) return port.status();
+    if (port.receive([&](const protocol::CanFrame& f) { app.receive(f); }) < 0) return port.status();  // a full ring counts a frame lost
     app.background_receive();
     wait();
     const MotorOutputs out = app.control_tick(in);

@@ -73,6 +73,9 @@ class JointApp {
   static constexpr std::uint32_t kCheckTicks = Supervisor::kCheckTicks;
   // Validates the config (joint number, torque-loop parameters); false leaves app untouched.
   static bool create(const JointAppConfig& config, JointApp& app);
+  // After create, on a board whose last reset came from a fault (kWatchdogReset, kHardFault): it
+  // boots latched in that fault, reported in its state and heartbeat until the node resets it.
+  void latch_boot_fault(protocol::FaultCode why) { control_.latch_boot_fault(why); }
   JointApp() = default;
 
   // The three contexts, for a board that runs each where it belongs.

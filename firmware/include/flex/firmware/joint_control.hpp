@@ -25,6 +25,12 @@ class JointControl {
  public:
   void reset(const JointAppConfig& config, const TorqueLoopCoefficients& loop, const MotorResidualCoefficients& residual);
   MotorOutputs tick(const JointInputs& in, BoardChannels& ch);
+  // A board that reset after a fault (its watchdog, a processor fault) boots with it latched:
+  // motor off, brake on, until the node resets it.
+  void latch_boot_fault(protocol::FaultCode why) {
+    machine_.state = protocol::JointState::kFault;
+    machine_.fault = why;
+  }
 
   const StateMachine& machine() const { return machine_; }
   const Supervisor& supervisor() const { return supervisor_; }

@@ -1,0 +1,437 @@
+// The joint-board test image for the MPS2 AN386 (QEMU -M mps2-an386, semihosting): the same
+// firmware and runtime as joint-board-mps2.elf, with the measurements and fault tests a product
+// image does not carry (its flash and RAM budgets are the product image's). Modes (QEMU -append):
+//   budget        instructions per context and per tick (m4_budget.py runs it under -icount and
+//                 calibrates), stack
+//   stall         the background stops after 30 enabled ticks: the watchdog's NMI makes the
+//                 outputs safe and resets; the reset boots latched (kWatchdogReset) and reports
+//   hardfault     a processor fault in the background after 30 enabled ticks: the same with kHardFault
+//   rx-overflow   16 frames arrive while the background is busy for a tick: the ring keeps 8, the
+//                 rest are counted and travel in the heartbeat
+// Each prints one JSON line. Exit code: 0 done, 1 a failed run, 2 usage.
+#include <bit>
+#include <cstdint>
+
+#include "flex/firmware/joint_app.hpp"
+#include "flex/hal/mps2_an386/board.hpp"
+#include "flex/hal/mps2_an386/console.hpp"
+#include "flex/hal/mps2_an386/fault_record.hpp"
+#include "flex/hal/mps2_an386/runtime.hpp"
+#include "flex/hal/mps2_an386/semihosting.hpp"
+#include "flex/protocol/joint_heartbeat.hpp"
+
+using namespace flex;
+using hal::mps2::Text;
+
+namespace {
+
+fw::JointApp g_app;   // static: the stack stays within its 2 KiB budget
+char g_cmdline[512];
+Text g_text;
+protocol::CanFrame g_start[3];
+fw::JointOutputs g_out;
+
+void report_stack(Text& t) {
+  t.field("stack_used_bytes", hal::mps2::stack_high_water_bytes()).field("stack_reserved_bytes", hal::mps2::stack_size_bytes());
+}
+
+std::uint32_t elapsed_counts(std::uint32_t start) { return (start - hal::mps2::counter_now()) & 0xFFFFFFu; }
+
+// A known instruction count: `subs` and a taken `bne` per iteration.
+__attribute__((noinline)) void spin(std::uint32_t iterations) {
+  __asm__ volatile("1: subs %0, %0, #1\n bne 1b" : "+r"(iterations) : : "cc");
+}
+
+// Worst and total per context over a run, in SysTick counts, the measurement's own cost removed.
+struct ContextBudget {
+  std::uint32_t worst = 0, total = 0, calls = 0;
+  void add(std::uint32_t counts) {
+    worst = counts > worst ? counts : worst;
+    total += counts;
+    ++calls;
+  }
+};
+
+std::uint32_t g_overhead = 0;  // counts of two back-to-back counter reads
+
+template <typename F>
+std::uint32_t timed(F&& f) {
+  const std::uint32_t s = hal::mps2::counter_now();
+  f();
+  const std::uint32_t took = elapsed_counts(s);
+  return took > g_overhead ? took - g_overhead : 0;
+}
+
+// The three contexts of one tick, each timed: the frames into the receive ring (the receive
+// interrupt, per frame), the background's pass over them, the control interrupt, the background's
+// frames of the tick.
+struct BoardBudget {
+  ContextBudget rx, control, background;
+  std::uint32_t background_cycle = 0, background_cycle_worst = 0;  // per node cycle (3 ticks)
+  void tick(const protocol::CanFrame* frames, int count, const fw::JointInputs& in, std::uint32_t k) {
+    for (int i = 0; i < count; ++i) rx.add(timed([&] { g_app.receive(frames[i]); }));
+    std::uint32_t bg = timed([] { g_app.background_receive(); });
+    control.add(timed([&] { (void)g_app.control_tick(in); }));
+    bg += timed([] { g_app.background_after_tick(); });
+    g_app.transmit_queue().clear();  // on the bus
+    background.add(bg);
+    background_cycle += bg;
+    if (k % 3 == 2) {
+      background_cycle_worst = background_cycle > background_cycle_worst ? background_cycle : background_cycle_worst;
+      background_cycle = 0;
+    }
+  }
+};
+
+BoardBudget g_stress;
+
+void emit(Text& t, const char* name, const ContextBudget& b) {
+  t << ",\"" << name << "_worst_counts\":" << b.worst << ",\"" << name << "_total_counts\":" << b.total << ",\"" << name
+    << "_calls\":" << b.calls;
+}
+
+// Every state and fault the board has, with all its checks on, each tick's contexts timed: boot,
+// enable, a scope capture while enabled, a watchdog timeout (safe stop, brake, fault), a reset,
+// a parameter set staged and committed, a scope upload, an enable again, an encoder jump.
+std::uint32_t g_stress_steps = 0;  // bit k: the stress run's step k reached its state
+
+bool stress(fw::JointInputs in) {
+  fw::JointAppConfig c;
+  c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
+  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
+  c.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
+  if (!fw::JointApp::create(c, g_app)) return false;
+  protocol::CommandMsg cmd;
+  std::uint8_t control_counter = 0, param_counter = 0, scope_counter = 0;
+  std::uint32_t k = 0;
+  auto command = [&](double u) {
+    cmd.counter = static_cast<std::uint8_t>(cmd.counter + 1);
+    for (int j = 0; j < protocol::kMaxJoints; ++j) cmd.u[j] = protocol::TorqueWire::from_double(u);
+    return protocol::encode_command(cmd);
+  };
+  auto control = [&](protocol::ControlCommand what) { return protocol::encode_control({0, what, control_counter++}); };
+  auto scope = [&](protocol::ScopeOp op, protocol::ScopeTrigger trigger) {
+    protocol::ScopeRequestMsg r;
+    r.op = op;
+    r.ticks = protocol::kScopeCapacity;
+    r.trigger = trigger;
+    r.counter = scope_counter++;
+    return protocol::encode_scope_request(r, 1);
+  };
+  auto one = [&](const protocol::CanFrame& f) {
+    g_start[0] = f;
+    g_stress.tick(g_start, 1, in, k++);
+  };
+  auto idle = [&](std::uint32_t ticks, bool commands) {
+    for (std::uint32_t i = 0; i < ticks; ++i) {
+      in.tau_Nm = fw::TorqueQ::from_raw(in.tau_Nm.raw() + ((k & 7u) == 0 ? 4096 : -512));
+      if (commands && k % 3 == 0) {
+        one(command(3.0 + 0.01 * static_cast<double>(k % 50)));
+      } else {
+        g_stress.tick(nullptr, 0, in, k++);
+      }
+    }
+  };
+  protocol::HeartbeatMsg hb;
+  one(protocol::encode_node_heartbeat(hb));
+  idle(3, false);
+  one(scope(protocol::ScopeOp::kArm, protocol::ScopeTrigger::kEnable));
+  one(control(protocol::ControlCommand::kEnable));
+  idle(600, true);  // the capture's 256 ticks and beyond
+  const bool captured = g_app.scope_phase() == protocol::ScopePhase::kComplete;
+  g_stress_steps |= captured ? 1u : 0u;
+  one(scope(protocol::ScopeOp::kArm, protocol::ScopeTrigger::kSafeStop));
+  idle(80, false);  // no command: the watchdog's safe stop (9 ticks), captured, the brake (60 ticks), the fault
+  const bool faulted = g_app.state() == protocol::JointState::kFault;
+  g_stress_steps |= faulted ? 2u : 0u;
+  one(control(protocol::ControlCommand::kReset));
+  idle(3, false);
+  const TorqueLoopParams& p = g_app.params();
+  const double values[] = {p.rate_hz, p.motor_inertia_kgm2, p.desired_motor_inertia_kgm2, p.stiffness_Nm_per_rad,
+                           p.damping_Nms_per_rad, p.torque_derivative_gain_Nms_per_rad, p.tau_dot_cutoff_hz, p.motor_torque_limit_Nm};
+  for (std::uint8_t f = 0; f < 8; ++f) {  // the whole set staged again (binary32 on the wire), then committed
+    protocol::ParamWriteMsg w;
+    w.param = f;
+    w.op = protocol::ParamOp::kStage;
+    w.value_bits = std::bit_cast<std::uint32_t>(static_cast<float>(values[f]));
+    w.counter = param_counter++;
+    one(protocol::encode_param_write(w, 1));
+  }
+  protocol::ParamWriteMsg commit;
+  commit.op = protocol::ParamOp::kCommit;
+  commit.counter = param_counter++;
+  one(protocol::encode_param_write(commit, 1));
+  idle(3, false);
+  one(scope(protocol::ScopeOp::kUpload, protocol::ScopeTrigger::kNow));
+  idle(protocol::kScopeCapacity / protocol::kScopeRecordsPerFrame + 4, false);  // the upload, one frame a tick
+  one(control(protocol::ControlCommand::kEnable));
+  idle(30, true);
+  in.theta = protocol::ThetaWire::from_double(0.5);  // an encoder jump: a safe stop from the supervision
+  idle(70, true);
+  g_stress_steps |= g_app.fault() == protocol::FaultCode::kEncoder ? 4u : 0u;
+  g_stress_steps |= static_cast<std::uint32_t>(g_app.state()) << 4 | static_cast<std::uint32_t>(g_app.fault()) << 8;
+  return captured && faulted && g_app.fault() == protocol::FaultCode::kEncoder;
+}
+
+int budget() {
+  hal::mps2::start_counter();
+  // Calibration: instructions per SysTick count (m4_budget.py chooses the icount shift).
+  constexpr std::uint32_t kSpin = 100000;
+  std::uint32_t t0 = hal::mps2::counter_now();
+  spin(kSpin);
+  const std::uint32_t spin_counts = elapsed_counts(t0);
+  {
+    const std::uint32_t s = hal::mps2::counter_now();
+    g_overhead = elapsed_counts(s);
+  }
+
+  // The control interrupt alone, enabled, no request or command: a config whose watchdog never
+  // trips in the measured ticks. Every sensor check on, at the default robot's joint 1 values
+  // (closedloop::board_config).
+  fw::JointAppConfig c;
+  c.watchdog_ticks = 1000000;
+  c.state_period_ticks = 1000000;
+  c.state_phase_ticks = 999999;
+  c.heartbeat_ticks = 1000000;
+  c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
+  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
+  c.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
+  if (!fw::JointApp::create(c, g_app)) return 1;
+  protocol::CanFrame* start = g_start;
+  protocol::HeartbeatMsg hb;
+  start[0] = protocol::encode_node_heartbeat(hb);
+  protocol::CommandMsg cmd;
+  for (int j = 0; j < protocol::kMaxJoints; ++j) cmd.u[j] = protocol::TorqueWire::from_double(3.0);
+  start[1] = protocol::encode_command(cmd);
+  start[2] = protocol::encode_control({0, protocol::ControlCommand::kEnable, 0});
+  fw::JointInputs in;
+  in.tau_Nm = fw::TorqueQ::from_double(2.5);
+  for (int i = 0; i < 3; ++i) g_app.tick(start + i, 1, in, g_out);  // one request a tick
+  constexpr std::uint32_t kTicks = 3000;
+  std::int32_t tau_raw = in.tau_Nm.raw();
+  t0 = hal::mps2::counter_now();
+  for (std::uint32_t k = 0; k < kTicks; ++k) {
+    in.tau_Nm = fw::TorqueQ::from_raw(tau_raw + static_cast<std::int32_t>(k & 255u) * 4096);  // a varying torque
+    (void)g_app.control_tick(in);
+  }
+  const std::uint32_t loop_counts = elapsed_counts(t0);
+  const bool enabled = g_app.state() == protocol::JointState::kEnabled;
+
+  // A 1 kHz node cycle's worth with the default config: every third tick a command frame
+  // (decode, CRC-32) and a state frame out (encode, CRC-16), each context timed.
+  fw::JointAppConfig d;
+  if (!fw::JointApp::create(d, g_app)) return 1;
+  for (int i = 0; i < 3; ++i) g_app.tick(start + i, 1, in, g_out);
+  BoardBudget cycle;
+  for (std::uint32_t k = 0; k < kTicks; ++k) {
+    protocol::CanFrame f[1];
+    int count = 0;
+    if (k % 3 == 0) {
+      cmd.counter = static_cast<std::uint8_t>(cmd.counter + 1);
+      f[0] = protocol::encode_command(cmd);
+      count = 1;
+    }
+    cycle.tick(f, count, in, k);
+  }
+  const bool still_enabled = g_app.state() == protocol::JointState::kEnabled;
+  // The receive interrupt's two paths: into a ring with room, into a full one (counted lost).
+  if (!fw::JointApp::create(d, g_app)) return 1;
+  ContextBudget rx_room, rx_full;
+  for (std::uint32_t i = 0; i < fw::BoardChannels::kRxFrames; ++i) rx_room.add(timed([] { g_app.receive(g_start[1]); }));
+  for (std::uint32_t i = 0; i < fw::BoardChannels::kRxFrames; ++i) rx_full.add(timed([] { g_app.receive(g_start[1]); }));
+  const bool stressed = stress(in);
+
+  // The cyclic codec alone: a command decoded, a state encoded (kCodecRuns each).
+  constexpr std::uint32_t kCodecRuns = 300;
+  const protocol::CanFrame command_frame = protocol::encode_command(cmd);
+  protocol::CommandMsg decoded;
+  std::uint32_t bad = 0;
+  t0 = hal::mps2::counter_now();
+  for (std::uint32_t k = 0; k < kCodecRuns; ++k) bad += protocol::decode_command(command_frame, decoded) != protocol::DecodeStatus::kOk;
+  const std::uint32_t decode_counts = elapsed_counts(t0);
+  protocol::StateMsg state;
+  state.theta = protocol::ThetaWire::from_double(0.5);
+  t0 = hal::mps2::counter_now();
+  for (std::uint32_t k = 0; k < kCodecRuns; ++k) {
+    state.counter = static_cast<std::uint8_t>(k);
+    g_start[0] = protocol::encode_state(state, 3);
+  }
+  const std::uint32_t encode_counts = elapsed_counts(t0);
+  const bool ok = enabled && still_enabled && stressed && bad == 0;
+  Text& t = g_text;
+  t << "{\"mode\":\"budget\",\"spin_instructions\":" << 2 * kSpin << ",\"spin_counts\":" << spin_counts
+    << ",\"loop_ticks\":" << kTicks << ",\"loop_counts\":" << loop_counts << ",\"cycle_ticks\":" << kTicks
+    << ",\"cycle_counts\":" << cycle.rx.total + cycle.control.total + cycle.background.total
+    << ",\"cycle_node_background_worst_counts\":" << cycle.background_cycle_worst;
+  emit(t, "cycle_rx", cycle.rx);
+  emit(t, "cycle_control", cycle.control);
+  emit(t, "cycle_background", cycle.background);
+  emit(t, "stress_rx", g_stress.rx);
+  emit(t, "stress_control", g_stress.control);
+  emit(t, "stress_background", g_stress.background);
+  t << ",\"stress_node_background_worst_counts\":" << g_stress.background_cycle_worst << ",\"stress_steps\":" << g_stress_steps;
+  emit(t, "rx_room", rx_room);
+  emit(t, "rx_full", rx_full);
+  t << ",\"codec_runs\":" << kCodecRuns << ",\"decode_command_counts\":" << decode_counts
+    << ",\"encode_state_counts\":" << encode_counts << ",\"enabled\":" << (ok ? 1u : 0u);
+  report_stack(t);
+  t << "}\n";
+  t.flush();
+  return ok ? 0 : 1;
+}
+
+
+// --- Fault tests: the board enabled by a node, then the background fails. ---
+
+constexpr std::uint32_t kTickReload = hal::mps2::kSystemClockHz / 3000 - 1;
+constexpr std::uint32_t kWatchdogCounts = 3 * (kTickReload + 1);  // three ticks, as in replay
+constexpr std::uint32_t kTicksBeforeFailure = 30;
+
+protocol::CommandMsg g_cmd;
+protocol::CanFrame g_node_frames[hal::mps2::kMailboxFrames];
+std::uint32_t g_delays[hal::mps2::kMailboxFrames];
+
+protocol::CanFrame next_command() {
+  g_cmd.counter = static_cast<std::uint8_t>(g_cmd.counter + 1);
+  for (int j = 0; j < protocol::kMaxJoints; ++j) g_cmd.u[j] = protocol::TorqueWire::from_double(2.0);
+  return protocol::encode_command(g_cmd);
+}
+
+// The board enabled in thread mode (the fixed order), then the runtime with a command a node
+// cycle; returns after `ticks` ticks with the background still running.
+bool enable_and_run(std::uint32_t ticks) {
+  fw::JointAppConfig c;
+  if (!fw::JointApp::create(c, g_app)) return false;
+  protocol::HeartbeatMsg hb;
+  fw::JointInputs in;
+  in.tau_Nm = fw::TorqueQ::from_double(2.0);
+  g_start[0] = protocol::encode_node_heartbeat(hb);
+  g_start[1] = protocol::encode_control({0, protocol::ControlCommand::kEnable, 0});
+  g_start[2] = next_command();
+  for (int i = 0; i < 3; ++i) g_app.tick(g_start + i, 1, in, g_out);
+  if (g_app.state() != protocol::JointState::kEnabled) return false;
+  hal::mps2::runtime_set_sensors(in);
+  hal::mps2::runtime_start(g_app, kTickReload, kWatchdogCounts);
+  for (std::uint32_t seen = 0; seen < ticks;) {
+    while (hal::mps2::runtime_ticks() == seen) {
+      g_app.background_receive();
+      hal::mps2::runtime_feed_watchdog();
+    }
+    seen = hal::mps2::runtime_ticks();
+    g_app.background_after_tick();
+    g_app.transmit_queue().clear();  // on the bus
+    if (seen % 3 == 0) {
+      g_node_frames[0] = next_command();
+      g_delays[0] = kTickReload / 4;
+      hal::mps2::runtime_schedule(g_node_frames, g_delays, 1);
+    }
+  }
+  return g_app.state() == protocol::JointState::kEnabled;
+}
+
+// After the fault's reset: the board boots latched in the fault; its first heartbeat says so.
+int report_reset(const hal::mps2::FaultRecord& r) {
+  const protocol::FaultCode latched =
+      r.cause == hal::mps2::ResetCause::kWatchdog ? protocol::FaultCode::kWatchdogReset : protocol::FaultCode::kHardFault;
+  fw::JointAppConfig c;
+  if (!fw::JointApp::create(c, g_app)) return 1;
+  g_app.latch_boot_fault(latched);
+  fw::JointInputs in;
+  protocol::HeartbeatMsg beat{};
+  protocol::JointHealth health{};
+  bool heard = false;
+  std::uint32_t ticks = 0;
+  for (; ticks < 2 * c.heartbeat_ticks && !heard; ++ticks) {
+    g_app.tick(nullptr, 0, in, g_out);
+    for (int i = 0; i < g_out.frame_count; ++i) {
+      heard = heard || protocol::decode_joint_heartbeat(g_out.frames[i], c.joint, beat, health) == protocol::DecodeStatus::kOk;
+    }
+  }
+  Text& t = g_text;
+  t << "{\"mode\":\"" << (r.cause == hal::mps2::ResetCause::kWatchdog ? "stall" : "hardfault") << "\",\"cause\":\""
+    << (r.cause == hal::mps2::ResetCause::kWatchdog ? "watchdog" : "hard_fault") << "\"";
+  t.field("failure_tick", kTicksBeforeFailure).field("fault_tick", r.tick).field("pc", r.pc);
+  t.field("motor_torque_raw_at_fault", r.motor_torque_raw).field("brake_at_fault", r.brake).field("resets", r.resets);
+  t.field("heartbeat_heard", heard ? 1u : 0u).field("heartbeat_tick", ticks);
+  t.field("heartbeat_state", static_cast<std::uint32_t>(beat.state)).field("heartbeat_fault", static_cast<std::uint32_t>(beat.fault));
+  t.field("board_state", static_cast<std::uint32_t>(g_app.state())).field("board_fault", static_cast<std::uint32_t>(g_app.fault()));
+  t << "}\n";
+  t.flush();
+  return heard && beat.fault == latched && g_app.state() == protocol::JointState::kFault ? 0 : 1;
+}
+
+int fail_background(bool stall) {
+  if (!enable_and_run(kTicksBeforeFailure)) {
+    hal::mps2::semihost_write0("{\"error\":\"the board did not run enabled\"}\n");
+    return 1;
+  }
+  if (stall) {
+    for (;;) __asm__ volatile("nop");  // the background hangs: nobody decodes, nobody feeds the watchdog
+  }
+  __asm__ volatile("udf #0");  // an undefined instruction: UsageFault, escalated to HardFault
+  return 1;
+}
+
+int rx_overflow() {
+  if (!enable_and_run(6)) return 1;
+  const std::uint32_t dropped_before = g_app.frames_dropped();
+  // 16 frames, 60 timer counts apart, while the background is busy for most of a tick.
+  for (int i = 0; i < hal::mps2::kMailboxFrames; ++i) {
+    g_node_frames[i] = next_command();
+    g_delays[i] = 40 + 60 * static_cast<std::uint32_t>(i);
+  }
+  const std::uint32_t at = hal::mps2::runtime_ticks();
+  hal::mps2::runtime_schedule(g_node_frames, g_delays, hal::mps2::kMailboxFrames);
+  while (!hal::mps2::runtime_all_delivered()) {
+  }
+  const std::uint32_t overflows = g_app.channels().rx.overflows();
+  // The background again: it drains the ring and its heartbeat carries the loss.
+  fw::JointAppConfig c;
+  protocol::HeartbeatMsg beat{};
+  protocol::JointHealth health{};
+  bool heard = false;
+  for (std::uint32_t seen = hal::mps2::runtime_ticks(); !heard && seen < at + 2 * c.heartbeat_ticks;) {
+    while (hal::mps2::runtime_ticks() == seen) {
+      g_app.background_receive();
+      hal::mps2::runtime_feed_watchdog();
+    }
+    seen = hal::mps2::runtime_ticks();
+    g_app.background_after_tick();
+    fw::TxQueue& tx = g_app.transmit_queue();
+    for (int i = 0; i < tx.size(); ++i) {
+      heard = heard || protocol::decode_joint_heartbeat(tx.at(i), c.joint, beat, health) == protocol::DecodeStatus::kOk;
+    }
+    tx.clear();
+  }
+  hal::mps2::runtime_stop();
+  Text& t = g_text;
+  t << "{\"mode\":\"rx-overflow\"";
+  t.field("frames_sent", static_cast<std::uint32_t>(hal::mps2::kMailboxFrames)).field("ring_capacity", fw::BoardChannels::kRxFrames);
+  t.field("ring_overflows", overflows).field("frames_dropped_before", dropped_before).field("frames_dropped", g_app.frames_dropped());
+  t.field("heartbeat_heard", heard ? 1u : 0u).field("heartbeat_frames_dropped", health.frames_dropped);
+  t.field("state", static_cast<std::uint32_t>(g_app.state()));
+  t << "}\n";
+  t.flush();
+  return heard && overflows > 0 && health.frames_dropped == overflows ? 0 : 1;
+}
+
+}  // namespace
+
+int main() {
+  const hal::mps2::FaultRecord record = hal::mps2::take_fault_record();
+  if (record.cause != hal::mps2::ResetCause::kPowerOn) return report_reset(record);
+  char* words[4] = {};
+  const int length = hal::mps2::semihost_cmdline(g_cmdline, sizeof g_cmdline);
+  if (length < 0) {
+    hal::mps2::semihost_write0("{\"error\":\"the semihosting command line is missing or longer than 511 bytes\"}\n");
+    return 2;
+  }
+  const int count = hal::mps2::split(g_cmdline, words, 4);
+  using hal::mps2::equal;
+  if (count <= 1 || equal(words[1], "budget")) return budget();
+  if (equal(words[1], "stall")) return fail_background(true);
+  if (equal(words[1], "hardfault")) return fail_background(false);
+  if (equal(words[1], "rx-overflow")) return rx_overflow();
+  hal::mps2::semihost_write0("usage: joint-board-mps2-test.elf budget | stall | hardfault | rx-overflow\n");
+  return 2;
+}

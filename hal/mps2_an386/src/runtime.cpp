@@ -1,0 +1,149 @@
+#include "flex/hal/mps2_an386/runtime.hpp"
+
+#include "flex/hal/mps2_an386/board.hpp"
+#include "flex/hal/mps2_an386/cmsdk.hpp"
+#include "flex/hal/mps2_an386/fault_record.hpp"
+
+namespace flex::hal::mps2 {
+
+namespace {
+
+fw::JointApp* g_app = nullptr;
+fw::JointInputs g_sensors;       // written by the background between ticks, read by the control interrupt
+fw::MotorOutputs g_outputs;      // written by the control interrupt
+protocol::CanFrame g_mailbox[kMailboxFrames];  // written by the background while nothing is scheduled
+std::uint32_t g_delays[kMailboxFrames];
+volatile int g_mailbox_count = 0, g_next = 0;
+volatile bool g_idle = true;     // the background took every frame (cleared by the receive interrupt)
+volatile std::uint32_t g_command_arrival = 0;  // SysTick at the latest command frame's receive interrupt
+std::uint32_t g_commands_seen = 0;
+RuntimeStats g_stats;
+
+std::uint32_t counts_since(std::uint32_t start) { return (start - counter_now()) & 0xFFFFFFu; }
+
+void arm_timer1(std::uint32_t delay) {
+  reg(timer::kTimer1 + timer::kCtrl) = 0;
+  reg(timer::kTimer1 + timer::kReload) = 0xFFFFFFFFu;  // a write to RELOAD also sets VALUE (DDI 0479C 4.4.2): first
+  reg(timer::kTimer1 + timer::kValue) = delay;
+  reg(timer::kTimer1 + timer::kCtrl) = timer::kEnable | timer::kInterruptEnable;
+}
+
+// Masks the receive interrupt (priority 0x80 and below), not the control interrupt.
+void mask_receive() { __asm__ volatile("msr basepri, %0" ::"r"(0x80u) : "memory"); }
+void unmask() { __asm__ volatile("msr basepri, %0" ::"r"(0u) : "memory"); }
+
+}  // namespace
+
+void runtime_start(fw::JointApp& app, std::uint32_t tick_reload, std::uint32_t watchdog_counts) {
+  g_app = &app;
+  g_stats = RuntimeStats{};
+  g_commands_seen = app.channels().command.sequence();
+  start_counter();
+  // Priorities: control above receive above the background (thread mode).
+  reg8(nvic::kIpr + timer::kTimer0Irq) = 0x00;
+  reg8(nvic::kIpr + timer::kTimer1Irq) = 0x80;
+  reg(nvic::kIser0) = (1u << timer::kTimer0Irq) | (1u << timer::kTimer1Irq);
+  reg(watchdog::kBase + watchdog::kLock) = watchdog::kUnlockKey;
+  reg(watchdog::kBase + watchdog::kLoad) = watchdog_counts;
+  reg(watchdog::kBase + watchdog::kControl) = watchdog::kInterruptEnable | watchdog::kResetEnable;
+  reg(watchdog::kBase + watchdog::kLock) = 0;
+  reg(timer::kTimer0 + timer::kCtrl) = 0;
+  reg(timer::kTimer0 + timer::kReload) = tick_reload;  // also sets VALUE
+  reg(timer::kTimer0 + timer::kValue) = tick_reload;
+  reg(timer::kTimer0 + timer::kCtrl) = timer::kEnable | timer::kInterruptEnable;
+}
+
+void runtime_stop() {
+  reg(timer::kTimer0 + timer::kCtrl) = 0;
+  reg(timer::kTimer1 + timer::kCtrl) = 0;
+  reg(nvic::kIcer0) = (1u << timer::kTimer0Irq) | (1u << timer::kTimer1Irq);
+  reg(watchdog::kBase + watchdog::kLock) = watchdog::kUnlockKey;
+  reg(watchdog::kBase + watchdog::kControl) = 0;
+  reg(watchdog::kBase + watchdog::kLock) = 0;
+}
+
+void runtime_set_sensors(const fw::JointInputs& in) { g_sensors = in; }
+
+void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count) {
+  reg(timer::kTimer1 + timer::kCtrl) = 0;
+  if (g_next < g_mailbox_count) g_stats.frames_never_delivered += static_cast<std::uint32_t>(g_mailbox_count - g_next);
+  if (count > kMailboxFrames) {
+    g_stats.frames_never_delivered += static_cast<std::uint32_t>(count - kMailboxFrames);
+    count = kMailboxFrames;
+  }
+  for (int i = 0; i < count; ++i) {
+    g_mailbox[i] = frames[i];
+    g_delays[i] = i == 0 ? delays[0] : delays[i] - delays[i - 1];
+  }
+  g_next = 0;
+  g_mailbox_count = count;
+  if (count > 0) {
+    g_idle = false;
+    arm_timer1(g_delays[0]);
+  }
+}
+
+bool runtime_all_delivered() { return g_next >= g_mailbox_count; }
+std::uint32_t runtime_ticks() { return g_stats.ticks; }
+fw::MotorOutputs runtime_outputs() { return g_outputs; }
+void runtime_feed_watchdog() {  // the lock ignores every other write: unlock, reload (any value), lock
+  reg(watchdog::kBase + watchdog::kLock) = watchdog::kUnlockKey;
+  reg(watchdog::kBase + watchdog::kIntClear) = 1;
+  reg(watchdog::kBase + watchdog::kLock) = 0;
+}
+const RuntimeStats& runtime_stats() { return g_stats; }
+
+void runtime_background_idle() {
+  mask_receive();  // the check and the flag together, against a frame arriving between them
+  if (g_next >= g_mailbox_count && g_app->channels().rx.size() == 0) g_idle = true;
+  unmask();
+}
+
+}  // namespace flex::hal::mps2
+
+using namespace flex::hal::mps2;
+
+// The control interrupt: the tick's sample in, the board's control work, the outputs out.
+extern "C" void TIMER0_Handler() {
+  const std::uint32_t start = counter_now();
+  reg(timer::kTimer0 + timer::kIntStatus) = 1;
+  if (!g_idle) ++g_stats.late_frames;
+  const flex::fw::MotorOutputs out = g_app->control_tick(g_sensors);
+  g_actuator.motor_torque_raw = out.motor_torque_Nm.raw();
+  g_actuator.brake = out.brake ? 1u : 0u;
+  g_outputs = out;
+  const std::uint32_t taken = g_app->channels().command.sequence();
+  if (taken != g_commands_seen) {  // a command reached the loop (the latest one: the slot keeps only it): its latency
+    const std::uint32_t latency = (g_command_arrival - start) & 0xFFFFFFu;
+    if (latency > g_stats.command_latency_worst_counts) g_stats.command_latency_worst_counts = latency;
+  }
+  g_commands_seen = taken;
+  ++g_stats.ticks;
+  g_control_ticks = g_stats.ticks;
+  if ((reg(timer::kTimer0 + timer::kIntStatus) & 1u) != 0) ++g_stats.overruns;  // the next tick is already due
+  const std::uint32_t took = counts_since(start);
+  if (took > g_stats.control_worst_counts) g_stats.control_worst_counts = took;
+}
+
+// The CAN receive interrupt: one frame from the controller (the mailbox) into the receive ring.
+extern "C" void TIMER1_Handler() {
+  const std::uint32_t start = counter_now();
+  reg(timer::kTimer1 + timer::kIntStatus) = 1;
+  const int k = g_next;
+  if (k < g_mailbox_count) {
+    g_idle = false;
+    g_app->receive(g_mailbox[k]);
+    if (g_mailbox[k].id == flex::protocol::kCommandLayout.base_id) g_command_arrival = start;
+    g_next = k + 1;
+    ++g_stats.frames_delivered;
+  }
+  if (g_next < g_mailbox_count) {
+    reg(timer::kTimer1 + timer::kCtrl) = 0;
+    reg(timer::kTimer1 + timer::kValue) = g_delays[g_next];
+    reg(timer::kTimer1 + timer::kCtrl) = timer::kEnable | timer::kInterruptEnable;
+  } else {
+    reg(timer::kTimer1 + timer::kCtrl) = 0;
+  }
+  const std::uint32_t took = counts_since(start);
+  if (took > g_stats.rx_worst_counts) g_stats.rx_worst_counts = took;
+}
