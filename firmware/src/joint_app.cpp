@@ -22,6 +22,20 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   return true;
 }
 
+// The header and the payload, as whole words from the frame's start, nothing past len (a command:
+// 7 words of 18): the decoders read no byte past len.
+bool JointApp::receive(const protocol::CanFrame& f) {
+  constexpr int kHeaderBytes = static_cast<int>(sizeof(protocol::CanFrame) - sizeof(protocol::CanFrame::data)) - 1;  // id, len, fd, brs
+  static_assert(sizeof(protocol::CanFrame) % 4 == 0 && alignof(protocol::CanFrame) == 4, "copied as words");
+  return channels_.rx.push_with([&](protocol::CanFrame& d) {
+    const int len = f.len <= protocol::kMaxPayload ? f.len : protocol::kMaxPayload;
+    const int words = (kHeaderBytes + len + 3) / 4;  // <= sizeof(CanFrame) / 4
+    const auto* from = reinterpret_cast<const unsigned char*>(&f);
+    auto* to = reinterpret_cast<unsigned char*>(&d);
+    for (int i = 0; i < words; ++i) __builtin_memcpy(to + 4 * i, from + 4 * i, 4);
+  });
+}
+
 JointOutputs JointApp::tick(const protocol::CanFrame* received, int count, const JointInputs& in) {
   JointOutputs out;
   tick(received, count, in, out);
@@ -29,7 +43,13 @@ JointOutputs JointApp::tick(const protocol::CanFrame* received, int count, const
 }
 
 void JointApp::tick(const protocol::CanFrame* received, int count, const JointInputs& in, JointOutputs& out) {
-  for (int i = 0; i < count; ++i) receive(received[i]);  // a full ring counts the frame lost
+  // The frames as they arrive on a board: the background drains the ring whenever it fills (a
+  // tick's frames may outnumber the ring: every frame on the bus reaches every board). A ring it
+  // cannot drain (its request queue full) counts the frame lost.
+  for (int i = 0; i < count; ++i) {
+    if (channels_.rx.full()) background_receive();
+    receive(received[i]);
+  }
   background_receive();
   const MotorOutputs m = control_tick(in);
   background_after_tick();

@@ -123,3 +123,28 @@ TEST_CASE("board contexts: frames landing before or after the control tick chang
     CHECK(b.app.control().coefficients_refused() == 0);
   }
 }
+
+TEST_CASE("board contexts: a tick with more frames than the receive ring loses none (the background drains as they come)", "[channels]") {
+  // Every frame on the bus reaches every board: the other joints' states, the node's frames. Three
+  // rings' worth in one tick, the scope's abort and arm among the last.
+  Bench b(2);
+  b.tick({b.heartbeat()});
+  b.tick({b.control(protocol::ControlCommand::kEnable)});
+  REQUIRE(b.app.state() == protocol::JointState::kEnabled);
+  std::vector<protocol::CanFrame> rx;
+  for (int k = 0; k < 3 * static_cast<int>(BoardChannels::kRxFrames); ++k) {
+    protocol::StateMsg other;
+    other.counter = static_cast<std::uint8_t>(k);
+    rx.push_back(protocol::encode_state(other, 1 + k % 7 == 2 ? 3 : 1 + k % 7));  // never joint 2's own
+  }
+  rx.push_back(b.command(1.0));
+  protocol::ScopeRequestMsg abort{protocol::ScopeOp::kAbort, 8, protocol::ScopeTrigger::kNow, 0};
+  protocol::ScopeRequestMsg arm{protocol::ScopeOp::kArm, 8, protocol::ScopeTrigger::kNow, 1};
+  rx.push_back(protocol::encode_scope_request(abort, 2));
+  rx.push_back(protocol::encode_scope_request(arm, 2));
+  b.tick(rx);
+  CHECK(b.app.channels().rx.overflows() == 0);
+  CHECK(b.app.frames_dropped() == 0);
+  for (int k = 0; k < 3; ++k) b.tick({});  // one request a tick: the abort, then the arm
+  CHECK(b.app.scope_phase() != protocol::ScopePhase::kIdle);
+}

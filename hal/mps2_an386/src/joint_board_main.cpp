@@ -60,7 +60,7 @@ int main() {
   t << "{\"mode\":\"replay\"";
   t.field("status", static_cast<std::uint32_t>(r.status)).field("ticks", r.ticks).field("ticks_missed", r.ticks_missed);
   t.field("overruns", s.overruns).field("late_frames", s.late_frames).field("frames_delivered", s.frames_delivered);
-  t.field("frames_never_delivered", s.frames_never_delivered).field("tick_counts", reload + 1);
+  t.field("frames_never_delivered", s.frames_never_delivered).field("frames_filtered", s.frames_filtered).field("tick_counts", reload + 1);
   t.field("control_worst_counts", s.control_worst_counts).field("rx_worst_counts", s.rx_worst_counts);
   t.field("command_latency_worst_counts", s.command_latency_worst_counts).field("background_worst_counts", r.background_worst_counts);
   t.field("stack_used_bytes", stack_high_water_bytes()).field("stack_reserved_bytes", stack_size_bytes());

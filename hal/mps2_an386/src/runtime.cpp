@@ -64,6 +64,18 @@ void runtime_stop() {
 
 void runtime_set_sensors(const fw::JointInputs& in) { g_sensors = in; }
 
+// The controller's acceptance filter (a CAN controller's standard-id filters): the frames from the
+// node to this joint (every command part on classic CAN); the rest never raise the interrupt.
+// The layouts by name, not the table of all of them (which would link every layout's text).
+bool runtime_accepts(const protocol::CanFrame& f, int joint) {
+  using namespace protocol;
+  static_assert(kCommandPartLayout.per_joint, "command parts are numbered by group (1 ... 3)");
+  return f.id == frame_id(kCommandLayout, joint) || f.id == frame_id(kControlLayout, joint) ||
+         f.id == frame_id(kParamWriteLayout, joint) || f.id == frame_id(kNodeHeartbeatLayout, joint) ||
+         f.id == frame_id(kScopeRequestLayout, joint) ||
+         (f.id >= frame_id(kCommandPartLayout, 1) && f.id <= frame_id(kCommandPartLayout, 3));
+}
+
 void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count) {
   reg(timer::kTimer1 + timer::kCtrl) = 0;
   if (g_next < g_mailbox_count) g_stats.frames_never_delivered += static_cast<std::uint32_t>(g_mailbox_count - g_next);
@@ -71,10 +83,19 @@ void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* del
     g_stats.frames_never_delivered += static_cast<std::uint32_t>(count - kMailboxFrames);
     count = kMailboxFrames;
   }
+  int accepted = 0;
+  std::uint32_t previous = 0;
   for (int i = 0; i < count; ++i) {
-    g_mailbox[i] = frames[i];
-    g_delays[i] = i == 0 ? delays[0] : delays[i] - delays[i - 1];
+    if (!runtime_accepts(frames[i], g_app->joint())) {
+      ++g_stats.frames_filtered;
+      continue;
+    }
+    g_mailbox[accepted] = frames[i];
+    g_delays[accepted] = delays[i] - previous;
+    previous = delays[i];
+    ++accepted;
   }
+  count = accepted;
   g_next = 0;
   g_mailbox_count = count;
   if (count > 0) {

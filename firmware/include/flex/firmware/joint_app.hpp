@@ -79,7 +79,7 @@ class JointApp {
   JointApp() = default;
 
   // The three contexts, for a board that runs each where it belongs.
-  bool receive(const protocol::CanFrame& f) { return channels_.rx.push(f); }  // CAN receive interrupt
+  bool receive(const protocol::CanFrame& f);  // CAN receive interrupt (joint_app.cpp, compiled for speed)
   MotorOutputs control_tick(const JointInputs& in) { return control_.tick(in, channels_); }  // control interrupt
   void background_receive() { background_.receive(channels_); }  // background: the received frames
   void background_after_tick() { background_.after_tick(channels_, control_.scope()); }  // background: a tick's frames
@@ -92,6 +92,7 @@ class JointApp {
   // out.frame_count are left as they were (not cleared every tick).
   void tick(const protocol::CanFrame* received, int count, const JointInputs& in, JointOutputs& out);
 
+  int joint() const { return background_.joint(); }
   protocol::JointState state() const { return control_.machine().state; }
   protocol::FaultCode fault() const { return control_.machine().fault; }
   const protocol::FrameCounts& counts() const { return background_.counts(); }

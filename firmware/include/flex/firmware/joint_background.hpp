@@ -32,6 +32,7 @@ class JointBackground {
   void after_tick(BoardChannels& ch, const ScopeRecorder& scope);
 
   TxQueue& tx() { return tx_; }
+  int joint() const { return joint_; }
   const protocol::FrameCounts& counts() const { return inbox_.counts(); }
   const TorqueLoopParams& params() const { return stager_.active(); }
   bool uploading() const { return uploading_; }

@@ -33,13 +33,19 @@ class SpscQueue {
 
   // Writer. False when full: the item is not queued, and the overflow is counted (saturating).
   bool push(const T& item) {
+    return push_with([&](T& slot) { slot = item; });
+  }
+  // The same, the writer filling the slot in place (write(T&)): a partial copy where the item's
+  // unused tail need not move (a CAN frame's bytes past its length).
+  template <typename Write>
+  bool push_with(Write&& write) {
     const std::uint32_t head = head_.load(std::memory_order_relaxed);
     if (head - tail_.load(std::memory_order_relaxed) >= N) {
       const std::uint32_t o = overflows_.load(std::memory_order_relaxed);
       if (o != UINT32_MAX) overflows_.store(o + 1, std::memory_order_relaxed);
       return false;
     }
-    items_[head & (N - 1)] = item;
+    write(items_[head & (N - 1)]);
     std::atomic_signal_fence(std::memory_order_release);  // the item before its index
     head_.store(head + 1, std::memory_order_relaxed);
     return true;

@@ -19,6 +19,7 @@ struct RuntimeStats {
   std::uint32_t late_frames = 0;      // ticks that began before the background had taken every scheduled frame
   std::uint32_t frames_delivered = 0;
   std::uint32_t frames_never_delivered = 0;  // still in the mailbox when the next schedule came (never silent)
+  std::uint32_t frames_filtered = 0;         // not for this board: refused by the acceptance filter
   std::uint32_t control_worst_counts = 0, rx_worst_counts = 0;  // SysTick counts inside each handler
   std::uint32_t command_latency_worst_counts = 0;  // a command frame's arrival to the control tick that took it
 };
@@ -31,7 +32,10 @@ void runtime_start(fw::JointApp& app, std::uint32_t tick_reload, std::uint32_t w
 void runtime_stop();
 // The sensor sample the next control interrupt reads (the ADC and encoder registers on a board).
 void runtime_set_sensors(const fw::JointInputs& in);
-// Frames to arrive after the given delays (timer counts from now, increasing, each > 0).
+// The controller's acceptance filter: the frames from the node to this joint.
+bool runtime_accepts(const protocol::CanFrame& f, int joint);
+// Frames to arrive after the given delays (timer counts from now, increasing, each > 0); those the
+// acceptance filter refuses never arrive (counted in frames_filtered).
 void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count);
 bool runtime_all_delivered();
 std::uint32_t runtime_ticks();
