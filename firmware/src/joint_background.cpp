@@ -32,6 +32,8 @@ void JointBackground::reset(const JointAppConfig& config) {
   state_period_ticks_ = config.state_period_ticks;
   state_phase_ticks_ = config.state_phase_ticks;
   heartbeat_ticks_ = config.heartbeat_ticks;
+  // Heartbeats staggered by joint, so that no two fall into the same node cycle.
+  heartbeat_phase_ticks_ = static_cast<std::uint32_t>(config.joint) * (config.heartbeat_ticks / (protocol::kMaxJoints + 1));
   torque_limit_Nm_ = config.torque_limit_Nm;
   inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap, config.counter_sync_frames);
   stager_.reset(config.params, config.residual_bandwidth_rad_per_s);
@@ -152,6 +154,7 @@ void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChanne
 // Frames lost in the receive ring or as events: in the count the heartbeat carries.
 void JointBackground::count_lost(BoardChannels& ch) {
   const std::uint32_t rx = ch.rx.overflows(), events = ch.events.overflows();
+  if (rx == rx_lost_ && events == events_lost_) return;
   tx_.count_dropped((rx - rx_lost_) + (events - events_lost_));
   rx_lost_ = rx;
   events_lost_ = events;
@@ -202,9 +205,7 @@ void JointBackground::after_tick(BoardChannels& ch, const ScopeRecorder& scope) 
       tx_.push(protocol::encode_state(s, joint_));
     }
   }
-  // Heartbeats staggered by joint, so that no two fall into the same node cycle.
-  const std::uint32_t phase = static_cast<std::uint32_t>(joint_) * (heartbeat_ticks_ / (protocol::kMaxJoints + 1));
-  if (t.tick % heartbeat_ticks_ == phase) {
+  if (t.tick % heartbeat_ticks_ == heartbeat_phase_ticks_) {
     protocol::HeartbeatMsg h;
     h.state = t.state;
     h.fault = t.fault;

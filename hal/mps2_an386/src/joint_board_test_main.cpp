@@ -151,7 +151,7 @@ bool stress(fw::JointInputs in) {
                            p.damping_Nms_per_rad, p.torque_derivative_gain_Nms_per_rad, p.tau_dot_cutoff_hz, p.motor_torque_limit_Nm};
   for (std::uint8_t f = 0; f < 8; ++f) {  // the whole set staged again (binary32 on the wire), then committed
     protocol::ParamWriteMsg w;
-    w.param = f;
+    w.param = static_cast<std::uint8_t>(f + 1);  // TorqueLoopField: kRate (1) ... kMotorTorqueLimit (8)
     w.op = protocol::ParamOp::kStage;
     w.value_bits = std::bit_cast<std::uint32_t>(static_cast<float>(values[f]));
     w.counter = param_counter++;

@@ -27,7 +27,7 @@ std::uint32_t next_random(std::uint32_t& state) {
 }
 
 // The next tick's sample for the control interrupt and its frames for the receive interrupt, at
-// sorted random delays within the first half of the tick. 1: loaded; 0: the vector ended; <0: error.
+// sorted random delays within the first fifth of the tick. 1: loaded; 0: the vector ended; <0: error.
 int load_next(std::uint32_t tick_reload, std::uint32_t& random) {
   std::uint8_t s[fw::board_io::kSensorBytes];
   const int got = g_sensors.read(s, fw::board_io::kSensorBytes);
@@ -37,7 +37,10 @@ int load_next(std::uint32_t tick_reload, std::uint32_t& random) {
   int count = 0;
   if (g_port.receive([&](const protocol::CanFrame& f) { g_frames[count++] = f; }) < 0) return -1;
   runtime_set_sensors(in);
-  const std::uint32_t window = tick_reload / 2;
+  // The first fifth of the tick: the rest leaves the background its longest pass (a parameter
+  // commit's design in software double, about 0.75 tick at 250 M instructions a second) before
+  // the next tick, as the host's fixed order assumes; a frame it has not taken by then is counted.
+  const std::uint32_t window = tick_reload / 5;
   for (int i = 0; i < count; ++i) {
     const std::uint32_t d = 1 + next_random(random) % window;
     int k = i;  // insertion: the delays increase, equal ones one count apart

@@ -154,7 +154,11 @@ extern "C" void TIMER1_Handler() {
   if (k < g_mailbox_count) {
     g_idle = false;
     g_app->receive(g_mailbox[k]);
-    if (g_mailbox[k].id == flex::protocol::kCommandLayout.base_id) g_command_arrival = start;
+    const std::uint32_t id = g_mailbox[k].id;  // the command, or on classic CAN its parts (the last completes it)
+    if (id == flex::protocol::frame_id(flex::protocol::kCommandLayout, 1) ||
+        (id >= flex::protocol::frame_id(flex::protocol::kCommandPartLayout, 1) && id <= flex::protocol::frame_id(flex::protocol::kCommandPartLayout, 3))) {
+      g_command_arrival = start;
+    }
     g_next = k + 1;
     ++g_stats.frames_delivered;
   }

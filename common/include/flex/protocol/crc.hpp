@@ -71,8 +71,11 @@ inline constexpr Crc8Table kCrc8 = make_crc8_table();
 // Incremental forms: start with the init value, feed bytes, finish.
 struct Crc32P4 {
   std::uint32_t state = 0xFFFFFFFFu;
+  // The state in a local: through the member, every byte would store it back (p may alias it).
   constexpr void add(const std::uint8_t* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) state = (state >> 8) ^ detail::kCrc32P4.v[(state ^ p[i]) & 0xFFu];
+    std::uint32_t s = state;
+    for (std::size_t i = 0; i < n; ++i) s = (s >> 8) ^ detail::kCrc32P4.v[(s ^ p[i]) & 0xFFu];
+    state = s;
   }
   constexpr std::uint32_t value() const { return state ^ 0xFFFFFFFFu; }
 };
@@ -80,9 +83,9 @@ struct Crc32P4 {
 struct Crc16Ccitt {
   std::uint16_t state = 0xFFFFu;
   constexpr void add(const std::uint8_t* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) {
-      state = static_cast<std::uint16_t>((state << 8) ^ detail::kCrc16.v[((state >> 8) ^ p[i]) & 0xFFu]);
-    }
+    std::uint32_t s = state;  // a local, as Crc32P4's
+    for (std::size_t i = 0; i < n; ++i) s = ((s << 8) ^ detail::kCrc16.v[((s >> 8) ^ p[i]) & 0xFFu]) & 0xFFFFu;
+    state = static_cast<std::uint16_t>(s);
   }
   constexpr std::uint16_t value() const { return state; }
 };
@@ -90,7 +93,9 @@ struct Crc16Ccitt {
 struct Crc8J1850 {
   std::uint8_t state = 0xFFu;
   constexpr void add(const std::uint8_t* p, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) state = detail::kCrc8.v[state ^ p[i]];
+    std::uint8_t s = state;  // a local, as Crc32P4's
+    for (std::size_t i = 0; i < n; ++i) s = detail::kCrc8.v[s ^ p[i]];
+    state = s;
   }
   constexpr std::uint8_t value() const { return static_cast<std::uint8_t>(state ^ 0xFFu); }
 };

@@ -49,7 +49,7 @@ class JointBackground {
 
   int joint_ = 1;
   bool classic_ = false;
-  std::uint32_t state_period_ticks_ = 1, state_phase_ticks_ = 0, heartbeat_ticks_ = 1;
+  std::uint32_t state_period_ticks_ = 1, state_phase_ticks_ = 0, heartbeat_ticks_ = 1, heartbeat_phase_ticks_ = 0;
   TorqueQ torque_limit_Nm_{};
   protocol::JointInbox inbox_{1, false};
   ParamStager stager_{};

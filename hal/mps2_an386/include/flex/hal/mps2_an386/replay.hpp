@@ -1,7 +1,7 @@
 // The board over a recorded vector on its three contexts (runtime.hpp): the background reads each
 // tick's sample and frames from the files, hands the sample to the control interrupt and the
-// frames to the receive interrupt at seeded random points of the tick's first half (the other
-// half leaves the background time to decode them before the next tick, which the run checks:
+// frames to the receive interrupt at seeded random points of the tick's first fifth (the rest
+// leaves the background time for its longest pass before the next tick, which the run checks:
 // late_frames), and writes the outputs of each tick. The same outputs as the host's fixed order.
 //   IN/config.bin, IN/sensors.bin, IN/can_rx.bin -> OUTmotor.bin, OUTcan_tx.bin
 #pragma once
