@@ -1,5 +1,7 @@
 #include "flex/firmware/joint_app.hpp"
 
+#include <cstddef>
+
 namespace flex::fw {
 
 bool JointApp::create(const JointAppConfig& config, JointApp& app) {
@@ -27,6 +29,7 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
 bool JointApp::receive(const protocol::CanFrame& f) {
   constexpr int kHeaderBytes = static_cast<int>(sizeof(protocol::CanFrame) - sizeof(protocol::CanFrame::data)) - 1;  // id, len, fd, brs
   static_assert(sizeof(protocol::CanFrame) % 4 == 0 && alignof(protocol::CanFrame) == 4, "copied as words");
+  static_assert(offsetof(protocol::CanFrame, data) == kHeaderBytes, "the payload right after the header");
   return channels_.rx.push_with([&](protocol::CanFrame& d) {
     const int len = f.len <= protocol::kMaxPayload ? f.len : protocol::kMaxPayload;
     const int words = (kHeaderBytes + len + 3) / 4;  // <= sizeof(CanFrame) / 4

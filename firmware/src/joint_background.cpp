@@ -40,7 +40,7 @@ void JointBackground::reset(const JointAppConfig& config) {
   tx_ = TxQueue(config.joint);
   view_ = JointState::kBoot;
   latest_ = Telemetry{};
-  posted_ = 0;
+  posted_ = scope_posted_ = 0;
   uploading_ = false;
   upload_index_ = 0;
   last_tick_ = ticks_missed_ = rx_lost_ = events_lost_ = 0;
@@ -54,7 +54,10 @@ void JointBackground::refresh_view(BoardChannels& ch) {
 }
 
 void JointBackground::post(const ControlRequest& r, BoardChannels& ch) {
-  ch.requests.push(r);  // room: receive() takes a frame only while the queue has some
+  // Room by construction: receive() takes a frame only while the queue has some (a frame posts at
+  // most one request). Were it full after all, the request is lost and counted (the queue's
+  // overflows), and neither the count nor the prediction moves.
+  if (!ch.requests.push(r)) return;
   ++posted_;
   view_ = after_request(view_, r.kind);
 }
@@ -82,8 +85,7 @@ void JointBackground::emit_scope_status(ScopePhase phase, std::uint16_t captured
 }
 
 void JointBackground::handle_upload() {
-  const bool pending = latest_.requests_applied != posted_;  // an arm or abort may be on its way
-  const bool complete = latest_.scope_phase == ScopePhase::kComplete && !pending;
+  const bool complete = latest_.scope_phase == ScopePhase::kComplete && !scope_request_pending();
   if (complete && view_ == JointState::kEnabled) {
     emit_scope_status(ScopePhase::kRefusedEnabled, latest_.scope_captured, latest_.scope_start);
   } else if (complete) {
@@ -144,6 +146,7 @@ void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChanne
         r.trigger = m.scope.trigger;
         r.scope_ticks = m.scope.ticks;
         post(r, ch);
+        scope_posted_ = posted_;  // the buffer may change once the control interrupt has applied this one
       }
       break;
     case Kind::kNone:
@@ -176,7 +179,7 @@ void JointBackground::after_tick(BoardChannels& ch, const ScopeRecorder& scope) 
   if (t.tick - last_tick_ > 1) ticks_missed_ += t.tick - last_tick_ - 1;
   last_tick_ = t.tick;
 
-  if (uploading_ && (t.scope_phase != ScopePhase::kComplete || t.requests_applied != posted_)) uploading_ = false;
+  if (uploading_ && (t.scope_phase != ScopePhase::kComplete || scope_request_pending())) uploading_ = false;
   if (uploading_ && t.state != JointState::kEnabled) {
     protocol::ScopeDataMsg d;
     d.index = upload_index_;

@@ -43,6 +43,7 @@ def main():
             continue
         # The outputs were live (enabled: torque, brake off) when the handler took over and made them safe.
         c.check(r["brake_at_fault"] == 0 and r["motor_torque_raw_at_fault"] != 0, f"{mode}: the board was not running at the fault: {r}")
+        c.check(r["motor_torque_raw_made_safe"] == 0 and r["brake_made_safe"] == 1, f"{mode}: the handler left the outputs live: {r}")
         late = r["fault_tick"] - r["failure_tick"]
         c.check(0 <= late <= WATCHDOG_TICKS, f"{mode}: the fault handler ran {late} ticks after the failure (at most {WATCHDOG_TICKS})")
         c.check(r["resets"] == 1, f"{mode}: reset count {r['resets']}")

@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <filesystem>
@@ -20,7 +22,9 @@ const flex::robot::Robot& lwr7() {
 }
 
 nlohmann::json run(const std::string& name, const flex::robot::Robot& robot = lwr7(), const flex::scenarios::ScenarioContext& context = {}) {
-  const fs::path dir = fs::temp_directory_path() / ("flex_test_scenario_" + name + "_" + robot.config.name);
+  // The process id in the name: ctest runs test cases in parallel, and two may run the same scenario.
+  const fs::path dir =
+      fs::temp_directory_path() / ("flex_test_scenario_" + name + "_" + robot.config.name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   const auto summary = flex::scenarios::run_scenario(name, robot, flex::closedloop::ClosedLoopOptions{}, dir.string(), {}, context);
   // Every run writes its trace with the columns: a scenario of one run into the folder,

@@ -41,12 +41,14 @@ FORBIDDEN = {
 # fine enough to time one interrupt; the spin calibrates the ratio whatever it is.
 ICOUNT_SHIFT = 5
 GOALS = {"flash_bytes": 32 * 1024, "ram_static_bytes": 8 * 1024, "stack_used_bytes": 2 * 1024,
-         "instructions_per_tick": 300}
+         "instructions_per_tick": 300,
+         # Issue 14's worst cases per context, met and asserted:
+         "rx_per_frame_worst_instructions": 60}
 
 
-# The issue's per-context targets (issue 14, item 4), reported beside the figures; asserted once met.
-TARGETS = {"control_worst_instructions": 400, "rx_per_frame_worst_instructions": 60,
-           "background_per_node_cycle_worst_instructions": 800, "instructions_per_tick_with_protocol": 600}
+# Issue 14's targets not yet met, reported beside the figures (moved to GOALS once met).
+TARGETS = {"control_worst_instructions": 400, "background_per_node_cycle_worst_instructions": 800,
+           "instructions_per_tick_with_protocol": 600}
 
 
 def contexts(b, per_count):
@@ -156,11 +158,12 @@ def main():
         "forbidden_symbols_linked": linked,
         "goals": GOALS,
     }
+    ctx = result["contexts"]
+    result["control_worst_instructions"] = max(ctx["cycle_control"]["worst"], ctx["stress_control"]["worst"])
+    result["rx_per_frame_worst_instructions"] = max(ctx["cycle_rx"]["worst"], ctx["stress_rx"]["worst"], ctx["rx_full_ring"]["worst"])
     missed = [k for k, limit in GOALS.items() if result[k] > limit]
     result["goals_missed"] = missed
-    ctx = result["contexts"]
-    measured = {"control_worst_instructions": max(ctx["cycle_control"]["worst"], ctx["stress_control"]["worst"]),
-                "rx_per_frame_worst_instructions": max(ctx["cycle_rx"]["worst"], ctx["rx_full_ring"]["worst"]),
+    measured = {"control_worst_instructions": result["control_worst_instructions"],
                 "background_per_node_cycle_worst_instructions": ctx["cycle_background_per_node_cycle"]["worst"],
                 "instructions_per_tick_with_protocol": result["instructions_per_tick_with_protocol"]}
     result["issue_targets"] = TARGETS

@@ -12,7 +12,7 @@ __attribute__((section(".noinit"))) FaultRecord g_record;
 
 std::uint32_t check_of(const FaultRecord& r) {
   return ~(r.magic + static_cast<std::uint32_t>(r.cause) + r.tick + r.pc + static_cast<std::uint32_t>(r.motor_torque_raw) + r.brake +
-           r.resets);
+           static_cast<std::uint32_t>(r.safe_torque_raw) + r.safe_brake + r.resets);
 }
 
 }  // namespace
@@ -42,6 +42,8 @@ void fault_reset(ResetCause cause, std::uint32_t pc) {
   r.pc = pc;
   r.motor_torque_raw = torque;
   r.brake = brake;
+  r.safe_torque_raw = g_actuator.motor_torque_raw;  // read back: what the outputs are now
+  r.safe_brake = g_actuator.brake;
   r.resets = (g_record.magic == kMagic ? g_record.resets : 0) + 1;
   r.check = check_of(r);
   g_record = r;

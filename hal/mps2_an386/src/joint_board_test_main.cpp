@@ -44,8 +44,9 @@ __attribute__((noinline)) void spin(std::uint32_t iterations) {
 
 // Worst and total per context over a run, in SysTick counts, the measurement's own cost removed.
 struct ContextBudget {
-  std::uint32_t worst = 0, total = 0, calls = 0;
+  std::uint32_t worst = 0, total = 0, calls = 0, worst_call = 0;
   void add(std::uint32_t counts) {
+    if (counts > worst) worst_call = calls;
     worst = counts > worst ? counts : worst;
     total += counts;
     ++calls;
@@ -87,7 +88,7 @@ BoardBudget g_stress;
 
 void emit(Text& t, const char* name, const ContextBudget& b) {
   t << ",\"" << name << "_worst_counts\":" << b.worst << ",\"" << name << "_total_counts\":" << b.total << ",\"" << name
-    << "_calls\":" << b.calls;
+    << "_calls\":" << b.calls << ",\"" << name << "_worst_call\":" << b.worst_call;
 }
 
 // Every state and fault the board has, with all its checks on, each tick's contexts timed: boot,
@@ -352,6 +353,7 @@ int report_reset(const hal::mps2::FaultRecord& r) {
     << (r.cause == hal::mps2::ResetCause::kWatchdog ? "watchdog" : "hard_fault") << "\"";
   t.field("failure_tick", kTicksBeforeFailure).field("fault_tick", r.tick).field("pc", r.pc);
   t.field("motor_torque_raw_at_fault", r.motor_torque_raw).field("brake_at_fault", r.brake).field("resets", r.resets);
+  t.field("motor_torque_raw_made_safe", r.safe_torque_raw).field("brake_made_safe", r.safe_brake);
   t.field("heartbeat_heard", heard ? 1u : 0u).field("heartbeat_tick", ticks);
   t.field("heartbeat_state", static_cast<std::uint32_t>(beat.state)).field("heartbeat_fault", static_cast<std::uint32_t>(beat.fault));
   t.field("board_state", static_cast<std::uint32_t>(g_app.state())).field("board_fault", static_cast<std::uint32_t>(g_app.fault()));

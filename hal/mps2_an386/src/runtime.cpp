@@ -17,7 +17,7 @@ volatile int g_mailbox_count = 0, g_next = 0;
 volatile bool g_idle = true;     // the background took every frame (cleared by the receive interrupt)
 volatile std::uint32_t g_command_arrival = 0;  // SysTick at the latest command frame's receive interrupt
 std::uint32_t g_commands_seen = 0;
-RuntimeStats g_stats;
+RuntimeStats g_stats;  // the handlers' counts; the background polls ticks through a volatile read
 
 std::uint32_t counts_since(std::uint32_t start) { return (start - counter_now()) & 0xFFFFFFu; }
 
@@ -105,9 +105,16 @@ void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* del
 }
 
 bool runtime_all_delivered() { return g_next >= g_mailbox_count; }
-std::uint32_t runtime_ticks() { return g_stats.ticks; }
+std::uint32_t runtime_ticks() { return *static_cast<volatile std::uint32_t*>(&g_stats.ticks); }  // written by the control interrupt
 fw::MotorOutputs runtime_outputs() { return g_outputs; }
-void runtime_feed_watchdog() {  // the lock ignores every other write: unlock, reload (any value), lock
+void runtime_feed_watchdog() {
+  // Only when the control interrupt has run since the last feed: a stopped tick (a timer or its
+  // interrupt off) must end in the NMI too, not only a stalled background.
+  static std::uint32_t fed_at = 0;
+  const std::uint32_t ticks = runtime_ticks();
+  if (ticks == fed_at && ticks != 0) return;
+  fed_at = ticks;
+  // The lock ignores every other write: unlock, reload (any value), lock.
   reg(watchdog::kBase + watchdog::kLock) = watchdog::kUnlockKey;
   reg(watchdog::kBase + watchdog::kIntClear) = 1;
   reg(watchdog::kBase + watchdog::kLock) = 0;

@@ -46,6 +46,8 @@ class JointBackground {
   void handle_upload();
   void emit_scope_status(protocol::ScopePhase phase, std::uint16_t captured, const TauDotState& start);
   void count_lost(BoardChannels& ch);
+  // A scope arm or abort posted and not yet applied: the capture's buffer may change under an upload.
+  bool scope_request_pending() const { return static_cast<std::int32_t>(scope_posted_ - latest_.requests_applied) > 0; }
 
   int joint_ = 1;
   bool classic_ = false;
@@ -57,7 +59,7 @@ class JointBackground {
   // The prediction: the telemetry's state and scope with this side's requests not yet applied.
   protocol::JointState view_ = protocol::JointState::kBoot;
   Telemetry latest_{};
-  std::uint32_t posted_ = 0;
+  std::uint32_t posted_ = 0, scope_posted_ = 0;  // requests posted; the count at the last scope arm or abort
   bool uploading_ = false;
   std::uint16_t upload_index_ = 0;
   std::uint32_t last_tick_ = 0, ticks_missed_ = 0, rx_lost_ = 0, events_lost_ = 0;

@@ -16,6 +16,8 @@ struct FaultRecord {  // no member initializers: it lives in .noinit (value-init
   std::uint32_t pc;                 // the faulting instruction (HardFault), 0 for the watchdog
   std::int32_t motor_torque_raw;    // the outputs the handler found, before it made them safe
   std::uint32_t brake;
+  std::int32_t safe_torque_raw;     // the outputs read back after the handler made them safe
+  std::uint32_t safe_brake;
   std::uint32_t resets;             // fault resets since the last cold start
   std::uint32_t check;              // ~ of the fields above, summed: a torn or random record is not valid
 };
