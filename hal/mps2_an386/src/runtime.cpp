@@ -62,7 +62,13 @@ void runtime_stop() {
   reg(watchdog::kBase + watchdog::kLock) = 0;
 }
 
-void runtime_set_sensors(const fw::JointInputs& in) { g_sensors = in; }
+// The sample and the outputs are several words: copied with interrupts off (a few instructions),
+// so that the control interrupt never reads a half-written sample nor the background half-written outputs.
+void runtime_set_sensors(const fw::JointInputs& in) {
+  __asm__ volatile("cpsid i" ::: "memory");
+  g_sensors = in;
+  __asm__ volatile("cpsie i" ::: "memory");
+}
 
 // The controller's acceptance filter (a CAN controller's standard-id filters): the frames from the
 // node to this joint (every command part on classic CAN); the rest never raise the interrupt.
@@ -77,7 +83,12 @@ bool runtime_accepts(const protocol::CanFrame& f, int joint) {
 }
 
 void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count) {
+  // The mailbox is rewritten with the receive interrupt masked, its timer stopped and a request it
+  // had already raised withdrawn: no interrupt can deliver a half-written frame.
+  mask_receive();
   reg(timer::kTimer1 + timer::kCtrl) = 0;
+  reg(timer::kTimer1 + timer::kIntStatus) = 1;
+  reg(nvic::kIcpr0) = 1u << timer::kTimer1Irq;
   if (g_next < g_mailbox_count) g_stats.frames_never_delivered += static_cast<std::uint32_t>(g_mailbox_count - g_next);
   if (count > kMailboxFrames) {
     g_stats.frames_never_delivered += static_cast<std::uint32_t>(count - kMailboxFrames);
@@ -102,11 +113,17 @@ void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* del
     g_idle = false;
     arm_timer1(g_delays[0]);
   }
+  unmask();
 }
 
 bool runtime_all_delivered() { return g_next >= g_mailbox_count; }
 std::uint32_t runtime_ticks() { return *static_cast<volatile std::uint32_t*>(&g_stats.ticks); }  // written by the control interrupt
-fw::MotorOutputs runtime_outputs() { return g_outputs; }
+fw::MotorOutputs runtime_outputs() {
+  __asm__ volatile("cpsid i" ::: "memory");
+  const fw::MotorOutputs out = g_outputs;
+  __asm__ volatile("cpsie i" ::: "memory");
+  return out;
+}
 void runtime_feed_watchdog() {
   // Only when the control interrupt has run since the last feed: a stopped tick (a timer or its
   // interrupt off) must end in the NMI too, not only a stalled background.

@@ -27,7 +27,8 @@ inline constexpr std::uint32_t kUnlockKey = 0x1ACCE551;  // any other value lock
 }  // namespace watchdog
 
 namespace nvic {
-inline constexpr std::uint32_t kIser0 = 0xE000E100, kIcer0 = 0xE000E180, kIpr = 0xE000E400;  // IPR: a byte per interrupt
+inline constexpr std::uint32_t kIser0 = 0xE000E100, kIcer0 = 0xE000E180, kIcpr0 = 0xE000E280;  // set / clear enable, clear pending
+inline constexpr std::uint32_t kIpr = 0xE000E400;  // a priority byte per interrupt
 }  // namespace nvic
 
 namespace scb {
