@@ -1,6 +1,7 @@
 // The channels between the board's contexts, and the contexts called in orders other than the
 // fixed one (JointApp::tick): a torn command is impossible, a torn telemetry read is detected, a
 // full ring counts what it refuses, and a stalled background still trips the watchdog.
+#include <algorithm>
 #include <catch2/catch.hpp>
 
 #include "flex/firmware/board_channels.hpp"
@@ -147,4 +148,124 @@ TEST_CASE("board contexts: a tick with more frames than the receive ring loses n
   CHECK(b.app.frames_dropped() == 0);
   for (int k = 0; k < 3; ++k) b.tick({});  // one request a tick: the abort, then the arm
   CHECK(b.app.scope_phase() != protocol::ScopePhase::kIdle);
+}
+
+namespace {
+
+// A scripted node's frames for tick k of a session: start-up, enable, commands (some far beyond
+// the clamp), a parameter attempt while enabled, a stop, a reset, a re-enable, a silence.
+std::vector<protocol::CanFrame> node_frames(Bench& b, int k) {
+  using protocol::ControlCommand;
+  std::vector<protocol::CanFrame> f;
+  if (k == 0) f.push_back(b.heartbeat());
+  if (k == 6 || k == 240) f.push_back(b.control(ControlCommand::kEnable));
+  if (k % 3 == 0 && (k < 150 || k > 180)) f.push_back(b.command(k % 2 == 0 ? 300.0 : -40.0));
+  if (k == 60) f.push_back(b.param(TorqueLoopField::kStiffness, protocol::ParamOp::kStage, 1000.0f));
+  if (k == 120) f.push_back(b.control(ControlCommand::kStop));
+  if (k == 225) f.push_back(b.control(ControlCommand::kReset));
+  if (k % 50 == 0) f.push_back(b.heartbeat());
+  return f;
+}
+
+struct Trace {
+  std::vector<std::int32_t> torque;
+  std::vector<int> brake, state, fault;
+  std::vector<std::vector<protocol::CanFrame>> sent;
+};
+
+void record(Trace& t, const fw::MotorOutputs& m, const fw::JointApp& app) {
+  t.torque.push_back(m.motor_torque_Nm.raw());
+  t.brake.push_back(m.brake ? 1 : 0);
+  t.state.push_back(static_cast<int>(app.state()));
+  t.fault.push_back(static_cast<int>(app.fault()));
+}
+
+}  // namespace
+
+TEST_CASE("board contexts: adversarial orders: a background that keeps up changes nothing, one that lags stays safe", "[channels]") {
+  constexpr int kTicks = 330;
+  // The fixed order (JointApp::tick).
+  Trace fixed;
+  {
+    Bench b(2);
+    for (int k = 0; k < kTicks; ++k) {
+      const auto rx = node_frames(b, k);
+      const fw::JointOutputs out = b.app.tick(rx.data(), static_cast<int>(rx.size()), joint_bench::at_torque(5.0));
+      record(fixed, {out.motor_torque_Nm, out.brake}, b.app);
+      fixed.sent.emplace_back(out.frames, out.frames + out.frame_count);
+    }
+  }
+  const fw::JointAppConfig config;
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    INFO("seed " << seed);
+    std::uint32_t random = seed;
+    const auto next = [&] {
+      random = random * 1664525u + 1013904223u;
+      return random >> 16;
+    };
+    // Keeping up: each frame arrives (receive interrupt) and may be decoded (background) at a random
+    // point before the tick, some frames only by a pass that runs right before the control tick.
+    Trace keeping;
+    {
+      Bench b(2);
+      for (int k = 0; k < kTicks; ++k) {
+        for (const auto& f : node_frames(b, k)) {
+          b.app.receive(f);
+          if (next() % 2 == 0) b.app.background_receive();
+        }
+        if (next() % 3 == 0) b.app.background_after_tick();  // a pass with no new tick: nothing happens
+        b.app.background_receive();
+        const fw::MotorOutputs m = b.app.control_tick(joint_bench::at_torque(5.0));
+        b.app.background_after_tick();
+        record(keeping, m, b.app);
+        fw::TxQueue& tx = b.app.transmit_queue();
+        keeping.sent.emplace_back();
+        for (int i = 0; i < tx.size(); ++i) keeping.sent.back().push_back(tx.at(i));
+        tx.clear();
+      }
+    }
+    CHECK(keeping.torque == fixed.torque);
+    CHECK(keeping.brake == fixed.brake);
+    CHECK(keeping.state == fixed.state);
+    CHECK(keeping.fault == fixed.fault);
+    bool same_frames = keeping.sent.size() == fixed.sent.size();
+    for (std::size_t k = 0; same_frames && k < fixed.sent.size(); ++k) {
+      same_frames = keeping.sent[k].size() == fixed.sent[k].size();
+      for (std::size_t i = 0; same_frames && i < fixed.sent[k].size(); ++i) {
+        same_frames = keeping.sent[k][i].id == fixed.sent[k][i].id && keeping.sent[k][i].len == fixed.sent[k][i].len &&
+                      std::equal(fixed.sent[k][i].data, fixed.sent[k][i].data + fixed.sent[k][i].len, keeping.sent[k][i].data);
+      }
+    }
+    CHECK(same_frames);
+
+    // Lagging: the background skips whole ticks at random (a long pass), so frames wait in the ring
+    // and may overflow it. The board must stay safe: the torque within the motor limit, the brake
+    // on whenever not enabled, no torque while the motor is off, and every lost frame counted.
+    Bench b(2);
+    const std::int32_t motor_limit = fw::TorqueQ::from_double(config.params.motor_torque_limit_Nm).raw();
+    int enabled_ticks = 0, lagged_ticks = 0;
+    for (int k = 0; k < kTicks; ++k) {
+      for (const auto& f : node_frames(b, k)) b.app.receive(f);
+      const bool lag = next() % 4 == 0;
+      lagged_ticks += lag ? 1 : 0;
+      if (!lag) b.app.background_receive();
+      const fw::MotorOutputs m = b.app.control_tick(joint_bench::at_torque(5.0));
+      if (!lag) b.app.background_after_tick();
+      b.app.transmit_queue().clear();
+      const protocol::JointState st = b.app.state();
+      enabled_ticks += st == protocol::JointState::kEnabled ? 1 : 0;
+      CHECK(m.motor_torque_Nm.raw() <= motor_limit);
+      CHECK(m.motor_torque_Nm.raw() >= -motor_limit);
+      if (st != protocol::JointState::kEnabled) CHECK(m.brake);
+      if (st == protocol::JointState::kBoot || st == protocol::JointState::kReady || st == protocol::JointState::kFault) {
+        CHECK(m.motor_torque_Nm.raw() == 0);
+      }
+    }
+    CHECK(enabled_ticks > 50);  // the checks above saw a running joint, not only a board at rest
+    CHECK(lagged_ticks > 30);
+    // Nothing lost without a count: what the ring refused is in the board's dropped count.
+    b.app.background_receive();
+    b.app.background_after_tick();
+    CHECK(b.app.frames_dropped() >= b.app.channels().rx.overflows());
+  }
 }
