@@ -13,11 +13,6 @@ using protocol::ScopePhase;
 // u from the wire (Q9.6) in the loop's format (Q10.21): exact, a shift.
 TorqueQ from_wire(protocol::TorqueWire u) { return fx::convert<TorqueQ::kFracBits>(u); }
 
-template <typename Q>
-Q clamp(Q v, Q lo, Q hi) {
-  return v.raw() < lo.raw() ? lo : v.raw() > hi.raw() ? hi : v;
-}
-
 ControlRequest request(RequestKind kind) {
   ControlRequest r;
   r.kind = kind;
@@ -111,7 +106,7 @@ void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChanne
       if (view_ == JointState::kFault || view_ == JointState::kSafeStop) break;  // nothing is kept until a reset
       Command& c = ch.command.next();
       // |u| clamped here, once per command rather than every tick (the limit is the config's).
-      c.u_Nm = clamp(from_wire(m.command.u[joint_ - 1]), -torque_limit_Nm_, torque_limit_Nm_);
+      c.u_Nm = fx::clamp(from_wire(m.command.u[joint_ - 1]), -torque_limit_Nm_, torque_limit_Nm_);
       c.after_requests = posted_;
       ch.command.publish();
       break;

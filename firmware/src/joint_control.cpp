@@ -7,11 +7,6 @@ namespace {
 using protocol::FaultCode;
 using protocol::JointState;
 
-template <typename Q>
-Q clamp(Q v, Q lo, Q hi) {
-  return v.raw() < lo.raw() ? lo : v.raw() > hi.raw() ? hi : v;
-}
-
 bool elapsed(std::uint32_t now, std::uint32_t since, std::uint32_t ticks) { return now - since >= ticks; }
 
 }  // namespace
@@ -138,11 +133,11 @@ MotorOutputs JointControl::tick(const JointInputs& in, BoardChannels& ch) {
   MotorOutputs out;
   switch (m.state) {  // every state sets the motor torque and the brake
     case JointState::kEnabled: {
-      if (m.bumpless) m.u_applied = clamp(in.tau_Nm, -torque_limit_Nm_, torque_limit_Nm_);  // from the torque the brake held: no jolt
+      if (m.bumpless) m.u_applied = fx::clamp(in.tau_Nm, -torque_limit_Nm_, torque_limit_Nm_);  // from the torque the brake held: no jolt
       const bool entering = m.bumpless;
       m.bumpless = false;
       const TorqueQ u = m.have_command ? m.u_received : TorqueQ::zero();  // within +-torque_limit (clamped on receipt)
-      m.u_applied = clamp(u, m.u_applied - torque_step_limit_Nm_, m.u_applied + torque_step_limit_Nm_);
+      m.u_applied = fx::clamp(u, m.u_applied - torque_step_limit_Nm_, m.u_applied + torque_step_limit_Nm_);
       out.motor_torque_Nm = loop_step(m.u_applied, in.tau_Nm, entering, ch);
       supervisor_.accumulate(out.motor_torque_Nm, in.tau_Nm);  // what acts on the motor until the next tick
       out.brake = false;
@@ -151,7 +146,7 @@ MotorOutputs JointControl::tick(const JointInputs& in, BoardChannels& ch) {
     case JointState::kSafeStop: {
       const bool entering = m.hold_from_tau;
       if (m.hold_from_tau) {
-        m.u_applied = clamp(in.tau_Nm, -torque_limit_Nm_, torque_limit_Nm_);
+        m.u_applied = fx::clamp(in.tau_Nm, -torque_limit_Nm_, torque_limit_Nm_);
         m.hold_from_tau = false;
       }
       // The torque measured at the stop, with local damping on the motor, through the torque loop, while the brake engages.

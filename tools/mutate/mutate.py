@@ -29,10 +29,10 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 # supervision, parameter rules and the E2E checks (the scope's recorder is diagnostics: left out).
 TARGETS = {
     # The board's three contexts (firmware/README.md).
-    "firmware/src/joint_control.cpp": ["clamp", "elapsed", "JointControl::reset", "JointControl::enter_safe_stop",
+    "firmware/src/joint_control.cpp": ["elapsed", "JointControl::reset", "JointControl::enter_safe_stop",
                                        "JointControl::apply", "JointControl::take_command", "JointControl::loop_step",
                                        "JointControl::tick"],
-    "firmware/src/joint_background.cpp": ["from_wire", "clamp", "JointBackground::reset", "JointBackground::refresh_view",
+    "firmware/src/joint_background.cpp": ["from_wire", "JointBackground::reset", "JointBackground::refresh_view",
                                           "JointBackground::post", "JointBackground::receive", "JointBackground::handle_upload",
                                           "JointBackground::handle", "JointBackground::count_lost", "JointBackground::after_tick"],
     "firmware/include/flex/firmware/board_channels.hpp": ["after_request", "accepts_parameters"],
