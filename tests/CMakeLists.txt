@@ -27,6 +27,7 @@ flex_test(test_firmware_torque_loop unit SOURCES unit/test_tau_dot_estimator.cpp
           LIBS flex_firmware)
 flex_test(test_e2e unit SOURCES unit/test_e2e.cpp LIBS flex_firmware)
 flex_test(test_config_store unit SOURCES unit/test_config_store.cpp LIBS flex_firmware flex_hal_sim)
+flex_test(test_board_info unit SOURCES unit/test_board_info.cpp LIBS flex_firmware flex_hal_sim)
 flex_test(test_image_auth unit SOURCES unit/test_image_auth.cpp LIBS flex_common)
 flex_test(test_io unit SOURCES unit/test_io.cpp unit/test_robot_config.cpp unit/test_config_overrides.cpp LIBS flex_io flex_offline)
 flex_test(test_model unit SOURCES unit/test_urdf_loader.cpp unit/test_fast_sincos.cpp LIBS flex_model)
@@ -150,8 +151,10 @@ set_tests_properties("cli: flexctl output files: umask modes, --out and --force,
                      PROPERTIES LABELS sim)
 add_test(NAME "cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_replay_cli.py $<TARGET_FILE:flexctl>)
+# The longest entry (minutes under ASan): COST makes `ctest -j` start it first, so that the
+# others run beside it rather than after it.
 set_tests_properties("cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board"
-                     PROPERTIES LABELS sim)
+                     PROPERTIES LABELS sim COST 1000)
 
 add_test(NAME "cli: config checks: real lines, joints from 1, --set forms, URDF limits, bus load"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_checks_cli.py $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR})

@@ -1,5 +1,7 @@
 #include "flex/firmware/joint_background.hpp"
 
+#include <bit>
+
 #include "flex/protocol/joint_heartbeat.hpp"
 
 namespace flex::fw {
@@ -39,6 +41,9 @@ void JointBackground::reset(const JointAppConfig& config) {
   uploading_ = false;
   upload_index_ = 0;
   commit_ = PendingCommit{};
+  save_ = PendingSave{};
+  identity_ = config.identity;
+  storage_ = config.storage;
   last_tick_ = ticks_missed_ = rx_lost_ = events_lost_ = 0;
   state_counter_ = emergency_counter_ = ack_counter_ = heartbeat_counter_ = 0;
   scope_status_counter_ = scope_data_counter_ = 0;
@@ -64,7 +69,7 @@ void JointBackground::receive(BoardChannels& ch) {
   refresh_view(ch);
   while (const protocol::CanFrame* f = ch.rx.front()) {
     if (ch.requests.full()) break;  // the frame waits for the control interrupt to take a request
-    if (commit_.pending && f->id == protocol::frame_id(protocol::kParamWriteLayout, joint_)) break;  // and for the commit's fate
+    if ((commit_.pending || save_.saving) && f->id == protocol::frame_id(protocol::kParamWriteLayout, joint_)) break;  // and for the commit's or save's fate
     const auto kind = inbox_.receive(*f, message_);
     ch.rx.pop();
     if (kind != protocol::JointInbox::Kind::kNone) handle(message_, ch);
@@ -129,6 +134,10 @@ void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChanne
       break;
     }
     case Kind::kParamWrite: {
+      if (m.param.param == protocol::kSaveParam && m.param.op == protocol::ParamOp::kCommit) {
+        start_save(m.param);
+        break;
+      }
       ControlRequest r;
       const ParamStager::Result result = stager_.handle(m.param, view_, r);
       if (!result.commit) {
@@ -153,9 +162,69 @@ void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChanne
         scope_posted_ = posted_;  // the buffer may change once the control interrupt has applied this one
       }
       break;
+    case Kind::kBoardQuery:
+      answer(m.query);
+      break;
     case Kind::kNone:
       break;
   }
+}
+
+// A save request: the active set into the storage, one flash operation a pass (step_save), acked
+// when it ends. Only while the board accepts parameters (the motor off).
+void JointBackground::start_save(const protocol::ParamWriteMsg& p) {
+  if (!accepts_parameters(view_)) {
+    ack(p, protocol::AckStatus::kNotWhileEnabled);
+  } else if (p.value_bits != protocol::kSaveValue) {
+    ack(p, protocol::AckStatus::kUnknownParam);  // a commit of parameter 63 without the save key: not a save
+  } else if (storage_ == nullptr) {
+    ack(p, protocol::AckStatus::kNoStorage);
+  } else if (!storage_->begin_save(stager_.active())) {
+    ack(p, protocol::AckStatus::kSaveFailed);
+  } else {
+    save_ = {true, p};
+  }
+}
+
+void JointBackground::step_save() {
+  const ParamsStorage::Step s = storage_->step();
+  if (s == ParamsStorage::Step::kBusy) return;
+  save_.saving = false;
+  ack(save_.frame, s == ParamsStorage::Step::kDone ? protocol::AckStatus::kSaved : protocol::AckStatus::kSaveFailed);
+}
+
+bool JointBackground::info_page(std::uint8_t page, std::uint32_t& value) const {
+  using protocol::InfoPage;
+  const auto base = static_cast<std::uint8_t>(InfoPage::kParamBase);
+  if (page >= base) {
+    const TorqueLoopFieldInfo* info = field_info(static_cast<TorqueLoopField>(page - base));
+    if (info == nullptr) return false;
+    value = std::bit_cast<std::uint32_t>(static_cast<float>(stager_.active().*(info->member)));
+    return true;
+  }
+  switch (static_cast<InfoPage>(page)) {
+    case InfoPage::kHardware: value = identity_.hardware; return true;
+    case InfoPage::kFirmwareVersion: value = identity_.firmware_version; return true;
+    case InfoPage::kBuildId: value = identity_.build_id; return true;
+    case InfoPage::kBootloaderVersion: value = identity_.bootloader_version; return true;
+    case InfoPage::kConfigCrc: value = stager_.active_crc(); return true;
+    case InfoPage::kUniqueId0: value = identity_.unique_id[0]; return true;
+    case InfoPage::kUniqueId1: value = identity_.unique_id[1]; return true;
+    case InfoPage::kUniqueId2: value = identity_.unique_id[2]; return true;
+    case InfoPage::kStreamCounters: value = inbox_.stream_counters(); return true;
+    default: return false;
+  }
+}
+
+// Only while not enabled (kBoardQueryLayout: outside the cyclic schedule's bus budget).
+void JointBackground::answer(const protocol::BoardQueryMsg& q) {
+  if (view_ == JointState::kEnabled) return;
+  protocol::BoardInfoMsg info;
+  info.page = q.page;
+  info.known = info_page(q.page, info.value);
+  if (!info.known) info.value = 0;
+  info.counter = q.counter;
+  tx_.push(protocol::encode_board_info(info, joint_));
 }
 
 // Frames lost in the receive ring or as events: in the count the heartbeat carries.
@@ -184,6 +253,7 @@ void JointBackground::settle_commit() {
 void JointBackground::after_tick(BoardChannels& ch, const ScopeRecorder& scope) {
   refresh_view(ch);
   if (commit_.pending) settle_commit();
+  if (save_.saving) step_save();
   const Telemetry& t = latest_;
   while (const ControlEvent* e = ch.events.front()) {
     if (e->kind == ControlEvent::Kind::kEmergency) {

@@ -88,7 +88,7 @@ with tempfile.TemporaryDirectory() as d:
     bad(sign + ["--key", odd], "odd.key:2: an odd number of hex digits", out)
     bad(sign + ["--key", os.path.join(d, "missing.key")], "cannot be read", out)
     bad(["sign", "--image", body, "--key", key, "--hardware", "esp32", "--version", "1.0.0", "--out", out],
-        "unknown hardware 'esp32': mps2-an386 or stm32g474", out)
+        "unknown hardware 'esp32': mps2-an386, stm32g474 or virtual", out)
     bad(["sign", "--image", body, "--key", key, "--hardware", "mps2-an386", "--version", "1.0", "--out", out], "MAJOR.MINOR.PATCH", out)
     bad(["sign", "--image", signed, "--key", key, "--hardware", "mps2-an386", "--version", "1.0.0", "--out", out],
         "is already an image", out)

@@ -106,8 +106,8 @@ TEST_CASE("DBC: common/protocol/flexjoint.dbc describes every frame and signal e
         if (sig.is_float) continue;
         CHECK(d.is_signed == sig.is_signed);
         CHECK(d.factor == std::ldexp(1.0, -sig.frac_bits));  // exact: powers of two print exactly
-        CHECK(d.min == sig.min_raw * d.factor);
-        CHECK(d.max == sig.max_raw * d.factor);
+        CHECK(d.min == span_min_raw(sig) * d.factor);
+        CHECK(d.max == span_max_raw(sig) * d.factor);
       }
       REQUIRE(msg.signals.count("e2e_crc") == 1);
       const DbcSignal& crc = msg.signals.at("e2e_crc");

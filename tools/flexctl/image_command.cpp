@@ -40,7 +40,7 @@ void add_image_command(CLI::App& app, Action& action) {
   auto* sign_cmd = image->add_subcommand("sign", "Make a signed image (header with HMAC-SHA256 tag, then the body) from a built .bin");
   sign_cmd->add_option("--image", sign->body, "the built application .bin")->required();
   sign_cmd->add_option("--key", sign->key, "the robot's KEY file (flexctl image keygen)")->required();
-  sign_cmd->add_option("--hardware", sign->hardware, "the board: mps2-an386 or stm32g474")->required();
+  sign_cmd->add_option("--hardware", sign->hardware, "the board: mps2-an386, stm32g474 or virtual")->required();
   sign_cmd->add_option("--version", sign->version, "the firmware's version, MAJOR.MINOR.PATCH")->required();
   sign_cmd->add_option("--build-id", sign->build_id, "the build id the board reports (default 0)");
   sign_cmd->add_option("--out", sign->out, "the signed image to write")->required();
@@ -68,7 +68,7 @@ void add_image_command(CLI::App& app, Action& action) {
   auto* check_cmd = image->add_subcommand("check", "Check an image as a board's bootloader does (exit 1 if it would refuse it)");
   check_cmd->add_option("--image", check->image, "the image file")->required();
   check_cmd->add_option("--key", check->key, "the robot's KEY file")->required();
-  check_cmd->add_option("--hardware", check->hardware, "the board: mps2-an386 or stm32g474")->required();
+  check_cmd->add_option("--hardware", check->hardware, "the board: mps2-an386, stm32g474 or virtual")->required();
   check_cmd->callback([check, &action] {
     action = [check] {
       const io::ImageFileCheck c = io::check_image_file(check->image, io::parse_hardware(check->hardware), io::read_key_file(check->key));

@@ -120,6 +120,16 @@ CanFrame encode_scope_request(const ScopeRequestMsg& m, int joint) {
   return encode(kScopeRequestLayout, joint, raw);
 }
 
+CanFrame encode_board_query(const BoardQueryMsg& m) {
+  const std::int32_t raw[kMaxSignals] = {m.target, m.page & kMaxInfoPage, m.counter};
+  return encode(kBoardQueryLayout, 0, raw);
+}
+
+CanFrame encode_board_info(const BoardInfoMsg& m, int joint) {
+  const std::int32_t raw[kMaxSignals] = {m.page & kMaxInfoPage, m.known ? 1 : 0, static_cast<std::int32_t>(m.value), m.counter};
+  return encode(kBoardInfoLayout, joint, raw);
+}
+
 CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.phase), m.captured, m.counter, m.previous_tau_raw,
                                          m.tau_dot_raw, m.has_previous ? 1 : 0};
@@ -250,6 +260,24 @@ DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg&
   return s;
 }
 
+DecodeStatus decode_board_query(const CanFrame& f, BoardQueryMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kBoardQueryLayout, 0, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m = {u8of(raw[board_query::kTarget]), u8of(raw[board_query::kPage]), u8of(raw[board_query::kCounter])};
+  return s;
+}
+
+DecodeStatus decode_board_info(const CanFrame& f, int joint, BoardInfoMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kBoardInfoLayout, joint, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  if (raw[board_info::kKnown] == 0 && raw[board_info::kValue] != 0) return DecodeStatus::kOutOfRange;  // an unknown page has no value
+  m = {u8of(raw[board_info::kPage]), raw[board_info::kKnown] == 1, static_cast<std::uint32_t>(raw[board_info::kValue]),
+       u8of(raw[board_info::kCounter])};
+  return s;
+}
+
 DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m) {
   std::int32_t raw[kMaxSignals];
   const DecodeStatus s = decode_raw(kScopeStatusLayout, joint, f, raw);
@@ -335,6 +363,17 @@ void JointInbox::reset_counters() {
   scope_.reset();
 }
 
+std::uint32_t JointInbox::stream_counters() const {
+  const AliveCounter* streams[] = {&control_, &param_, &scope_};
+  std::uint32_t page = 0;
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    if (!streams[k]->synced()) continue;
+    page |= (streams[k]->last() & 0xFFu) << (8 * k);
+    page |= 1u << (24 + k);
+  }
+  return page;
+}
+
 JointInbox::Kind JointInbox::receive(const CanFrame& f, Message& m) {
   DecodeStatus s = DecodeStatus::kUnknownId;
   AliveCounter* alive = nullptr;
@@ -371,6 +410,11 @@ JointInbox::Kind JointInbox::receive(const CanFrame& f, Message& m) {
     alive = &scope_;
     counter = m.scope.counter;
     kind = Kind::kScopeRequest;
+  } else if (f.id == kBoardQueryLayout.base_id) {
+    s = decode_board_query(f, m.query);
+    counts_.add(s);
+    if (s != DecodeStatus::kOk || (m.query.target != 0 && m.query.target != joint_)) return m.kind = Kind::kNone;
+    return m.kind = Kind::kBoardQuery;  // no stream: the counter is the client's tag (kBoardQueryLayout)
   } else {
     return m.kind = Kind::kNone;  // not addressed to this board
   }
@@ -464,6 +508,9 @@ NodeInbox::Message NodeInbox::receive(const CanFrame& f) {
     s = decode_scope_data(f, joint, m.scope_data);
     if (s == DecodeStatus::kOk) s = st.scope_data.check(m.scope_data.counter);
     m.kind = Kind::kScopeData;
+  } else if (l == &kBoardInfoLayout) {
+    s = decode_board_info(f, joint, m.info);
+    m.kind = Kind::kBoardInfo;
   } else {
     s = DecodeStatus::kWrongLength;  // the other bus's variant of a state frame
   }

@@ -1,5 +1,8 @@
 #include "flex/hal/mps2_an386/board.hpp"
 
+#include "flex/boot/image_header.hpp"
+#include "flex/common/version.hpp"
+
 namespace flex::hal::mps2 {
 
 namespace {
@@ -45,6 +48,15 @@ std::uint32_t counter_now() { return reg(kSystCvr); }
 
 extern "C" std::uint32_t __stack_bottom[], __stack_top[];  // linker script
 inline constexpr std::uint32_t kPaint = 0x5AA5C33Cu;        // startup.cpp paints with this
+
+fw::BoardIdentity board_identity(int joint) {
+  fw::BoardIdentity id;
+  id.hardware = static_cast<std::uint32_t>(boot::HardwareType::kMps2An386);
+  id.firmware_version = kProjectVersion;
+  id.unique_id[0] = 0x3253504Du;  // "MPS2"
+  id.unique_id[1] = static_cast<std::uint32_t>(joint);
+  return id;
+}
 
 std::uint32_t stack_high_water_bytes() {
   const std::uint32_t* p = __stack_bottom;

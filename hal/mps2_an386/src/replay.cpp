@@ -72,7 +72,7 @@ ReplayResult replay_vector(const char* in, const char* out, std::uint32_t tick_r
   fw::JointAppConfig c;
   if (g_config.read(record, fw::board_io::kConfigBytes) != fw::board_io::kConfigBytes || !fw::board_io::decode_config(record, c)) {
     r.status = RunStatus::kBadConfig;
-  } else if (!fw::JointApp::create(c, app)) {
+  } else if (c.identity = board_identity(c.joint); !fw::JointApp::create(c, app)) {
     r.status = RunStatus::kRefusedConfig;
   }
   std::uint32_t random = seed;

@@ -123,7 +123,8 @@ std::string protocol_dbc(int joints) {
           signal_line(out, sig.name, sig.start_bit, sig.length, true, 1.0, -kFloatMax, kFloatMax, sig.unit, rx);
           value_types << "SIG_VALTYPE_ " << id << " " << sig.name << " : 1;\n";
         } else {
-          signal_line(out, sig.name, sig.start_bit, sig.length, sig.is_signed, f, sig.min_raw * f, sig.max_raw * f, sig.unit, rx);
+          signal_line(out, sig.name, sig.start_bit, sig.length, sig.is_signed, f, protocol::span_min_raw(sig) * f,
+                      protocol::span_max_raw(sig) * f, sig.unit, rx);
         }
       }
       const int crc_bits = 8 * protocol::crc_bytes(l->crc);

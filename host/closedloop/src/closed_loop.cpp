@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "flex/boot/image_header.hpp"
+#include "flex/common/version.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/model/equilibrium.hpp"
 #include "flex/robot/controller_setup.hpp"
@@ -120,6 +122,15 @@ void ClosedLoop::send_control(protocol::ControlCommand command, int target) {
   }
 }
 
+fw::BoardIdentity virtual_board_identity(int joint) {
+  fw::BoardIdentity id;
+  id.hardware = static_cast<std::uint32_t>(boot::HardwareType::kVirtual);
+  id.firmware_version = kProjectVersion;
+  id.unique_id[0] = 0x4C545256u;  // "VRTL"
+  id.unique_id[1] = static_cast<std::uint32_t>(joint);
+  return id;
+}
+
 fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
                                 const ClosedLoopOptions& options) {
   const auto& joint = robot.config.joints.at(static_cast<std::size_t>(j));
@@ -155,6 +166,7 @@ fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control:
   // encoder's counts, < 1 %); K_O = 50 1/s: a 50 % error crosses it in 4.5 ms.
   c.residual_limit_Nm = fw::TorqueQ::from_double(0.1 * joint.joint_torque_limit_Nm);
   c.residual_bandwidth_rad_per_s = 50.0;
+  c.identity = virtual_board_identity(j + 1);
   fw::JointApp probe;
   if (!fw::JointApp::create(c, probe)) {
     throw std::invalid_argument("closed loop over CAN: joint " + joint.name + ": the board refuses its configuration");

@@ -79,13 +79,15 @@ void make_key_file(const std::string& path) {
 boot::HardwareType parse_hardware(const std::string& name) {
   if (name == "mps2-an386") return boot::HardwareType::kMps2An386;
   if (name == "stm32g474") return boot::HardwareType::kStm32G474;
-  throw std::invalid_argument("unknown hardware '" + name + "': mps2-an386 or stm32g474");
+  if (name == "virtual") return boot::HardwareType::kVirtual;
+  throw std::invalid_argument("unknown hardware '" + name + "': mps2-an386, stm32g474 or virtual");
 }
 
 const char* hardware_name(boot::HardwareType h) {
   switch (h) {
     case boot::HardwareType::kMps2An386: return "mps2-an386";
     case boot::HardwareType::kStm32G474: return "stm32g474";
+    case boot::HardwareType::kVirtual: return "virtual";
     case boot::HardwareType::kNone: break;
   }
   return "unknown";

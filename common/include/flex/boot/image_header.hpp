@@ -25,7 +25,8 @@ inline constexpr std::size_t kImageHeaderBytes = 64;
 inline constexpr std::size_t kImageTagOffset = 32;
 
 // The boards an image can be built for (the identity's hardware type).
-enum class HardwareType : std::uint32_t { kNone = 0, kMps2An386 = 1, kStm32G474 = 2 };
+// kVirtual: a board simulated on the host (flexctl virtual-robot, the simulator); no image is built for it.
+enum class HardwareType : std::uint32_t { kNone = 0, kMps2An386 = 1, kStm32G474 = 2, kVirtual = 3 };
 
 struct ImageInfo {
   HardwareType hardware = HardwareType::kNone;

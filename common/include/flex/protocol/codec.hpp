@@ -50,6 +50,17 @@ struct ParamAckMsg {
   std::uint8_t status = 0;  // AckStatus
   std::uint8_t counter = 0;
 };
+struct BoardQueryMsg {
+  std::uint8_t target = 0;  // 0: every joint
+  std::uint8_t page = 0;    // an InfoPage
+  std::uint8_t counter = 0;  // echoed in the answer, not checked (kBoardQueryLayout)
+};
+struct BoardInfoMsg {
+  std::uint8_t page = 0;
+  bool known = false;  // false: no such page on this board (value 0)
+  std::uint32_t value = 0;
+  std::uint8_t counter = 0;  // the query's
+};
 struct ScopeRequestMsg {
   ScopeOp op = ScopeOp::kArm;
   std::uint16_t ticks = 1;  // to capture (arm), 1 ... kScopeCapacity
@@ -91,6 +102,8 @@ CanFrame encode_param_ack(const ParamAckMsg& m, int joint);
 CanFrame encode_node_heartbeat(const HeartbeatMsg& m);
 CanFrame encode_joint_heartbeat(const HeartbeatMsg& m, int joint);
 CanFrame encode_scope_request(const ScopeRequestMsg& m, int joint);
+CanFrame encode_board_query(const BoardQueryMsg& m);
+CanFrame encode_board_info(const BoardInfoMsg& m, int joint);
 CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint);
 CanFrame encode_scope_data(const ScopeDataMsg& m, int joint);
 // The board's cyclic frames written in place (a transmit slot: no frame built and copied), the
@@ -112,6 +125,8 @@ DecodeStatus decode_param_ack(const CanFrame& f, int joint, ParamAckMsg& m);
 DecodeStatus decode_node_heartbeat(const CanFrame& f, HeartbeatMsg& m);
 DecodeStatus decode_joint_heartbeat(const CanFrame& f, int joint, HeartbeatMsg& m);
 DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg& m);
+DecodeStatus decode_board_query(const CanFrame& f, BoardQueryMsg& m);
+DecodeStatus decode_board_info(const CanFrame& f, int joint, BoardInfoMsg& m);
 DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m);
 DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m);
 
@@ -142,6 +157,8 @@ class AliveCounter {
     synced_ = false;
     resyncing_ = false;
   }
+  bool synced() const { return synced_; }
+  std::uint32_t last() const { return last_; }  // the last accepted counter (meaningful once synced)
 
  private:
   std::uint32_t distance(std::uint32_t from, std::uint32_t to) const { return (to + modulus_ - from) % modulus_; }
@@ -170,14 +187,15 @@ struct FrameCounts {
 };
 
 // What one joint board accepts: the command (FD, or its classic group), control frames for it or
-// for all, its parameter writes, the node's heartbeat. Each stream checks its own alive counter
+// for all, its parameter writes, the node's heartbeat, board queries for it or for all (their
+// counter not checked: kBoardQueryLayout). Each stream checks its own alive counter
 // on every frame of it, whatever the frame's target: the control stream is one stream for every
 // joint, so a control frame for another joint is checked and counted, then not delivered. Frames
 // of streams this board does not follow are ignored (not counted: on a bus every board sees
 // every frame).
 class JointInbox {
  public:
-  enum class Kind : std::uint8_t { kNone, kCommand, kControl, kParamWrite, kNodeHeartbeat, kScopeRequest };
+  enum class Kind : std::uint8_t { kNone, kCommand, kControl, kParamWrite, kNodeHeartbeat, kScopeRequest, kBoardQuery };
   struct Message {
     Kind kind = Kind::kNone;
     CommandMsg command;  // u of this joint in command.u[joint - 1]
@@ -185,6 +203,7 @@ class JointInbox {
     ParamWriteMsg param;
     HeartbeatMsg heartbeat;
     ScopeRequestMsg scope;
+    BoardQueryMsg query;
   };
   // max_gap: how many lost frames in a row a stream tolerates before the counter check rejects;
   // sync_frames: in-order frames after a jump before the stream is accepted again (AliveCounter).
@@ -196,6 +215,8 @@ class JointInbox {
   Kind receive(const CanFrame& f, Message& m);
   const FrameCounts& counts() const { return counts_; }
   void reset_counters();  // after a reset: every stream resynchronizes
+  // The stream counters page (InfoPage::kStreamCounters): control, parameter and scope streams.
+  std::uint32_t stream_counters() const;
 
  private:
   int joint_;
@@ -205,10 +226,11 @@ class JointInbox {
 };
 
 // What the node accepts from the joints: states (FD, or classic A + B with equal counters),
-// emergencies, parameter acks, heartbeats.
+// emergencies, parameter acks, heartbeats, scope frames, board info (its counter the query's: not
+// checked as a stream; the client matches it to its query).
 class NodeInbox {
  public:
-  enum class Kind : std::uint8_t { kNone, kState, kEmergency, kParamAck, kJointHeartbeat, kScopeStatus, kScopeData };
+  enum class Kind : std::uint8_t { kNone, kState, kEmergency, kParamAck, kJointHeartbeat, kScopeStatus, kScopeData, kBoardInfo };
   struct Message {
     Kind kind = Kind::kNone;
     int joint = 0;
@@ -218,6 +240,7 @@ class NodeInbox {
     HeartbeatMsg heartbeat;
     ScopeStatusMsg scope_status;
     ScopeDataMsg scope_data;
+    BoardInfoMsg info;
   };
   NodeInbox(int joints, bool classic, int max_gap = 2, int sync_frames = 2);
   // A classic state is reported once both halves of the same counter arrived.

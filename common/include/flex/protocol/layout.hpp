@@ -25,6 +25,11 @@ struct Signal {
   bool is_float = false;  // IEEE-754 binary32 bits (the DBC's SIG_VALTYPE_ 1), raw range unchecked
 };
 
+// The raw span a signal accepts as a number (the DBC's range): an unsigned 32-bit signal takes
+// every bit pattern (min_raw and max_raw hold the int32 span its bits are decoded into).
+constexpr double span_min_raw(const Signal& s) { return !s.is_signed && s.length == 32 ? 0.0 : s.min_raw; }
+constexpr double span_max_raw(const Signal& s) { return !s.is_signed && s.length == 32 ? 4294967295.0 : s.max_raw; }
+
 inline constexpr int kMaxSignals = 16;
 
 enum class Direction : std::uint8_t { kNodeToJoint, kJointToNode };

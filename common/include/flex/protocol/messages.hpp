@@ -1,8 +1,9 @@
-// The protocol's frames: identifiers, layouts, enums (protocol version 1.0; the DBC is
+// The protocol's frames: identifiers, layouts, enums (protocol version 1.3; the DBC is
 // common/protocol/flexjoint.dbc, README "CAN protocol").
 //
 // Identifiers (11 bit; lower wins arbitration):
 //   0x002        control      node -> joints   enable / disable / reset / stop (one joint or all)
+//   0x003        board query  node -> joints   ask one joint or all for a page of board info
 //   0x010 + j    emergency    joint j -> node  fault entered (code, state)
 //   0x020        command      node -> joints   u of every joint, mode, counter (FD, 20 bytes)
 //   0x021-0x023  command part node -> joints   classic CAN: u of joints 1-3, 4-6, 7
@@ -12,7 +13,8 @@
 //   0x5A0 + j    scope status joint j -> node  capture phase, ticks captured, the estimator at its start (FD)
 //   0x5C0 + j    scope data   joint j -> node  4 captured ticks: tau, u, tau_m raw (FD, 64 bytes)
 //   0x580 + j    param ack    joint j -> node  staged / applied / refused, with the reason
-//   0x600 + j    param write  node -> joint j  stage one value, commit the staged set, or abort
+//   0x600 + j    param write  node -> joint j  stage one value, commit the staged set, abort, or save
+//   0x680 + j    board info   joint j -> node  one page: identity, configuration CRC, stream counters, a parameter
 //   0x640 + j    scope request node -> joint j arm a capture (ticks, trigger), upload it, or abort
 //   0x700        heartbeat    node -> joints   protocol version, node state, counter
 //   0x700 + j    heartbeat    joint j -> node  protocol version, state, fault, counter, frames dropped
@@ -30,7 +32,9 @@
 namespace flex::protocol {
 
 inline constexpr std::uint8_t kVersionMajor = 1;
-inline constexpr std::uint8_t kVersionMinor = 2;  // 1.1: the joint heartbeat carries frames_dropped (8 bytes); 1.2: faults watchdog_reset, hard_fault
+// 1.1: the joint heartbeat carries frames_dropped (8 bytes); 1.2: faults watchdog_reset, hard_fault;
+// 1.3: board query and board info, the parameter save
+inline constexpr std::uint8_t kVersionMinor = 3;
 inline constexpr int kMaxJoints = 7;  // one FD command frame carries u of 7 joints
 
 // Fractional bits of the wire formats.
@@ -44,8 +48,28 @@ enum class ParamOp : std::uint8_t { kStage = 0, kCommit = 1, kAbort = 2 };
 // Param ack status: 0 staged, 1 applied, 2 aborted, then refusals (>= 16: ParamStatus + 16).
 enum class AckStatus : std::uint8_t {
   kStaged = 0, kApplied = 1, kAborted = 2, kUnknownParam = 3, kNotWhileEnabled = 4, kNothingStaged = 5,
+  kSaved = 6,         // the active set is in the board's flash (the answer to a save)
+  kSaveFailed = 7,    // the flash refused (the previous saved set stands)
+  kNoStorage = 8,     // this board keeps no configuration (a save is refused)
   kInvalidBase = 16  // + the ParamStatus code of the rejected set (flex/common/joint_params.hpp)
 };
+// A save: a commit of parameter kSaveParam with the value kSaveValue ("save" in ASCII,
+// little-endian, as CANopen's store-parameters object 1010h asks for it): no stray commit saves.
+inline constexpr std::uint8_t kSaveParam = 63;
+inline constexpr std::uint32_t kSaveValue = 0x65766173u;
+// Board info pages (the board query asks for one; the board answers with it, known or not).
+// Versions as boot::image_version (major << 24 | minor << 16 | patch); the unique id is 96 bits in
+// three pages, least significant first; the stream counters page holds the last counter the board
+// accepted on its control (bits 0-7), parameter (8-15) and scope (16-23) streams, with bit 24 + k
+// set when stream k is synchronized: a sender that resumes a stream (a second flexctl run)
+// continues it there instead of being refused as stale. Parameter pages: the active set's field
+// (kParamPageBase + TorqueLoopField) as IEEE-754 binary32 bits.
+enum class InfoPage : std::uint8_t {
+  kHardware = 0, kFirmwareVersion = 1, kBuildId = 2, kBootloaderVersion = 3, kConfigCrc = 4,
+  kUniqueId0 = 5, kUniqueId1 = 6, kUniqueId2 = 7, kStreamCounters = 8,
+  kParamBase = 32,  // + TorqueLoopField (1 ... 63)
+};
+inline constexpr std::uint8_t kMaxInfoPage = 127;
 // The scope: a capture of the torque loop's ticks on a trigger, uploaded while the board is not
 // enabled (flex/firmware/joint_app.hpp).
 inline constexpr int kScopeCapacity = 256;  // ticks a board holds (85 ms at 3 kHz; 3 KiB of RAM)
@@ -76,6 +100,8 @@ namespace scope_request { enum : std::uint8_t { kOp, kTicks, kTrigger, kCounter 
 namespace scope_status { enum : std::uint8_t { kPhase, kCaptured, kCounter, kPreviousTau, kTauDot, kHasPrevious }; }
 namespace scope_data { enum : std::uint8_t { kIndex, kCounter, kRecord0 }; }  // then tau, u, tau_m per record
 namespace param_ack { enum : std::uint8_t { kParam, kOp, kStatus, kCounter }; }
+namespace board_query { enum : std::uint8_t { kTarget, kPage, kCounter }; }
+namespace board_info { enum : std::uint8_t { kPage, kKnown, kValue, kCounter }; }
 namespace node_heartbeat { enum : std::uint8_t { kMajor, kMinor, kNodeState, kCounter }; }
 namespace joint_heartbeat { enum : std::uint8_t { kMajor, kMinor, kState, kFault, kCounter, kFramesDropped }; }
 
@@ -142,6 +168,21 @@ inline constexpr Layout kParamAckLayout{
     param_ack::kCounter, 4,
     {{"param", 0, 6, false, 0, 0, 63, ""}, {"op", 6, 2, false, 0, 0, 2, ""}, u8("status", 8), u8("counter", 16)}};
 
+// The query's counter is echoed in the answer (which query it answers) and not checked: a query
+// changes nothing on the board, so a replayed one costs one answer; a stale-counter check would
+// lock out every new client (each starts its stream anew). Answered only while the board is not
+// enabled (offline, like the scope: outside the cyclic schedule's bus budget).
+inline constexpr Layout kBoardQueryLayout{
+    "board_query", 0x003, false, false, 5, Direction::kNodeToJoint, Timing::kOffline, CrcKind::kCrc16Ccitt, 3,
+    board_query::kCounter, 3, {u8("target", 0, 0, kMaxJoints), u8("page", 8, 0, kMaxInfoPage), u8("counter", 16)}};
+
+// known = 0: a page this board does not have (value 0).
+inline constexpr Layout kBoardInfoLayout{
+    "board_info", 0x680, true, false, 8, Direction::kJointToNode, Timing::kOffline, CrcKind::kCrc16Ccitt, 6,
+    board_info::kCounter, 4,
+    {{"page", 0, 7, false, 0, 0, kMaxInfoPage, ""}, {"known", 7, 1, false, 0, 0, 1, ""},
+     {"value", 8, 32, false, 0, detail::kI32Min, detail::kI32Max, ""}, u8("counter", 40)}};
+
 inline constexpr Layout kNodeHeartbeatLayout{
     "node_heartbeat", 0x700, false, false, 6, Direction::kNodeToJoint, Timing::kSporadic, CrcKind::kCrc16Ccitt, 4,
     node_heartbeat::kCounter, 4, {u8("version_major", 0), u8("version_minor", 8), u8("node_state", 16), u8("counter", 24)}};
@@ -184,7 +225,8 @@ inline constexpr Layout kScopeDataLayout{
 
 inline constexpr const Layout* kAllLayouts[] = {&kControlLayout,  &kEmergencyLayout, &kCommandLayout,   &kCommandPartLayout,   &kStateLayout,         &kStateALayout,
                                                 &kStateBLayout,   &kParamAckLayout,  &kParamWriteLayout, &kNodeHeartbeatLayout, &kJointHeartbeatLayout,
-                                                &kScopeRequestLayout, &kScopeStatusLayout, &kScopeDataLayout};
+                                                &kScopeRequestLayout, &kScopeStatusLayout, &kScopeDataLayout, &kBoardQueryLayout,
+                                                &kBoardInfoLayout};
 inline constexpr int kLayoutCount = static_cast<int>(sizeof(kAllLayouts) / sizeof(kAllLayouts[0]));
 
 // How many instances (identifiers) a layout has: per joint, the classic command's 3 groups, or 1.

@@ -15,6 +15,7 @@
 #include "flex/firmware/board_channels.hpp"
 #include "flex/firmware/joint_config.hpp"
 #include "flex/firmware/param_stager.hpp"
+#include "flex/firmware/params_storage.hpp"
 #include "flex/firmware/scope_recorder.hpp"
 #include "flex/firmware/tx_queue.hpp"
 #include "flex/protocol/codec.hpp"
@@ -37,6 +38,7 @@ class JointBackground {
   const TorqueLoopParams& params() const { return stager_.active(); }
   std::uint32_t config_crc() const { return stager_.active_crc(); }
   bool uploading() const { return uploading_; }
+  bool saving() const { return save_.saving; }
   std::uint32_t frames_dropped() const { return tx_.dropped(); }
   std::uint32_t ticks_missed() const { return ticks_missed_; }  // control ticks the background never saw (overload)
 
@@ -50,6 +52,11 @@ class JointBackground {
   void emit_scope_status(protocol::ScopePhase phase, std::uint16_t captured, const TauDotState& start);
   inline void count_lost(BoardChannels& ch);
   void settle_commit();  // the pending commit's ack, once the control interrupt has taken its request
+  void start_save(const protocol::ParamWriteMsg& p);
+  void step_save();  // one flash operation of the save in progress, its ack when it ends
+  void answer(const protocol::BoardQueryMsg& q);
+  // A board info page's value; false: no such page.
+  bool info_page(std::uint8_t page, std::uint32_t& value) const;
   // A scope arm or abort posted and not yet applied: the capture's buffer may change under an upload.
   bool scope_request_pending() const { return static_cast<std::int32_t>(scope_posted_ - latest_.requests_applied) > 0; }
 
@@ -73,6 +80,13 @@ class JointBackground {
     std::uint32_t request = 0, refused_before = 0;
     protocol::ParamWriteMsg frame{};
   } commit_{};
+  // A save of the active set in progress (parameter frames wait in the receive ring meanwhile).
+  struct PendingSave {
+    bool saving = false;
+    protocol::ParamWriteMsg frame{};
+  } save_{};
+  BoardIdentity identity_{};
+  ParamsStorage* storage_ = nullptr;
   bool uploading_ = false;
   std::uint16_t upload_index_ = 0;
   std::uint32_t last_tick_ = 0, ticks_missed_ = 0, rx_lost_ = 0, events_lost_ = 0;

@@ -12,6 +12,16 @@ namespace flex::fw {
 
 using DampingQ = fx::Q<10, 21>;  // local motor damping, Nms/rad
 
+class ParamsStorage;  // params_storage.hpp
+
+// What the board reports about itself (protocol::InfoPage), filled by its platform: the hardware
+// (boot::HardwareType), the versions as boot::image_version, the 96-bit unique id.
+struct BoardIdentity {
+  std::uint32_t hardware = 0;
+  std::uint32_t firmware_version = 0, build_id = 0, bootloader_version = 0;
+  std::uint32_t unique_id[3] = {};
+};
+
 struct JointAppConfig {
   int joint = 1;          // 1 ... protocol::kMaxJoints
   bool classic = false;   // classic CAN 2.0 frames instead of CAN FD
@@ -33,6 +43,8 @@ struct JointAppConfig {
   protocol::ThetaWire encoder_step_limit_rad = protocol::ThetaWire::zero();  // |theta_k - theta_k-1| > this: a jump
   TorqueQ residual_limit_Nm = TorqueQ::zero();  // |r| of the motor residual (motor_residual.hpp) > this: tau is wrong
   double residual_bandwidth_rad_per_s = 50.0;   // K_O of that residual
+  BoardIdentity identity{};
+  ParamsStorage* storage = nullptr;  // where a save goes (the platform's, outliving the app); null: saves refused
 };
 
 // The ticks that send a state frame (the control interrupt samples for it, the background encodes it).

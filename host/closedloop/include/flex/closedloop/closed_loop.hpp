@@ -91,6 +91,10 @@ control::ImpedanceParams node_params(const robot::Robot& robot);
 fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
                                 const ClosedLoopOptions& options);
 
+// A simulated board's identity (protocol::InfoPage): hardware kVirtual, the project's version, the
+// unique id "VRTL" and the joint number.
+fw::BoardIdentity virtual_board_identity(int joint);
+
 // The delays this loop puts between theta and u, for the damping design's correction
 // (design::LoopCorrection; zero if params.loop_correction_mode is kNone).
 design::LoopCorrection loop_correction_for(const robot::Robot& robot, const control::ImpedanceParams& params,

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 
+#include "flex/firmware/joint_config.hpp"
+
 namespace flex::hal::mps2 {
 
 inline constexpr std::uint32_t kSystemClockHz = 25000000;  // AN386 SYSCLK (QEMU: mps2 sysclk)
@@ -20,6 +22,10 @@ void start_counter();
 std::uint32_t counter_now();  // decreasing; elapsed = (start - now) & 0xFFFFFF
 
 // Bytes of the stack ever used: the start-up painted it, this finds the deepest overwritten word.
+// What this board reports about itself (protocol::InfoPage). The AN386 has no unique-id register:
+// its unique id is "MPS2" and the joint number (a real board reads its silicon's, hal/stm32g474).
+fw::BoardIdentity board_identity(int joint);
+
 std::uint32_t stack_high_water_bytes();
 std::uint32_t stack_size_bytes();
 
