@@ -4,7 +4,7 @@ target_include_directories(flex_hal INTERFACE include)
 target_link_libraries(flex_hal INTERFACE flex_common)
 
 if(FLEX_BUILD_HOST)
-  add_library(flex_hal_sim STATIC sim/src/sim_bus.cpp sim/src/sim_flash.cpp)
+  add_library(flex_hal_sim STATIC sim/src/sim_bus.cpp sim/src/sim_flash.cpp sim/src/file_flash.cpp)
   target_include_directories(flex_hal_sim PUBLIC sim/include)
   target_link_libraries(flex_hal_sim PUBLIC flex_hal)
   flex_warnings(flex_hal_sim)

@@ -4,7 +4,8 @@
 # of robot time, while `candump -L` records the bus to a tmpfs. Then check_vcan_run.py checks the
 # trace and both JSON summaries: the pose held, the expected frames in every cycle, none rejected;
 # check_trace_tools.py the trace tools (record, decode, replay, canplayer, also on a log of
-# `flexctl sim`, written first).
+# `flexctl sim`, written first). Before the session, check_boards.py checks board management
+# (flexctl boards and params, a save kept across a restart of the robot) on the same interface.
 #
 #   vcan_robot.sh FLEXCTL OUTDIR [DURATION_S] [CONFIG]
 #
@@ -39,6 +40,9 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     ip link set "$IFACE" mtu 72
     ip link set up "$IFACE"
     sysctl -qw net.core.rmem_max=268435456 2>/dev/null || true
+    BOARDS_RC=0
+    /usr/bin/python3 "$FLEX_BOARDS_CHECK" --flexctl "$FLEX_CTL" --iface "$IFACE" --work "$SHM" --out "$OUT/boards.json" \
+      > "$OUT/boards.txt" 2>&1 || BOARDS_RC=1
     # A large receive buffer: candump must not drop frames when the guest is busy.
     candump -L -r 134217728 "$IFACE" > "$SHM/trace.log" &
     DUMP=$!
@@ -108,6 +112,8 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
       --candump "$SHM/trace.log" --sim-log "$FLEX_SIM_LOG" --work "$SHM" --out "$OUT/trace_tools.json" \
       > "$OUT/trace_tools.txt" 2>&1 || rc=1
     cat "$OUT/trace_tools.txt" >> "$OUT/check.txt"
+    cat "$OUT/boards.txt" >> "$OUT/check.txt"
+    [ "$BOARDS_RC" = 0 ] || rc=1
     echo $rc > "$OUT/check.rc"
   }
   run || echo 99 > "$OUT/check.rc"
@@ -129,7 +135,7 @@ CONFIG=${4:-}
 [ -n "$CONFIG" ] && CONFIG=$(readlink -f "$CONFIG")
 HERE=$(dirname "$(readlink -f "$0")")
 SELF="$HERE/vcan_robot.sh"
-rm -f "$OUT/check.rc" "$OUT/check.txt" "$OUT/result.json" "$OUT/trace_tools.json"
+rm -f "$OUT/check.rc" "$OUT/check.txt" "$OUT/result.json" "$OUT/trace_tools.json" "$OUT/boards.json"
 # A CAN log of the simulator for canplayer (check_trace_tools.py: replayed at its speed), written
 # here: the simulation needs no kernel CAN.
 rm -rf "$OUT/sim-log"
@@ -138,7 +144,7 @@ rm -rf "$OUT/sim-log"
 SIM_LOG=$(find "$OUT/sim-log" -name '*.log' | sort | head -n 1)
 [ -n "$SIM_LOG" ] || { echo "vcan_robot: flexctl sim wrote no CAN log under $OUT/sim-log"; exit 1; }
 export FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" \
-  FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" FLEX_SIM_LOG="$SIM_LOG"
+  FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" FLEX_SIM_LOG="$SIM_LOG" FLEX_BOARDS_CHECK="$HERE/check_boards.py"
 
 if [ "$(id -u)" = 0 ] && ip link add dev flexvcanprobe type vcan 2>/dev/null; then
   ip link del flexvcanprobe
@@ -153,7 +159,7 @@ else
   timeout $((300 + 3 * ${DURATION%.*})) linux mem=1536M root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$SELF" FLEX_VCAN_GUEST=1 FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" \
     FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" \
-    FLEX_SIM_LOG="$SIM_LOG" con0=fd:0,fd:1 con=null \
+    FLEX_SIM_LOG="$SIM_LOG" FLEX_BOARDS_CHECK="$HERE/check_boards.py" con0=fd:0,fd:1 con=null \
     < /dev/null > "$OUT/uml-console.log" 2>&1 || true
 fi
 
@@ -163,14 +169,14 @@ if [ ! -f "$OUT/check.rc" ]; then
   exit 1
 fi
 cat "$OUT/check.txt"
-# A check that checked nothing must not pass: both checkers must have written their report and
-# their count line (tests/support/checks.py) with something checked and nothing failed.
-for report in result.json trace_tools.json; do
+# A check that checked nothing must not pass: every checker must have written its report and its
+# count line (tests/support/checks.py) with something checked and nothing failed.
+for report in result.json trace_tools.json boards.json; do
   [ -s "$OUT/$report" ] || { echo "vcan_robot: no $report: a checker produced no result"; exit 1; }
 done
 counted=$(grep -cE '^[1-9][0-9]* passed, 0 failed$' "$OUT/check.txt" || true)
-if [ "$counted" != 2 ]; then
-  echo "vcan_robot: $counted of the 2 checkers reported 'N passed, 0 failed' with N > 0"
+if [ "$counted" != 3 ]; then
+  echo "vcan_robot: $counted of the 3 checkers reported 'N passed, 0 failed' with N > 0"
   exit 1
 fi
 exit "$(cat "$OUT/check.rc")"

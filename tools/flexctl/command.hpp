@@ -23,6 +23,7 @@ void add_bus_commands(CLI::App& app, Action& action);  // dbc, bus-budget
 void add_node_commands(CLI::App& app, Action& action);  // node, virtual-robot
 void add_trace_commands(CLI::App& app, Action& action);  // record, decode, replay
 void add_image_command(CLI::App& app, Action& action);   // image keygen, sign, check
+void add_board_commands(CLI::App& app, Action& action);  // boards, params
 
 // --set KEY=VALUE, repeatable: overrides of ROBOT.yaml (io::apply_overrides), checked like the
 // file; a violation is an error and nothing runs.

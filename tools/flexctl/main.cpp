@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   flex::cli::add_node_commands(app, action);
   flex::cli::add_trace_commands(app, action);
   flex::cli::add_image_command(app, action);
+  flex::cli::add_board_commands(app, action);
   // An argument error is CLI11's, whether found while parsing or once the action knows more (a
   // joint number against the robot's joints): the same message form and exit code.
   try {

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -13,6 +14,8 @@
 #include "command.hpp"
 #include "flex/closedloop/params_update.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
+#include "flex/firmware/params_storage.hpp"
+#include "flex/hal/sim/file_flash.hpp"
 #include "flex/hal/socketcan/socketcan_port.hpp"
 #include "flex/io/robot_config.hpp"
 #include "flex/node/node_runner.hpp"
@@ -88,6 +91,36 @@ struct RunOptions {
   int priority = 80;
   std::uint64_t seed = 1;
   double linger_s = 0.0;
+  std::string flash_dir;
+};
+
+// The virtual boards' flash, one file per joint in dir (hal/sim/file_flash.hpp): what they save
+// survives the process, and each powers up with the set it saved.
+class BoardFlashes {
+ public:
+  explicit BoardFlashes(std::string dir) : dir_(std::move(dir)) {
+    if (!dir_.empty()) std::filesystem::create_directories(dir_);
+  }
+  fw::ParamsStorage* storage(int joint, TorqueLoopParams& params) {
+    if (dir_.empty()) return nullptr;
+    const std::string path = dir_ + "/joint-" + std::to_string(joint) + ".flash";
+    auto& flash = flashes_.emplace_back(std::make_unique<hal::sim::FileFlash>(path, 2));
+    auto& storage = storages_.emplace_back(std::make_unique<fw::FlashParamsStorage<hal::sim::FileFlash>>(*flash, 0));
+    TorqueLoopParams saved;
+    const auto loaded = storage->load(saved);
+    if (loaded.found && loaded.check.ok()) {
+      params = saved;
+    } else if (loaded.found) {
+      std::cerr << "flexctl virtual-robot: " << path << ": the saved set is refused (" << describe(loaded.check.params.status)
+                << "): joint " << joint << " starts with the config's\n";
+    }
+    return storage.get();
+  }
+
+ private:
+  std::string dir_;
+  std::vector<std::unique_ptr<hal::sim::FileFlash>> flashes_;
+  std::vector<std::unique_ptr<fw::FlashParamsStorage<hal::sim::FileFlash>>> storages_;
 };
 
 void add_common(CLI::App* c, RunOptions& o) {
@@ -190,6 +223,8 @@ int run_virtual_robot_command(const RunOptions& o) {
   options.bus.fd = fd;
   options.ideal_sensors = o.ideal_sensors;
   options.seed = o.seed;
+  BoardFlashes flashes(o.flash_dir);
+  options.board_storage = [&flashes](int joint, TorqueLoopParams& p) { return flashes.storage(joint, p); };
   closedloop::ClosedLoop loop(robot, params, options);
   hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
   install_signal_handlers();
@@ -259,6 +294,8 @@ void add_node_commands(CLI::App& app, Action& action) {
   r->add_option("--seed", v->seed, "sensor noise seed (default 1)");
   r->add_option("--linger", v->linger_s, "seconds to keep ticking on the wall clock after the node disabled the boards (scope uploads)")
       ->check(CLI::NonNegativeNumber);
+  r->add_option("--flash-dir", v->flash_dir,
+                "keep each board's flash in DIR/joint-N.flash: a parameter save survives, and the boards start with what they saved");
   r->callback([v, &action] { action = [v] { return run_virtual_robot_command(*v); }; });
 }
 

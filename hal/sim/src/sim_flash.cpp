@@ -1,6 +1,7 @@
 #include "flex/hal/sim/sim_flash.hpp"
 
 #include <stdexcept>
+#include <string>
 
 namespace flex::hal::sim {
 
@@ -12,6 +13,19 @@ SimFlash::SimFlash(std::uint32_t pages, std::uint32_t page_bytes, FlashTiming ti
   bytes_.assign(static_cast<std::size_t>(pages) * page_bytes, 0xFF);
   programmed_.assign(bytes_.size() / kFlashDoubleWordBytes, false);
   unreadable_.assign(bytes_.size() / kFlashDoubleWordBytes, false);
+}
+
+void SimFlash::restore(const std::vector<std::uint8_t>& bytes) {
+  if (bytes.size() != bytes_.size()) {
+    throw std::invalid_argument("flash model: " + std::to_string(bytes.size()) + " bytes kept, the flash has " + std::to_string(bytes_.size()));
+  }
+  bytes_ = bytes;
+  for (std::size_t w = 0; w < programmed_.size(); ++w) {
+    bool erased = true;
+    for (std::size_t b = 0; b < kFlashDoubleWordBytes; ++b) erased = erased && bytes_[w * kFlashDoubleWordBytes + b] == 0xFF;
+    programmed_[w] = !erased;
+    unreadable_[w] = false;
+  }
 }
 
 void SimFlash::cut_power_at(std::uint64_t operation, CutMode mode) {

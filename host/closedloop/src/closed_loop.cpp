@@ -182,7 +182,13 @@ void ClosedLoop::start_boards() {
   }
   bus_ = std::make_unique<hal::sim::SimBus>(options_.bus, n + 1);
   apps_.assign(static_cast<std::size_t>(n), fw::JointApp{});
-  for (int j = 0; j < n; ++j) fw::JointApp::create(board_config(robot_, j, params_, options_), apps_[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < n; ++j) {
+    fw::JointAppConfig c = board_config(robot_, j, params_, options_);
+    if (options_.board_storage) c.storage = options_.board_storage(j + 1, c.params);
+    if (!fw::JointApp::create(c, apps_[static_cast<std::size_t>(j)])) {
+      throw std::invalid_argument("closed loop over CAN: joint " + std::to_string(j + 1) + ": the board refuses the set its flash holds");
+    }
+  }
   node_ = std::make_unique<node::NodeCore>(node::NodeCoreOptions{n, options_.bus.fd});
   joint_silent_.assign(static_cast<std::size_t>(n), false);
   bus_off_from_s_.assign(static_cast<std::size_t>(n), 0.0);

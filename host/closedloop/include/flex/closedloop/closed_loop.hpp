@@ -74,6 +74,10 @@ struct ClosedLoopOptions {
   // start-up's two cycles, then one per cycle()), before it runs: what a replay into the node
   // needs beside the bus (flex/trace/node_inputs.hpp).
   std::function<void(std::uint64_t cycle, const control::ImpedanceParams& params)> node_params_monitor;
+  // can_bus mode: each board's persistent configuration (joint 1-based), asked for when the boards
+  // power up: its storage for saves (outliving the loop), and params replaced by the set it
+  // saved, if any. Empty: the boards keep nothing (a save is refused).
+  std::function<fw::ParamsStorage*(int joint, TorqueLoopParams& params)> board_storage;
 };
 
 // What the node saw on the bus (can_bus mode).

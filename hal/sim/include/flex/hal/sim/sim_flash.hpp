@@ -52,6 +52,9 @@ class SimFlash {
   std::uint64_t erases() const { return erases_; }
   double busy_s() const { return busy_s_; }  // program and erase time, the torn ones included
   const std::vector<std::uint8_t>& bytes() const { return bytes_; }  // the array as the silicon holds it
+  // The array as it was kept (FileFlash): a double word that is not all 0xFF counts as
+  // programmed. Throws std::invalid_argument for another size.
+  void restore(const std::vector<std::uint8_t>& bytes);
 
  private:
   bool cut_now();  // counts an operation; true if it is the armed one

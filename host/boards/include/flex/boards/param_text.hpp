@@ -1,0 +1,32 @@
+// Torque-loop parameters as a commissioning tool names them: the keys of JOINT.yaml
+// (kTorqueLoopFields), KEY=VALUE changes checked whole before anything is sent, and the set as the
+// wire carries it (binary32), from which the node predicts a board's configuration CRC.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "flex/boards/board_client.hpp"
+#include "flex/common/joint_params.hpp"
+
+namespace flex::boards {
+
+std::vector<std::string> param_keys();  // in the list's order
+// The field of a key; throws std::invalid_argument naming the known keys.
+const TorqueLoopFieldInfo& field_named(const std::string& key);
+
+struct ParamChange {
+  ParamValues values;      // in the order given
+  TorqueLoopParams after;  // `before` with the values (as written: binary32)
+};
+// KEY=VALUE texts against the set in force. Throws std::invalid_argument for a malformed text, an
+// unknown key, a value that is not a number, a key given twice, or a set the board's rules refuse
+// (the rule, describe(ParamStatus), and the key it blames).
+ParamChange parse_changes(const std::vector<std::string>& texts, const TorqueLoopParams& before);
+
+// Every field rounded to binary32, as a board holds a set written over the bus.
+TorqueLoopParams as_written(const TorqueLoopParams& p);
+// Every field of p, for a write that leaves nothing of the board's old set.
+ParamValues all_fields(const TorqueLoopParams& p);
+
+}  // namespace flex::boards

@@ -1,0 +1,58 @@
+#include "flex/boards/param_text.hpp"
+
+#include <stdexcept>
+
+#include "flex/io/numbers.hpp"
+
+namespace flex::boards {
+
+std::vector<std::string> param_keys() {
+  std::vector<std::string> keys;
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) keys.emplace_back(f.key);
+  return keys;
+}
+
+const TorqueLoopFieldInfo& field_named(const std::string& key) {
+  std::string known;
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) {
+    if (key == f.key) return f;
+    known += (known.empty() ? "" : ", ") + std::string(f.key);
+  }
+  throw std::invalid_argument("unknown parameter '" + key + "': the torque-loop parameters are " + known);
+}
+
+ParamChange parse_changes(const std::vector<std::string>& texts, const TorqueLoopParams& before) {
+  ParamChange c;
+  c.after = before;
+  for (const std::string& text : texts) {
+    const std::size_t eq = text.find('=');
+    if (eq == std::string::npos) throw std::invalid_argument("--set " + text + ": KEY=VALUE expected");
+    const TorqueLoopFieldInfo& f = field_named(std::string(io::trim(std::string_view(text).substr(0, eq))));
+    const std::optional<double> v = io::parse_double(std::string_view(text).substr(eq + 1));
+    if (!v || !is_finite(*v)) throw std::invalid_argument("--set " + text + ": the value is not a finite number");
+    for (const auto& [field, value] : c.values) {
+      if (field == f.field) throw std::invalid_argument("--set " + text + ": " + f.key + " is given twice");
+    }
+    c.values.push_back({f.field, *v});
+    c.after.*(f.member) = static_cast<double>(static_cast<float>(*v));
+  }
+  const ParamCheck check = validate(c.after);
+  if (!check.ok()) {
+    throw std::invalid_argument(std::string("refused, nothing was sent: ") + describe(check.status) + " (" + key_name(check.field) + ")");
+  }
+  return c;
+}
+
+TorqueLoopParams as_written(const TorqueLoopParams& p) {
+  TorqueLoopParams w = p;
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) w.*(f.member) = static_cast<double>(static_cast<float>(p.*(f.member)));
+  return w;
+}
+
+ParamValues all_fields(const TorqueLoopParams& p) {
+  ParamValues v;
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) v.push_back({f.field, p.*(f.member)});
+  return v;
+}
+
+}  // namespace flex::boards

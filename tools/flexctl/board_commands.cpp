@@ -1,0 +1,196 @@
+// flexctl boards: every joint board on a CAN interface with its identity (a table, or --json).
+// flexctl params: a board's torque-loop parameters read, written (checked here, then by the
+// board, confirmed by its configuration CRC) and saved into its flash, for commissioning.
+// The protocol side is flex/boards/board_client.hpp; this file holds options and formatting.
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "flex/boards/board_client.hpp"
+#include "flex/boards/param_text.hpp"
+#include "flex/boot/image_header.hpp"
+#include "flex/common/joint_params_record.hpp"
+#include "flex/hal/socketcan/socketcan_port.hpp"
+#include "flex/io/image_file.hpp"
+#include "flex/io/numbers.hpp"
+
+namespace flex::cli {
+
+namespace {
+
+struct BusOptions {
+  std::string iface;
+  bool json = false;
+  double timeout_s = 0.2;
+};
+
+void add_bus(CLI::App* c, BusOptions& o) {
+  c->add_option("--iface", o.iface, "CAN interface (SocketCAN), e.g. can0 or vcan0")->required();
+  c->add_flag("--json", o.json, "one JSON object on stdout instead of the table");
+  c->add_option("--timeout", o.timeout_s, "seconds to wait for each answer (default 0.2)")->check(CLI::Range(0.001, 60.0));
+}
+
+// CAN FD where the interface has it (the boards' states are FD frames on an FD bus); classic otherwise.
+std::unique_ptr<hal::socketcan::SocketCanPort> open_port(const std::string& iface, bool& fd) {
+  try {
+    fd = true;
+    return std::make_unique<hal::socketcan::SocketCanPort>(iface, hal::socketcan::PortOptions{true, 0});
+  } catch (const std::runtime_error& e) {
+    if (std::string(e.what()).find("not CAN FD capable") == std::string::npos) throw;
+  }
+  fd = false;
+  return std::make_unique<hal::socketcan::SocketCanPort>(iface, hal::socketcan::PortOptions{false, 0});
+}
+
+std::string hex32(std::uint32_t v) {
+  char text[16];
+  std::snprintf(text, sizeof text, "0x%08x", v);
+  return text;
+}
+
+std::string unique_id_text(const std::array<std::uint32_t, 3>& id) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%08x%08x%08x", id[2], id[1], id[0]);  // most significant first, as a number
+  return text;
+}
+
+std::string hardware_text(std::uint32_t h) {
+  const char* name = io::hardware_name(static_cast<boot::HardwareType>(h));
+  return std::string(name) == "unknown" ? "unknown (" + std::to_string(h) + ")" : name;
+}
+
+int run_boards(const BusOptions& o) {
+  bool fd = true;
+  auto port = open_port(o.iface, fd);
+  boards::PortLink<hal::socketcan::SocketCanPort> link(*port);
+  boards::BoardClientOptions co;
+  co.fd = fd;
+  co.answer_timeout_s = o.timeout_s;
+  boards::BoardClient client(link, co);
+  const boards::BoardList l = client.list();
+  if (o.json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& b : l.boards) {
+      list.push_back({{"joint", b.joint},
+                      {"hardware", hardware_text(b.hardware)},
+                      {"hardware_type", b.hardware},
+                      {"unique_id", unique_id_text(b.unique_id)},
+                      {"firmware_version", io::version_text(b.firmware_version)},
+                      {"build_id", hex32(b.build_id)},
+                      {"bootloader_version", io::version_text(b.bootloader_version)},
+                      {"config_crc", hex32(b.config_crc)}});
+    }
+    std::cout << nlohmann::json{{"iface", o.iface}, {"format", fd ? "fd" : "classic"}, {"boards", list}, {"enabled", l.enabled}}.dump()
+              << "\n";
+  } else {
+    std::printf("%-5s  %-10s  %-24s  %-8s  %-10s  %-10s  %-10s\n", "joint", "hardware", "unique id", "firmware", "build",
+                "bootloader", "config CRC");
+    for (const auto& b : l.boards) {
+      std::printf("%-5d  %-10s  %-24s  %-8s  %-10s  %-10s  %-10s\n", b.joint, hardware_text(b.hardware).c_str(),
+                  unique_id_text(b.unique_id).c_str(), io::version_text(b.firmware_version).c_str(), hex32(b.build_id).c_str(),
+                  io::version_text(b.bootloader_version).c_str(), hex32(b.config_crc).c_str());
+    }
+    for (const int j : l.enabled) std::printf("joint %d is enabled: boards answer only while disabled\n", j);
+  }
+  if (l.boards.empty()) {
+    std::cerr << "flexctl boards: no board answered on " << o.iface
+              << (l.enabled.empty() ? "" : " (the enabled ones answer only once disabled)") << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+struct ParamsOptions {
+  BusOptions bus;
+  int joint = 0;
+  std::vector<std::string> get;  // empty: every parameter (with --get given)
+  std::vector<std::string> set;
+  bool save = false;
+};
+
+int run_params(CLI::App* cmd, const ParamsOptions& o) {
+  const bool getting = cmd->count("--get") > 0;
+  if (!getting && o.set.empty() && !o.save) throw CLI::RequiredError("--get, --set or --save");
+  bool fd = true;
+  auto port = open_port(o.bus.iface, fd);
+  boards::PortLink<hal::socketcan::SocketCanPort> link(*port);
+  boards::BoardClientOptions co;
+  co.fd = fd;
+  co.answer_timeout_s = o.bus.timeout_s;
+  boards::BoardClient client(link, co);
+  nlohmann::json out = {{"iface", o.bus.iface}, {"joint", o.joint}};
+  const TorqueLoopParams before = client.read_params(o.joint);
+  if (getting) {
+    nlohmann::json values = nlohmann::json::object();
+    std::vector<std::string> keys;
+    for (const std::string& k : o.get) {
+      if (!k.empty()) keys.push_back(k);  // a bare --get: no key
+    }
+    if (keys.empty()) keys = boards::param_keys();
+    for (const std::string& key : keys) {
+      const TorqueLoopFieldInfo& f = boards::field_named(key);  // throws naming the known keys
+      values[f.key] = before.*(f.member);
+      if (!o.bus.json) std::cout << f.key << " = " << io::format_double(before.*(f.member)) << "\n";
+    }
+    out["params"] = values;
+  }
+  if (!o.set.empty()) {
+    const boards::ParamChange change = boards::parse_changes(o.set, before);  // checked whole here: the rule and the key
+    // The whole set, so that the board holds exactly what was written (binary32 on the wire) and
+    // its CRC can be predicted; the fields not given are rewritten with the values just read.
+    client.write_params(o.joint, boards::all_fields(change.after));
+    const std::uint32_t expected = params_record_crc(boards::as_written(change.after));
+    const std::uint32_t crc = client.read_page(o.joint, static_cast<std::uint8_t>(protocol::InfoPage::kConfigCrc));
+    if (crc != expected) {
+      throw std::runtime_error("joint " + std::to_string(o.joint) + " acknowledged the set but reports configuration CRC " + hex32(crc) +
+                               ", not the " + hex32(expected) + " of what was written");
+    }
+    nlohmann::json set = nlohmann::json::object();
+    for (const auto& [field, value] : change.values) {
+      const TorqueLoopFieldInfo* f = field_info(field);
+      set[f->key] = {{"was", before.*(f->member)}, {"now", static_cast<double>(static_cast<float>(value))}};
+      if (!o.bus.json) {
+        std::cout << "joint " << o.joint << ": " << f->key << " = " << io::format_double(static_cast<double>(static_cast<float>(value)))
+                  << " (was " << io::format_double(before.*(f->member)) << ")\n";
+      }
+    }
+    out["set"] = set;
+    out["config_crc"] = hex32(crc);
+    if (!o.bus.json) std::cout << "joint " << o.joint << ": applied, configuration CRC " << hex32(crc) << "\n";
+  }
+  if (o.save) {
+    client.save(o.joint);
+    out["saved"] = true;
+    if (!o.bus.json) std::cout << "joint " << o.joint << ": saved into the board's flash\n";
+  }
+  if (o.bus.json) std::cout << out.dump() << "\n";
+  return 0;
+}
+
+}  // namespace
+
+void add_board_commands(CLI::App& app, Action& action) {
+  auto b = std::make_shared<BusOptions>();
+  auto* boards_cmd = app.add_subcommand("boards", "List every joint board on a CAN interface with its identity");
+  add_bus(boards_cmd, *b);
+  boards_cmd->callback([b, &action] { action = [b] { return run_boards(*b); }; });
+
+  auto p = std::make_shared<ParamsOptions>();
+  auto* params_cmd = app.add_subcommand(
+      "params", "Read, write and save a joint board's torque-loop parameters (commissioning; refused while the joint is enabled)");
+  add_bus(params_cmd, p->bus);
+  params_cmd->add_option("--joint", p->joint, "the board's joint number (1 ... 7)")->required()->check(CLI::Range(1, 7));
+  auto* get = params_cmd->add_option("--get", p->get, "print a parameter (KEY as in JOINT.yaml), or every one without KEY")
+                  ->expected(0, 1)
+                  ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  auto* set = params_cmd->add_option("--set", p->set, "KEY=VALUE, repeatable: written as one set, applied whole or not at all")
+                  ->expected(1)
+                  ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  get->excludes(set);
+  params_cmd->add_flag("--save", p->save, "then save the board's active set into its flash (kept across resets)");
+  params_cmd->callback([p, params_cmd, &action] { action = [p, params_cmd] { return run_params(params_cmd, *p); }; });
+}
+
+}  // namespace flex::cli
