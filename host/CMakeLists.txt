@@ -47,7 +47,7 @@ target_link_libraries(flex_robot PUBLIC flex_io flex_model flex_sim flex_control
 flex_warnings(flex_robot)
 
 # The central node's protocol side (any transport) and its real-time cycle on Linux.
-add_library(flex_node STATIC node/src/node_core.cpp node/src/realtime.cpp)
+add_library(flex_node STATIC node/src/node_core.cpp node/src/board_configurator.cpp node/src/realtime.cpp)
 target_include_directories(flex_node PUBLIC node/include)
 target_link_libraries(flex_node PUBLIC flex_control flex_common)
 flex_warnings(flex_node)

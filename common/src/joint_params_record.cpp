@@ -34,4 +34,10 @@ std::uint32_t params_record_crc(const TorqueLoopParams& params) {
   return crc.value();
 }
 
+TorqueLoopParams as_binary32(const TorqueLoopParams& params) {
+  TorqueLoopParams w = params;
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) w.*(f.member) = static_cast<double>(static_cast<float>(params.*(f.member)));
+  return w;
+}
+
 }  // namespace flex

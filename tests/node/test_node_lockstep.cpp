@@ -3,8 +3,10 @@
 // start-up handshake, the pose held, nothing rejected; a silent joint stops every board; the end
 // of the session disables them. The same pair runs across a kernel CAN stack in the socketcan tier.
 #include <catch2/catch.hpp>
+#include <functional>
 #include <vector>
 
+#include "flex/common/joint_params_record.hpp"
 #include "flex/closedloop/closed_loop.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/node/node_core.hpp"
@@ -22,21 +24,25 @@ const robot::Robot& lwr7() {
 }
 
 struct Pair {
-  explicit Pair(bool fd) : params(robot::impedance_params(lwr7())), controller(lwr7().model),
-                           core(node::NodeCoreOptions{lwr7().model.n, fd, 2, 100, true}),
-                           loop(lwr7(), params, options(fd)), data(lwr7().model) {
+  explicit Pair(bool fd, const node::NodeCoreOptions* core_options = nullptr,
+                std::function<fw::ParamsStorage*(int, TorqueLoopParams&)> board_storage = {})
+      : params(robot::impedance_params(lwr7())), controller(lwr7().model),
+        core(core_options != nullptr ? *core_options : node::NodeCoreOptions{lwr7().model.n, fd, 2, 100, true}),
+        loop(lwr7(), params, options(fd, std::move(board_storage))), data(lwr7().model) {
     tip0 = model::forward_kinematics(lwr7().model, data, loop.plant().state().q).translation();
   }
-  static closedloop::ClosedLoopOptions options(bool fd) {
+  static closedloop::ClosedLoopOptions options(bool fd, std::function<fw::ParamsStorage*(int, TorqueLoopParams&)> board_storage) {
     closedloop::ClosedLoopOptions o;
     o.can_bus = true;
     o.external_node = true;
     o.bus.fd = fd;
+    o.board_storage = std::move(board_storage);
     return o;
   }
   // One node cycle: the node's frames, then the robot's cycle (the frames reach every board in
   // its first tick); the boards' frames come back for the next node cycle.
-  void cycle(int silent_joint = 0) {
+  // silent_joint: its states are lost; mute_joint: everything it sends.
+  void cycle(int silent_joint = 0, int mute_joint = 0) {
     node::NodeCore::Output out;
     core.cycle(lwr7().model, params, controller, back.data(), static_cast<int>(back.size()), out);
     back.clear();
@@ -45,6 +51,8 @@ struct Pair {
       const int sent = k == 0 ? loop.external_tick(out.frames, out.count, tx, 64) : loop.external_tick(nullptr, 0, tx, 64);
       for (int i = 0; i < sent; ++i) {
         if (silent_joint != 0 && tx[i].id == protocol::frame_id(protocol::kStateLayout, silent_joint)) continue;
+        int from = 0;
+        if (mute_joint != 0 && protocol::layout_for_id(tx[i].id, from) != nullptr && from == mute_joint) continue;
         back.push_back(tx[i]);
       }
     }
@@ -177,4 +185,61 @@ TEST_CASE("node in lockstep: a board that stops itself stops every joint, restar
   CHECK(p.core.stats().restarts == 1);
   CHECK(p.tip_error_m() < 20e-3);
   CHECK_FALSE(p.core.restart());  // only from stopped
+}
+
+TEST_CASE("node configures the boards: each runs ROBOT.yaml's set, confirmed by CRC, before the start-up", "[node]") {
+  for (const bool fd : {true, false}) {
+    INFO((fd ? "CAN FD" : "classic CAN"));
+    const node::NodeCoreOptions o = closedloop::node_core_options(lwr7(), fd, true);
+    // Boards that come up with another set (a board that was commissioned elsewhere).
+    Pair p(fd, &o, [](int, TorqueLoopParams& params) {
+      params.stiffness_Nm_per_rad *= 0.5;
+      return nullptr;
+    });
+    CHECK(p.core.phase() == node::NodePhase::kConfiguring);
+    int cycles = 0;
+    while (p.core.phase() == node::NodePhase::kConfiguring && cycles < 100) {
+      p.cycle();
+      ++cycles;
+      CHECK(all_boards(p.loop, protocol::JointState::kBoot));  // no heartbeat yet: nothing leaves boot
+    }
+    REQUIRE(p.core.phase() == node::NodePhase::kStarting);
+    CHECK(cycles <= 2 * (kTorqueLoopFieldCount + 3));  // every joint at once, one request each per cycle
+    for (int j = 1; j <= 7; ++j) {
+      const TorqueLoopParams robot_set = lwr7().config.joints[static_cast<std::size_t>(j - 1)].torque_loop;
+      CHECK(p.loop.board(j).config_crc() == params_record_crc(as_binary32(robot_set)));
+      CHECK(p.loop.board(j).params().stiffness_Nm_per_rad == static_cast<double>(static_cast<float>(robot_set.stiffness_Nm_per_rad)));
+    }
+    for (int k = 0; k < 10; ++k) p.cycle();
+    CHECK(p.core.phase() == node::NodePhase::kRunning);
+    CHECK(all_boards(p.loop, protocol::JointState::kEnabled));
+    CHECK(p.core.counts().total_rejected() == 0);
+  }
+}
+
+TEST_CASE("node configures the boards: a refused set names the joint and the rule, and nothing is enabled", "[node]") {
+  node::NodeCoreOptions o = closedloop::node_core_options(lwr7(), true, true);
+  o.board_params.params[2].stiffness_Nm_per_rad = -1.0;  // past the host's checks: the board's rules refuse it
+  Pair p(true, &o);
+  for (int k = 0; k < 100; ++k) p.cycle();
+  CHECK(p.core.phase() == node::NodePhase::kStopped);
+  const node::NodeStats& s = p.core.stats();
+  CHECK(s.stop_reason == node::StopReason::kConfiguration);
+  CHECK(s.stopped_for_joint == 3);
+  CHECK(s.config.failure == node::ConfigFailure::kRefused);
+  CHECK(s.config.status == static_cast<std::uint8_t>(protocol::AckStatus::kInvalidBase) +
+                               static_cast<std::uint8_t>(ParamStatus::kStiffnessNotPositive));
+  CHECK(all_boards(p.loop, protocol::JointState::kBoot));
+  CHECK_FALSE(p.core.restart());  // a reset does not start boards whose configuration failed
+}
+
+TEST_CASE("node configures the boards: a board that never answers is named after the retries, nothing is enabled", "[node]") {
+  const node::NodeCoreOptions o = closedloop::node_core_options(lwr7(), true, true);
+  Pair p(true, &o);
+  const auto limit = (o.board_params.retries + 1) * o.board_params.answer_timeout_cycles + 5;
+  for (std::uint32_t k = 0; k < limit; ++k) p.cycle(0, 4);
+  CHECK(p.core.phase() == node::NodePhase::kStopped);
+  CHECK(p.core.stats().config.failure == node::ConfigFailure::kSilent);
+  CHECK(p.core.stats().stopped_for_joint == 4);
+  CHECK(all_boards(p.loop, protocol::JointState::kBoot));
 }

@@ -35,12 +35,12 @@ const robot::Robot& lwr7() {
 
 // A lockstep session as the kernel would order it: each node cycle's frames, then the robot's
 // step, 1 ms apart.
-std::vector<trace::TraceFrame> lockstep_trace(int cycles, bool fd = true) {
+// configuring_cycles: the node cycles of the boards' configuration before it (ticks_per_cycle
+// board ticks each).
+std::vector<trace::TraceFrame> lockstep_trace(int cycles, bool fd = true, int* configuring_cycles = nullptr) {
   const auto params = closedloop::node_params(lwr7());  // what flexctl node applies (and the replay)
   control::ControllerData controller(lwr7().model);
-  node::NodeCoreOptions no;
-  no.joints = 7;
-  no.fd = fd;
+  node::NodeCoreOptions no = closedloop::node_core_options(lwr7(), fd, true);  // as flexctl node: the boards configured first
   no.pace_when_stopped = true;
   node::NodeCore core(no);
   closedloop::ClosedLoopOptions o;
@@ -72,7 +72,10 @@ std::vector<trace::TraceFrame> lockstep_trace(int cycles, bool fd = true) {
       pending.clear();
     }
   };
-  for (int c = 0; c < cycles; ++c) {
+  // `cycles` node cycles from the start-up on: the boards' configuration before it is extra.
+  int configuring = 0;
+  for (int c = 0; c < cycles;) {
+    (core.phase() == node::NodePhase::kConfiguring ? configuring : c) += 1;  // the phase the cycle runs in
     node::NodeCore::Output out;
     core.cycle(lwr7().model, params, controller, back.data(), static_cast<int>(back.size()), out);
     back.clear();
@@ -81,6 +84,7 @@ std::vector<trace::TraceFrame> lockstep_trace(int cycles, bool fd = true) {
   node::NodeCore::Output end;
   core.finish(end);
   step(end);
+  if (configuring_cycles != nullptr) *configuring_cycles = configuring;
   return log;
 }
 
@@ -220,11 +224,13 @@ TEST_CASE("decoding: every CSV number reads back to its raw value bit for bit, 3
 }
 
 TEST_CASE("replay into the node and into each board: bit-exact on a lockstep trace, a changed bit is named", "[trace]") {
-  auto log = lockstep_trace(300);
+  int configuring = 0;
+  auto log = lockstep_trace(300, true, &configuring);
+  CHECK(configuring > 10);  // the boards configured first: 8 stages, a commit, two queries each
   const auto node = trace::replay_into_node(lwr7(), log, true);
   INFO(node.first_mismatch);
   CHECK(node.bit_exact);
-  CHECK(node.cycles == 300);
+  CHECK(node.cycles == static_cast<std::uint64_t>(300 + configuring));
   for (int j = 1; j <= 7; ++j) {
     const auto joint = trace::replay_into_joint(lwr7(), log, true, j);
     INFO("joint " << j << ": " << joint.first_mismatch);
@@ -267,7 +273,8 @@ TEST_CASE("replay into the node and into each board: bit-exact on a lockstep tra
   CHECK_FALSE(r5.bit_exact);
   CHECK(r5.first_mismatch.find("joint 5, id 105: trace frame ") != std::string::npos);
   CHECK(r5.first_mismatch.find("counter: recorded raw 31, computed raw 30") != std::string::npos);
-  CHECK(r5.first_mismatch.find("tick 93,") != std::string::npos);  // the state of the 31st step
+  // The state of the 31st step after the configuration's cycles (3 ticks each).
+  CHECK(r5.first_mismatch.find("tick " + std::to_string(93 + 3 * configuring) + ",") != std::string::npos);
 }
 
 namespace {

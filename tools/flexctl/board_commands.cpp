@@ -141,7 +141,7 @@ int run_params(CLI::App* cmd, const ParamsOptions& o) {
     // The whole set, so that the board holds exactly what was written (binary32 on the wire) and
     // its CRC can be predicted; the fields not given are rewritten with the values just read.
     client.write_params(o.joint, boards::all_fields(change.after));
-    const std::uint32_t expected = params_record_crc(boards::as_written(change.after));
+    const std::uint32_t expected = params_record_crc(as_binary32(change.after));
     const std::uint32_t crc = client.read_page(o.joint, static_cast<std::uint8_t>(protocol::InfoPage::kConfigCrc));
     if (crc != expected) {
       throw std::runtime_error("joint " + std::to_string(o.joint) + " acknowledged the set but reports configuration CRC " + hex32(crc) +

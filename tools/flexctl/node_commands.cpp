@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "flex/boards/board_client.hpp"
 #include "flex/closedloop/params_update.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
 #include "flex/firmware/params_storage.hpp"
@@ -151,15 +153,32 @@ nlohmann::json realtime_json(const node::RealtimeResult& r) {
   return {{"sched_fifo", r.sched_fifo}, {"mlockall", r.memory_locked}};
 }
 
+// A failed configuration of the boards, by joint and reason (the board's rule for a refusal).
+std::string configuration_text(const node::ConfigResult& c) {
+  std::string t = "joint " + std::to_string(c.joint) + ": " + node::describe(c.failure);
+  if (c.failure == node::ConfigFailure::kRefused) {
+    const char* key = key_name(static_cast<TorqueLoopField>(c.param));
+    t += std::string(": ") + (c.param != 0 && key[0] != '\0' ? std::string(key) + ": " : "") + boards::ack_text(c.status);
+  } else if (c.failure == node::ConfigFailure::kCrcMismatch) {
+    char text[80];
+    std::snprintf(text, sizeof text, " (reports 0x%08x, the robot's set is 0x%08x)", c.reported_crc, c.expected_crc);
+    t += text;
+  }
+  return t;
+}
+
+nlohmann::json configuration_json(const node::ConfigResult& c) {
+  return {{"failure", node::describe(c.failure)}, {"joint", c.joint}, {"status", c.status}, {"message", configuration_text(c)}};
+}
+
 int run_node_command(const RunOptions& o) {
   const robot::Robot robot = robot::load_robot(o.config, o.sets);
   const control::ImpedanceParams params = closedloop::node_params(robot);  // as the simulator applies it
   const bool fd = robot.config.bus.format == "fd";
   hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
   install_signal_handlers();
-  node::NodeCoreOptions core;
-  core.joints = robot.model.n;
-  core.fd = fd;
+  // The boards get ROBOT.yaml's torque-loop parameters and confirm them by CRC before anything is enabled.
+  node::NodeCoreOptions core = closedloop::node_core_options(robot, fd, true);
   core.pace_when_stopped = true;  // a lockstep virtual robot keeps its time through the safe stop
   node::NodeRunOptions run;
   run.duration_s = o.duration_s;
@@ -205,7 +224,12 @@ int run_node_command(const RunOptions& o) {
                       {"realtime", realtime_json(s.realtime)},
                       {"reloads", {{"applied", reloads_applied}, {"refused", reloads_refused},
                                    {"taken_by_the_loop", mailbox.taken.load()}}}};
+  if (s.config.failure != node::ConfigFailure::kNone) j["configuration"] = configuration_json(s.config);
   std::cout << j.dump() << std::endl;
+  if (s.config.failure != node::ConfigFailure::kNone) {
+    std::cerr << "flexctl node: error: " << configuration_text(s.config) << ": nothing was enabled\n";
+    return 1;
+  }
   if (!s.started) {
     std::cerr << "flexctl node: error: no state from every joint within the start timeout: nothing was enabled\n";
     return 1;

@@ -43,12 +43,6 @@ ParamChange parse_changes(const std::vector<std::string>& texts, const TorqueLoo
   return c;
 }
 
-TorqueLoopParams as_written(const TorqueLoopParams& p) {
-  TorqueLoopParams w = p;
-  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) w.*(f.member) = static_cast<double>(static_cast<float>(p.*(f.member)));
-  return w;
-}
-
 ParamValues all_fields(const TorqueLoopParams& p) {
   ParamValues v;
   for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) v.push_back({f.field, p.*(f.member)});

@@ -122,6 +122,17 @@ void ClosedLoop::send_control(protocol::ControlCommand command, int target) {
   }
 }
 
+node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool configure_boards) {
+  node::NodeCoreOptions o;
+  o.joints = robot.model.n;
+  o.fd = fd;
+  o.configure_boards = configure_boards;
+  for (int j = 0; j < robot.model.n && j < protocol::kMaxJoints; ++j) {
+    o.board_params.params[j] = robot.config.joints.at(static_cast<std::size_t>(j)).torque_loop;
+  }
+  return o;
+}
+
 fw::BoardIdentity virtual_board_identity(int joint) {
   fw::BoardIdentity id;
   id.hardware = static_cast<std::uint32_t>(boot::HardwareType::kVirtual);

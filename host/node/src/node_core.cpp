@@ -6,8 +6,19 @@
 
 namespace flex::node {
 
+namespace {
+
+BoardConfigOptions with_joints(BoardConfigOptions o, int joints) {
+  o.joints = std::clamp(joints, 1, protocol::kMaxJoints);
+  return o;
+}
+
+}  // namespace
+
 NodeCore::NodeCore(const NodeCoreOptions& options)
-    : options_(options), inbox_(std::clamp(options.joints, 1, protocol::kMaxJoints), !options.fd) {
+    : options_(options), inbox_(std::clamp(options.joints, 1, protocol::kMaxJoints), !options.fd),
+      phase_(options.configure_boards ? NodePhase::kConfiguring : NodePhase::kStarting),
+      configurator_(with_joints(options.board_params, options.joints)) {
   if (options.joints < 1 || options.joints > protocol::kMaxJoints) {
     throw std::invalid_argument("node: the protocol carries 1 to " + std::to_string(protocol::kMaxJoints) + " joints, not " +
                                 std::to_string(options.joints));
@@ -24,6 +35,7 @@ const char* describe(StopReason reason) {
     case StopReason::kMissingStates: return "a joint's states missing";
     case StopReason::kJointFault: return "a joint reported a fault";
     case StopReason::kLawFailed: return "the control law failed";
+    case StopReason::kConfiguration: return "a board's configuration failed";
   }
   return "unknown";
 }
@@ -33,7 +45,9 @@ bool NodeCore::all_reported() const {
 }
 
 bool NodeCore::restart() {
-  if (phase_ != NodePhase::kStopped || !send_control(protocol::ControlCommand::kReset, 0)) return false;
+  // A board whose configuration failed is not started by a reset: the robot's set must be fixed.
+  if (phase_ != NodePhase::kStopped || stats_.stop_reason == StopReason::kConfiguration) return false;
+  if (!send_control(protocol::ControlCommand::kReset, 0)) return false;
   for (int j = 0; j < options_.joints; ++j) {
     reported_[j] = false;
     missing_[j] = 0;
@@ -85,6 +99,7 @@ bool NodeCore::send_control(protocol::ControlCommand command, int target) {
 void NodeCore::ingest(const protocol::CanFrame* rx, int count, bool* seen) {
   for (int i = 0; i < count; ++i) {
     const auto m = inbox_.receive(rx[i]);
+    if (phase_ == NodePhase::kConfiguring) configurator_.take(m);
     if (m.kind != protocol::NodeInbox::Kind::kState) continue;
     const int j = m.joint - 1;
     theta_[j] = m.state.theta.to_double();
@@ -105,6 +120,11 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
   bool seen[protocol::kMaxJoints] = {};
   ingest(rx, count, seen);
   if (phase_ == NodePhase::kFinished) return;
+  if (phase_ == NodePhase::kConfiguring) return configure_cycle(out);
+  if (phase_ == NodePhase::kStopped && stats_.stop_reason == StopReason::kConfiguration) {
+    if (!silent_ && options_.pace_when_stopped) push_idle_command(out);  // nothing was started: nothing to supervise
+    return;
+  }
   const auto flush_controls = [&] {
     for (int i = 0; i < pending_count_; ++i) push_control(pending_[i].command, pending_[i].target, out);
     pending_count_ = 0;
@@ -170,6 +190,22 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
   }
   if (phase_ == NodePhase::kStopped && options_.pace_when_stopped) {
     push_idle_command(out);
+  }
+}
+
+void NodeCore::configure_cycle(Output& out) {
+  ++stats_.starting_cycles;
+  if (silent_) return;
+  constexpr int kCommandFrames = 3;  // the idle command: one FD frame or three classic parts
+  out.count += configurator_.requests(stats_.starting_cycles, out.frames + out.count, kMaxFramesPerCycle - out.count - kCommandFrames);
+  push_idle_command(out);
+  if (configurator_.failed()) {
+    stats_.stop_reason = StopReason::kConfiguration;
+    stats_.stopped_for_joint = configurator_.result().joint;
+    stats_.config = configurator_.result();
+    phase_ = NodePhase::kStopped;
+  } else if (configurator_.done()) {
+    phase_ = NodePhase::kStarting;
   }
 }
 

@@ -166,12 +166,10 @@ NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<T
   NodeReplayResult r;
   const control::ImpedanceParams params = closedloop::node_params(robot);
   control::ControllerData controller(robot.model);
-  node::NodeCoreOptions options;
-  options.joints = robot.model.n;
-  options.fd = fd;
-  // flexctl node paces a lockstep robot while stopped; the simulator's node does not (its traces
-  // are logged on the interface sim0).
+  // flexctl node configures the boards and paces a lockstep robot while stopped; the simulator's
+  // node does neither (its traces are logged on the interface sim0).
   const bool simulated = !frames.empty() && frames.front().iface == kSimInterface;
+  node::NodeCoreOptions options = closedloop::node_core_options(robot, fd, !simulated);
   options.pace_when_stopped = !simulated;
   node::NodeCore core(options);
   if (simulated) return replay_simulated(robot, frames, params, inputs, core);

@@ -29,4 +29,8 @@ ParamsRecordCheck read_params_record(const std::uint8_t* record, std::size_t byt
 // CRC-32P4 (protocol/crc.hpp) of the record: the board's configuration CRC.
 std::uint32_t params_record_crc(const TorqueLoopParams& params);
 
+// Every field rounded to IEEE-754 binary32: the set a board holds once it was written over the
+// bus (parameter frames carry binary32), from which the node predicts the board's CRC.
+TorqueLoopParams as_binary32(const TorqueLoopParams& params);
+
 }  // namespace flex

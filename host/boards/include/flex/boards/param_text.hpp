@@ -1,6 +1,6 @@
 // Torque-loop parameters as a commissioning tool names them: the keys of JOINT.yaml
 // (kTorqueLoopFields), KEY=VALUE changes checked whole before anything is sent, and the set as the
-// wire carries it (binary32), from which the node predicts a board's configuration CRC.
+// wire carries it (binary32: as_binary32, joint_params_record.hpp).
 #pragma once
 
 #include <string>
@@ -24,8 +24,6 @@ struct ParamChange {
 // (the rule, describe(ParamStatus), and the key it blames).
 ParamChange parse_changes(const std::vector<std::string>& texts, const TorqueLoopParams& before);
 
-// Every field rounded to binary32, as a board holds a set written over the bus.
-TorqueLoopParams as_written(const TorqueLoopParams& p);
 // Every field of p, for a write that leaves nothing of the board's old set.
 ParamValues all_fields(const TorqueLoopParams& p);
 

@@ -89,6 +89,11 @@ using NodeBusStats = node::NodeStats;
 // replays use it too.
 control::ImpedanceParams node_params(const robot::Robot& robot);
 
+// The node's options for this robot on a bus of that format: its joints, and with
+// configure_boards the robot's torque-loop parameters written to every board and confirmed at
+// start-up (what flexctl node does; its trace replays use the same).
+node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool configure_boards);
+
 // The joint-board application's configuration of joint index j (0-based) in this loop: its
 // torque loop, limits from the config and the params, state frame timing, watchdog (three node
 // cycles), brake and safe-stop damping. Throws std::invalid_argument if the board refuses it.

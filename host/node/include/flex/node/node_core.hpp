@@ -4,6 +4,11 @@
 // (flex/control) and sends it. No allocation after construction; fixed-size frame buffers.
 //
 // Phases:
+//   configuring (configure_boards only) every joint's torque-loop parameters written and its
+//             configuration CRC confirmed (board_configurator.hpp), an idle command each cycle
+//             (it paces a lockstep plant) and no heartbeat: the boards stay in boot, where they
+//             take parameters. A refusal, a silent board or another CRC ends the session here
+//             (stopped, reason kConfiguration): nothing is enabled.
 //   starting  every cycle a node heartbeat (the boards leave boot for ready on it) and an idle
 //             command (u = 0, not applied by boards that are not enabled; it paces a lockstep
 //             plant). Once every joint has reported its state, the first real command
@@ -22,6 +27,7 @@
 #include <cstdint>
 
 #include "flex/control/impedance_controller.hpp"
+#include "flex/node/board_configurator.hpp"
 #include "flex/protocol/codec.hpp"
 
 namespace flex::node {
@@ -34,11 +40,15 @@ struct NodeCoreOptions {
   // Stopped, the node still sends an idle command each cycle (boards in safe stop or fault ignore
   // it) so that a lockstep plant keeps advancing its time through the safe reaction.
   bool pace_when_stopped = false;
+  // Configure the boards before the start-up (board_params: each joint's set); joints is taken
+  // from above.
+  bool configure_boards = false;
+  BoardConfigOptions board_params{};
 };
 
-enum class NodePhase : std::uint8_t { kStarting, kRunning, kStopped, kFinished };
+enum class NodePhase : std::uint8_t { kConfiguring, kStarting, kRunning, kStopped, kFinished };
 
-enum class StopReason : std::uint8_t { kNone, kMissingStates, kJointFault, kLawFailed };
+enum class StopReason : std::uint8_t { kNone, kMissingStates, kJointFault, kLawFailed, kConfiguration };
 const char* describe(StopReason reason);
 
 struct NodeStats {
@@ -51,7 +61,8 @@ struct NodeStats {
   StopReason stop_reason = StopReason::kNone;
   protocol::FaultCode joint_fault = protocol::FaultCode::kNone;  // kJointFault: what the joint reported
   std::uint64_t restarts = 0;
-  std::uint64_t starting_cycles = 0;
+  std::uint64_t starting_cycles = 0;  // configuring included
+  ConfigResult config{};              // kConfiguration: what failed
 };
 
 class NodeCore {
@@ -87,6 +98,7 @@ class NodeCore {
   const model::VectorJ& theta_dot() const { return theta_dot_; }
   const model::VectorJ& tau() const { return tau_; }
   bool all_reported() const;  // every joint has reported a state since the start (or restart)
+  int configuration_answers_awaited() const { return phase_ == NodePhase::kConfiguring ? configurator_.awaiting() : 0; }
   protocol::JointState joint_state(int j) const { return joint_state_[j]; }  // j: 0-based, as last reported
 
  private:
@@ -96,10 +108,12 @@ class NodeCore {
   void push_command(const model::VectorJ& u, Output& out);
   void push_idle_command(Output& out);
   void push_control(protocol::ControlCommand c, int target, Output& out);
+  void configure_cycle(Output& out);
 
   NodeCoreOptions options_;
   protocol::NodeInbox inbox_;
   NodePhase phase_ = NodePhase::kStarting;
+  BoardConfigurator configurator_;
   NodeStats stats_;
   model::VectorJ theta_, theta_dot_, tau_, idle_u_;
   int missing_[protocol::kMaxJoints] = {};

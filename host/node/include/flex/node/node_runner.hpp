@@ -51,10 +51,23 @@ struct NodeRunSummary {
   int max_consecutive_missing = 0;
   bool started = false, stopped = false;
   int stopped_for_joint = 0;
+  ConfigResult config{};  // a failed configuration of the boards (nothing was enabled)
   double tip_error_m = 0.0, max_tip_error_m = 0.0;  // |x(theta) - x_d| while running
   double lateness_median_s = 0.0, lateness_p99_s = 0.0, lateness_max_s = 0.0;
   RealtimeResult realtime;
 };
+
+// How many answers to the node's configuration (board info, parameter acks) a frame set holds.
+inline int count_answer_frames(const protocol::CanFrame* rx, int count) {
+  int n = 0;
+  for (int i = 0; i < count; ++i) {
+    const std::uint32_t id = rx[i].id;
+    const bool info = id > protocol::kBoardInfoLayout.base_id && id <= protocol::kBoardInfoLayout.base_id + protocol::kMaxJoints;
+    const bool ack = id > protocol::kParamAckLayout.base_id && id <= protocol::kParamAckLayout.base_id + protocol::kMaxJoints;
+    n += info || ack ? 1 : 0;
+  }
+  return n;
+}
 
 // How many state frames of the joints a frame set holds (by identifier; NodeCore decodes them).
 inline int count_state_frames(const protocol::CanFrame* rx, int count, bool fd, int joints) {
@@ -112,6 +125,15 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
       options.params_update->taken.fetch_add(1, std::memory_order_relaxed);
     }
     int count = port.receive(rx, kMaxRx);
+    if (options.lockstep && core.phase() == NodePhase::kConfiguring && k > 0) {
+      // The answers to last cycle's requests (a lockstep robot sent them when it took that cycle's command).
+      const double until = monotonic_now_s() + options.lockstep_timeout_s;
+      while (count < kMaxRx && count_answer_frames(rx, count) < core.configuration_answers_awaited()) {
+        const double left = until - monotonic_now_s();
+        if (left <= 0.0 || !wait_for_frames(port, left, options)) break;
+        count += port.receive(rx + count, kMaxRx - count);
+      }
+    }
     const bool starting = core.phase() == NodePhase::kStarting;
     if (core.phase() == NodePhase::kRunning || (options.lockstep && starting && k > 0)) {
       const double gather_until = options.lockstep ? monotonic_now_s() + options.lockstep_timeout_s
@@ -130,9 +152,13 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
       s.tip_error_m = controller.pose_error.head<3>().norm();
       s.max_tip_error_m = std::max(s.max_tip_error_m, s.tip_error_m);
     }
-    if (core.phase() == NodePhase::kStarting && monotonic_now_s() - started_at_s > options.start_timeout_s) break;
+    if (core.phase() == NodePhase::kStopped && core.stats().stop_reason == StopReason::kConfiguration) break;  // nothing enabled
+    const bool before_running = core.phase() == NodePhase::kStarting || core.phase() == NodePhase::kConfiguring;
+    if (before_running && monotonic_now_s() - started_at_s > options.start_timeout_s) break;
   }
-  if (options.lockstep && core.phase() != NodePhase::kStarting) {
+  const bool never_started = core.phase() == NodePhase::kStarting || core.phase() == NodePhase::kConfiguring ||
+                             core.stats().stop_reason == StopReason::kConfiguration;
+  if (options.lockstep && !never_started) {
     // The last cycle's states, before the session ends: a lockstep trace then holds every step
     // whole (the states are not used any more).
     int count = port.receive(rx, kMaxRx);
@@ -154,6 +180,7 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
   s.max_consecutive_missing = st.max_consecutive_missing;
   s.stopped = st.stopped;
   s.stopped_for_joint = st.stopped_for_joint;
+  s.config = st.config;
   s.frames_sent = port.status().sent;
   s.frames_rejected = core.counts().total_rejected();
   s.deadline_misses = pacer.deadline_misses();
