@@ -28,6 +28,7 @@ flex_test(test_firmware_torque_loop unit SOURCES unit/test_tau_dot_estimator.cpp
 flex_test(test_e2e unit SOURCES unit/test_e2e.cpp LIBS flex_firmware)
 flex_test(test_config_store unit SOURCES unit/test_config_store.cpp LIBS flex_firmware flex_hal_sim)
 flex_test(test_board_info unit SOURCES unit/test_board_info.cpp LIBS flex_firmware flex_hal_sim)
+flex_test(test_updater unit SOURCES unit/test_updater.cpp LIBS flex_firmware flex_hal_sim)
 flex_test(test_image_auth unit SOURCES unit/test_image_auth.cpp LIBS flex_common)
 flex_test(test_io unit SOURCES unit/test_io.cpp unit/test_robot_config.cpp unit/test_config_overrides.cpp LIBS flex_io flex_offline)
 flex_test(test_model unit SOURCES unit/test_urdf_loader.cpp unit/test_fast_sincos.cpp LIBS flex_model)

@@ -25,6 +25,37 @@ Digest tag_of(const std::uint8_t* header, const std::uint8_t* body, std::size_t 
   return h.finish();
 }
 
+class MemorySource final : public ImageSource {
+ public:
+  explicit MemorySource(const std::uint8_t* image) : image_(image) {}
+  bool read(std::size_t offset, std::uint8_t* out, std::size_t n) const override {
+    for (std::size_t i = 0; i < n; ++i) out[i] = image_[offset + i];
+    return true;
+  }
+
+ private:
+  const std::uint8_t* image_;
+};
+
+// The body through a bounded buffer into both the CRC and the HMAC (no copy of the image).
+bool body_digests(const ImageSource& image, std::size_t body_bytes, const std::uint8_t* header, const std::uint8_t* key,
+                  std::size_t key_bytes, std::uint32_t& crc_out, Digest& tag_out) {
+  protocol::Crc32P4 crc;
+  HmacSha256 h(key, key_bytes);
+  h.add(header, kImageTagOffset);
+  std::uint8_t chunk[64];
+  for (std::size_t done = 0; done < body_bytes;) {
+    const std::size_t n = body_bytes - done < sizeof chunk ? body_bytes - done : sizeof chunk;
+    if (!image.read(kImageHeaderBytes + done, chunk, n)) return false;
+    crc.add(chunk, n);
+    h.add(chunk, n);
+    done += n;
+  }
+  crc_out = crc.value();
+  tag_out = h.finish();
+  return true;
+}
+
 }  // namespace
 
 const char* describe(ImageCheck c) {
@@ -37,6 +68,7 @@ const char* describe(ImageCheck c) {
     case ImageCheck::kBadCrc: return "the image's body does not match its CRC (corrupted)";
     case ImageCheck::kUnsigned: return "the image is not signed";
     case ImageCheck::kBadTag: return "the image's signature does not verify with this robot's key";
+    case ImageCheck::kUnreadable: return "the image cannot be read back from the flash";
   }
   return "unknown image check";
 }
@@ -61,9 +93,17 @@ void write_image_header(const ImageInfo& info, const std::uint8_t* body, const s
 
 ImageCheck check_image(const std::uint8_t* image, std::size_t bytes, HardwareType board, const std::uint8_t* key,
                        std::size_t key_bytes, ImageInfo& info) {
+  return check_image(MemorySource(image), bytes, board, key, key_bytes, info);
+}
+
+ImageCheck check_image(const ImageSource& source, std::size_t bytes, HardwareType board, const std::uint8_t* key,
+                       std::size_t key_bytes, ImageInfo& info) {
   if (bytes < 4) return ImageCheck::kTruncated;
+  std::uint8_t image[kImageHeaderBytes];
+  if (!source.read(0, image, 4)) return ImageCheck::kUnreadable;
   if (get32(image) != kImageMagic) return ImageCheck::kBadMagic;
   if (bytes < kImageHeaderBytes) return ImageCheck::kTruncated;
+  if (!source.read(0, image, kImageHeaderBytes)) return ImageCheck::kUnreadable;
   const std::uint16_t format = static_cast<std::uint16_t>(image[4] | image[5] << 8);
   const std::uint16_t header_bytes = static_cast<std::uint16_t>(image[6] | image[7] << 8);
   info.hardware = static_cast<HardwareType>(get32(image + 8));
@@ -74,8 +114,10 @@ ImageCheck check_image(const std::uint8_t* image, std::size_t bytes, HardwareTyp
   if (format != kImageHeaderFormat || header_bytes != kImageHeaderBytes) return ImageCheck::kBadFormat;
   if (info.hardware != board) return ImageCheck::kWrongHardware;
   if (info.body_bytes > bytes - kImageHeaderBytes) return ImageCheck::kTruncated;
-  const std::uint8_t* body = image + kImageHeaderBytes;
-  if (body_crc(body, info.body_bytes) != info.body_crc) return ImageCheck::kBadCrc;
+  std::uint32_t crc = 0;
+  Digest computed;
+  if (!body_digests(source, info.body_bytes, image, key, key_bytes, crc, computed)) return ImageCheck::kUnreadable;
+  if (crc != info.body_crc) return ImageCheck::kBadCrc;
   Digest stored;
   bool any = false;
   for (std::size_t i = 0; i < kSha256Bytes; ++i) {
@@ -83,7 +125,7 @@ ImageCheck check_image(const std::uint8_t* image, std::size_t bytes, HardwareTyp
     any = any || stored.bytes[i] != 0;
   }
   if (!any) return ImageCheck::kUnsigned;
-  if (key_bytes == 0 || !equal_in_constant_time(stored, tag_of(image, body, info.body_bytes, key, key_bytes))) return ImageCheck::kBadTag;
+  if (key_bytes == 0 || !equal_in_constant_time(stored, computed)) return ImageCheck::kBadTag;
   return ImageCheck::kOk;
 }
 

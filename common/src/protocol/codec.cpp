@@ -130,6 +130,23 @@ CanFrame encode_board_info(const BoardInfoMsg& m, int joint) {
   return encode(kBoardInfoLayout, joint, raw);
 }
 
+CanFrame encode_boot_command(const BootCommandMsg& m, int joint) {
+  const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.op), static_cast<std::int32_t>(m.value), m.counter};
+  return encode(kBootCommandLayout, joint, raw);
+}
+
+CanFrame encode_boot_status(const BootStatusMsg& m, int joint) {
+  const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.phase), m.detail, static_cast<std::int32_t>(m.received & 0xFFFFFFu),
+                                         m.counter};
+  return encode(kBootStatusLayout, joint, raw);
+}
+
+CanFrame encode_boot_data(const BootDataMsg& m) {
+  std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.offset & 0xFFFFFFu), m.counter};
+  for (int w = 0; w < kBootDataBytes / 4; ++w) raw[boot_data::kWord0 + w] = static_cast<std::int32_t>(load_le32(m.data + 4 * w));
+  return encode(kBootDataLayout, 0, raw);
+}
+
 CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.phase), m.captured, m.counter, m.previous_tau_raw,
                                          m.tau_dot_raw, m.has_previous ? 1 : 0};
@@ -275,6 +292,36 @@ DecodeStatus decode_board_info(const CanFrame& f, int joint, BoardInfoMsg& m) {
   if (raw[board_info::kKnown] == 0 && raw[board_info::kValue] != 0) return DecodeStatus::kOutOfRange;  // an unknown page has no value
   m = {u8of(raw[board_info::kPage]), raw[board_info::kKnown] == 1, static_cast<std::uint32_t>(raw[board_info::kValue]),
        u8of(raw[board_info::kCounter])};
+  return s;
+}
+
+DecodeStatus decode_boot_command(const CanFrame& f, int joint, BootCommandMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kBootCommandLayout, joint, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m = {static_cast<BootOp>(raw[boot_command::kOp]), static_cast<std::uint32_t>(raw[boot_command::kValue]), u8of(raw[boot_command::kCounter])};
+  return s;
+}
+
+DecodeStatus decode_boot_status(const CanFrame& f, int joint, BootStatusMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kBootStatusLayout, joint, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m = {static_cast<BootPhase>(raw[boot_status::kPhase]), u8of(raw[boot_status::kDetail]), static_cast<std::uint32_t>(raw[boot_status::kReceived]),
+       u8of(raw[boot_status::kCounter])};
+  return s;
+}
+
+DecodeStatus decode_boot_data(const CanFrame& f, BootDataMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_raw(kBootDataLayout, 0, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m.offset = static_cast<std::uint32_t>(raw[boot_data::kOffset]);
+  m.counter = u8of(raw[boot_data::kCounter]);
+  for (int w = 0; w < kBootDataBytes / 4; ++w) {
+    const auto v = static_cast<std::uint32_t>(raw[boot_data::kWord0 + w]);
+    for (int b = 0; b < 4; ++b) m.data[4 * w + b] = static_cast<std::uint8_t>(v >> (8 * b));
+  }
   return s;
 }
 
@@ -511,6 +558,9 @@ NodeInbox::Message NodeInbox::receive(const CanFrame& f) {
   } else if (l == &kBoardInfoLayout) {
     s = decode_board_info(f, joint, m.info);
     m.kind = Kind::kBoardInfo;
+  } else if (l == &kBootStatusLayout) {
+    s = decode_boot_status(f, joint, m.boot);  // an answer, as board info: its counter not a stream (a board resets during an update)
+    m.kind = Kind::kBootStatus;
   } else {
     s = DecodeStatus::kWrongLength;  // the other bus's variant of a state frame
   }

@@ -49,6 +49,7 @@ enum class ImageCheck : std::uint8_t {
   kBadCrc,         // the body is not what the header says (a transfer error)
   kUnsigned,       // no tag
   kBadTag,         // the tag does not verify with this robot's key
+  kUnreadable,     // the image could not be read back (a flash error in its slot)
 };
 const char* describe(ImageCheck c);  // a fixed English sentence
 
@@ -57,8 +58,20 @@ const char* describe(ImageCheck c);  // a fixed English sentence
 void write_image_header(const ImageInfo& info, const std::uint8_t* body, const std::uint8_t* key, std::size_t key_bytes,
                         std::uint8_t (&header)[kImageHeaderBytes]);
 
+// Where an image's bytes are read from (a slot in flash, read back a chunk at a time): n bytes at
+// offset from the image's start into out; false when they cannot be read.
+class ImageSource {
+ public:
+  virtual bool read(std::size_t offset, std::uint8_t* out, std::size_t n) const = 0;
+
+ protected:
+  ~ImageSource() = default;
+};
+
 // The checks, in this order, of an image (header and body) of `bytes` bytes; info filled when the
 // header is readable (kBadFormat and later).
+ImageCheck check_image(const ImageSource& image, std::size_t bytes, HardwareType board, const std::uint8_t* key,
+                       std::size_t key_bytes, ImageInfo& info);
 ImageCheck check_image(const std::uint8_t* image, std::size_t bytes, HardwareType board, const std::uint8_t* key,
                        std::size_t key_bytes, ImageInfo& info);
 

@@ -61,6 +61,22 @@ struct BoardInfoMsg {
   std::uint32_t value = 0;
   std::uint8_t counter = 0;  // the query's
 };
+struct BootCommandMsg {
+  BootOp op = BootOp::kStatus;
+  std::uint32_t value = 0;  // kBegin: the image's bytes; kEnd: its CRC-32P4
+  std::uint8_t counter = 0;
+};
+struct BootStatusMsg {
+  BootPhase phase = BootPhase::kIdle;
+  std::uint8_t detail = 0;
+  std::uint32_t received = 0;  // image bytes taken in order (24 bits)
+  std::uint8_t counter = 0;
+};
+struct BootDataMsg {
+  std::uint32_t offset = 0;  // of data[0] in the image (24 bits)
+  std::uint8_t counter = 0;
+  std::uint8_t data[kBootDataBytes] = {};  // past the image's end: 0xFF (erased flash)
+};
 struct ScopeRequestMsg {
   ScopeOp op = ScopeOp::kArm;
   std::uint16_t ticks = 1;  // to capture (arm), 1 ... kScopeCapacity
@@ -104,6 +120,9 @@ CanFrame encode_joint_heartbeat(const HeartbeatMsg& m, int joint);
 CanFrame encode_scope_request(const ScopeRequestMsg& m, int joint);
 CanFrame encode_board_query(const BoardQueryMsg& m);
 CanFrame encode_board_info(const BoardInfoMsg& m, int joint);
+CanFrame encode_boot_command(const BootCommandMsg& m, int joint);
+CanFrame encode_boot_status(const BootStatusMsg& m, int joint);
+CanFrame encode_boot_data(const BootDataMsg& m);
 CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint);
 CanFrame encode_scope_data(const ScopeDataMsg& m, int joint);
 // The board's cyclic frames written in place (a transmit slot: no frame built and copied), the
@@ -127,6 +146,9 @@ DecodeStatus decode_joint_heartbeat(const CanFrame& f, int joint, HeartbeatMsg& 
 DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg& m);
 DecodeStatus decode_board_query(const CanFrame& f, BoardQueryMsg& m);
 DecodeStatus decode_board_info(const CanFrame& f, int joint, BoardInfoMsg& m);
+DecodeStatus decode_boot_command(const CanFrame& f, int joint, BootCommandMsg& m);
+DecodeStatus decode_boot_status(const CanFrame& f, int joint, BootStatusMsg& m);
+DecodeStatus decode_boot_data(const CanFrame& f, BootDataMsg& m);
 DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m);
 DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m);
 
@@ -230,7 +252,7 @@ class JointInbox {
 // checked as a stream; the client matches it to its query).
 class NodeInbox {
  public:
-  enum class Kind : std::uint8_t { kNone, kState, kEmergency, kParamAck, kJointHeartbeat, kScopeStatus, kScopeData, kBoardInfo };
+  enum class Kind : std::uint8_t { kNone, kState, kEmergency, kParamAck, kJointHeartbeat, kScopeStatus, kScopeData, kBoardInfo, kBootStatus };
   struct Message {
     Kind kind = Kind::kNone;
     int joint = 0;
@@ -241,6 +263,7 @@ class NodeInbox {
     ScopeStatusMsg scope_status;
     ScopeDataMsg scope_data;
     BoardInfoMsg info;
+    BootStatusMsg boot;
   };
   NodeInbox(int joints, bool classic, int max_gap = 2, int sync_frames = 2);
   // A classic state is reported once both halves of the same counter arrived.

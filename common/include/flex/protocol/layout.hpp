@@ -30,7 +30,7 @@ struct Signal {
 constexpr double span_min_raw(const Signal& s) { return !s.is_signed && s.length == 32 ? 0.0 : s.min_raw; }
 constexpr double span_max_raw(const Signal& s) { return !s.is_signed && s.length == 32 ? 4294967295.0 : s.max_raw; }
 
-inline constexpr int kMaxSignals = 16;
+inline constexpr int kMaxSignals = 17;  // boot_data has 16; one spare (tests/unit/test_e2e.cpp)
 
 enum class Direction : std::uint8_t { kNodeToJoint, kJointToNode };
 // Every node cycle; on events; or only while the sending board is not enabled (scope uploads:

@@ -15,6 +15,9 @@
 //   0x580 + j    param ack    joint j -> node  staged / applied / refused, with the reason
 //   0x600 + j    param write  node -> joint j  stage one value, commit the staged set, abort, or save
 //   0x680 + j    board info   joint j -> node  one page: identity, configuration CRC, stream counters, a parameter
+//   0x660 + j    boot status  joint j -> node  the bootloader's phase, its detail, the bytes received (firmware update)
+//   0x6C0 + j    boot command node -> joint j  firmware update: begin, end, abort, start, status
+//   0x6E0        boot data    node -> joints   56 bytes of an image at an offset, to every board updating (FD)
 //   0x640 + j    scope request node -> joint j arm a capture (ticks, trigger), upload it, or abort
 //   0x700        heartbeat    node -> joints   protocol version, node state, counter
 //   0x700 + j    heartbeat    joint j -> node  protocol version, state, fault, counter, frames dropped
@@ -70,6 +73,20 @@ enum class InfoPage : std::uint8_t {
   kParamBase = 32,  // + TorqueLoopField (1 ... 63)
 };
 inline constexpr std::uint8_t kMaxInfoPage = 127;
+// Firmware update (firmware/updater.hpp): the node begins an update on each board (the image's
+// size), sends the image once to all of them (boot data, multicast: a board takes the frame at the
+// offset it expects and ignores the others), ends it on each (its CRC-32P4: the transfer check),
+// and starts the new image where it verified. Every command is answered with the boot status.
+enum class BootOp : std::uint8_t { kBegin = 1, kEnd = 2, kAbort = 3, kStart = 4, kStatus = 5 };
+enum class BootPhase : std::uint8_t {
+  kIdle = 0,       // in the bootloader, nothing under way
+  kErasing = 1,    // the target slot being erased (one page a pass)
+  kReceiving = 2,  // taking boot data; `received` says up to where
+  kVerified = 3,   // the image is whole, checked (CRC, hardware, tag) and its header written: kStart boots it
+  kRefused = 4,    // the image failed a check (detail: boot::ImageCheck) or the transfer's CRC (detail 0xFF)
+  kFailed = 5,     // the flash refused (detail: hal::FlashStatus), or a command out of order (detail 0xFE)
+};
+inline constexpr int kBootDataBytes = 56;  // per boot data frame (7 double words of flash)
 // The scope: a capture of the torque loop's ticks on a trigger, uploaded while the board is not
 // enabled (flex/firmware/joint_app.hpp).
 inline constexpr int kScopeCapacity = 256;  // ticks a board holds (85 ms at 3 kHz; 3 KiB of RAM)
@@ -101,6 +118,9 @@ namespace scope_status { enum : std::uint8_t { kPhase, kCaptured, kCounter, kPre
 namespace scope_data { enum : std::uint8_t { kIndex, kCounter, kRecord0 }; }  // then tau, u, tau_m per record
 namespace param_ack { enum : std::uint8_t { kParam, kOp, kStatus, kCounter }; }
 namespace board_query { enum : std::uint8_t { kTarget, kPage, kCounter }; }
+namespace boot_command { enum : std::uint8_t { kOp, kValue, kCounter }; }
+namespace boot_status { enum : std::uint8_t { kPhase, kDetail, kReceived, kCounter }; }
+namespace boot_data { enum : std::uint8_t { kOffset, kCounter, kWord0 }; }  // then 13 more words
 namespace board_info { enum : std::uint8_t { kPage, kKnown, kValue, kCounter }; }
 namespace node_heartbeat { enum : std::uint8_t { kMajor, kMinor, kNodeState, kCounter }; }
 namespace joint_heartbeat { enum : std::uint8_t { kMajor, kMinor, kState, kFault, kCounter, kFramesDropped }; }
@@ -183,6 +203,27 @@ inline constexpr Layout kBoardInfoLayout{
     {{"page", 0, 7, false, 0, 0, kMaxInfoPage, ""}, {"known", 7, 1, false, 0, 0, 1, ""},
      {"value", 8, 32, false, 0, detail::kI32Min, detail::kI32Max, ""}, u8("counter", 40)}};
 
+inline constexpr Layout kBootCommandLayout{
+    "boot_command", 0x6C0, true, false, 8, Direction::kNodeToJoint, Timing::kOffline, CrcKind::kCrc16Ccitt, 6,
+    boot_command::kCounter, 3, {u8("op", 0, 1, 5), {"value", 8, 32, false, 0, detail::kI32Min, detail::kI32Max, ""}, u8("counter", 40)}};
+
+inline constexpr Layout kBootStatusLayout{
+    "boot_status", 0x660, true, false, 8, Direction::kJointToNode, Timing::kOffline, CrcKind::kCrc16Ccitt, 6,
+    boot_status::kCounter, 4,
+    {u8("phase", 0, 0, 5), u8("detail", 8), {"received", 16, 24, false, 0, 0, 16777215, "byte"}, u8("counter", 40)}};
+
+namespace detail {
+constexpr Signal word(const char* n, std::uint16_t bit) { return {n, bit, 32, false, 0, kI32Min, kI32Max, ""}; }
+}  // namespace detail
+
+inline constexpr Layout kBootDataLayout{
+    "boot_data", 0x6E0, false, true, 64, Direction::kNodeToJoint, Timing::kOffline, CrcKind::kCrc32P4, 60,
+    boot_data::kCounter, 16,
+    {{"offset", 0, 24, false, 0, 0, 16777215, "byte"}, u8("counter", 24), detail::word("data_0", 32), detail::word("data_1", 64),
+     detail::word("data_2", 96), detail::word("data_3", 128), detail::word("data_4", 160), detail::word("data_5", 192),
+     detail::word("data_6", 224), detail::word("data_7", 256), detail::word("data_8", 288), detail::word("data_9", 320),
+     detail::word("data_10", 352), detail::word("data_11", 384), detail::word("data_12", 416), detail::word("data_13", 448)}};
+
 inline constexpr Layout kNodeHeartbeatLayout{
     "node_heartbeat", 0x700, false, false, 6, Direction::kNodeToJoint, Timing::kSporadic, CrcKind::kCrc16Ccitt, 4,
     node_heartbeat::kCounter, 4, {u8("version_major", 0), u8("version_minor", 8), u8("node_state", 16), u8("counter", 24)}};
@@ -226,7 +267,7 @@ inline constexpr Layout kScopeDataLayout{
 inline constexpr const Layout* kAllLayouts[] = {&kControlLayout,  &kEmergencyLayout, &kCommandLayout,   &kCommandPartLayout,   &kStateLayout,         &kStateALayout,
                                                 &kStateBLayout,   &kParamAckLayout,  &kParamWriteLayout, &kNodeHeartbeatLayout, &kJointHeartbeatLayout,
                                                 &kScopeRequestLayout, &kScopeStatusLayout, &kScopeDataLayout, &kBoardQueryLayout,
-                                                &kBoardInfoLayout};
+                                                &kBoardInfoLayout, &kBootCommandLayout, &kBootStatusLayout, &kBootDataLayout};
 inline constexpr int kLayoutCount = static_cast<int>(sizeof(kAllLayouts) / sizeof(kAllLayouts[0]));
 
 // How many instances (identifiers) a layout has: per joint, the classic command's 3 groups, or 1.

@@ -61,6 +61,14 @@ inline constexpr ValueName kScopePhaseNames[] = {
     {static_cast<std::uint8_t>(ScopePhase::kCapturing), "capturing"}, {static_cast<std::uint8_t>(ScopePhase::kComplete), "complete"},
     {static_cast<std::uint8_t>(ScopePhase::kUploading), "uploading"},
     {static_cast<std::uint8_t>(ScopePhase::kRefusedEnabled), "refused_enabled"}};
+inline constexpr ValueName kBootOpNames[] = {
+    {static_cast<std::uint8_t>(BootOp::kBegin), "begin"}, {static_cast<std::uint8_t>(BootOp::kEnd), "end"},
+    {static_cast<std::uint8_t>(BootOp::kAbort), "abort"}, {static_cast<std::uint8_t>(BootOp::kStart), "start"},
+    {static_cast<std::uint8_t>(BootOp::kStatus), "status"}};
+inline constexpr ValueName kBootPhaseNames[] = {
+    {static_cast<std::uint8_t>(BootPhase::kIdle), "idle"},         {static_cast<std::uint8_t>(BootPhase::kErasing), "erasing"},
+    {static_cast<std::uint8_t>(BootPhase::kReceiving), "receiving"}, {static_cast<std::uint8_t>(BootPhase::kVerified), "verified"},
+    {static_cast<std::uint8_t>(BootPhase::kRefused), "refused"},   {static_cast<std::uint8_t>(BootPhase::kFailed), "failed"}};
 
 template <int N>
 constexpr ValueTable table(const char* enum_name, const ValueName (&entries)[N]) {
@@ -76,6 +84,8 @@ inline constexpr ValueTable kParamOpNames = detail::table("ParamOp", detail::kPa
 inline constexpr ValueTable kScopeOpNames = detail::table("ScopeOp", detail::kScopeOpNames);
 inline constexpr ValueTable kScopeTriggerNames = detail::table("ScopeTrigger", detail::kScopeTriggerNames);
 inline constexpr ValueTable kScopePhaseNames = detail::table("ScopePhase", detail::kScopePhaseNames);
+inline constexpr ValueTable kBootOpNames = detail::table("BootOp", detail::kBootOpNames);
+inline constexpr ValueTable kBootPhaseNames = detail::table("BootPhase", detail::kBootPhaseNames);
 
 // The name of value in table, or nullptr if the table has none.
 constexpr const char* value_name(const ValueTable& table, std::uint8_t value) {
@@ -113,7 +123,9 @@ inline constexpr SignalValues kSignalValues[] = {
     {&kJointHeartbeatLayout, joint_heartbeat::kFault, &kFaultCodeNames},
     {&kScopeRequestLayout, scope_request::kOp, &kScopeOpNames},
     {&kScopeRequestLayout, scope_request::kTrigger, &kScopeTriggerNames},
-    {&kScopeStatusLayout, scope_status::kPhase, &kScopePhaseNames}};
+    {&kScopeStatusLayout, scope_status::kPhase, &kScopePhaseNames},
+    {&kBootCommandLayout, boot_command::kOp, &kBootOpNames},
+    {&kBootStatusLayout, boot_status::kPhase, &kBootPhaseNames}};
 
 // The names of a layout's signal, or nullptr if it carries no enum.
 constexpr const ValueTable* signal_values(const Layout& layout, int signal) {

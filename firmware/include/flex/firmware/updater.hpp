@@ -1,0 +1,305 @@
+// The bootloader's firmware update (protocol::BootOp, firmware/README.md "Firmware update"): two
+// application slots, the image received over CAN into the slot that is not running, checked
+// whole (transfer CRC, hardware, body CRC, the robot's HMAC tag) and only then given its header
+// (written last: an interrupted update leaves no valid image there, and the running one stands),
+// and a trial boot: the new image must confirm itself, or its second boot returns to the previous
+// image. The boot record (active slot, previous slot, trial) is a ConfigStore record on its own
+// two pages, so that a power cut in its save leaves the old record or the new one.
+//
+// A slot holds the 64-byte image header at its start and the body (the application, vector table
+// first) at body_offset, the alignment the processor needs for a relocated vector table. The
+// image arrives as boot data frames at offsets that are multiples of kBootDataBytes (56 bytes:
+// seven double words), so every frame's body part starts on a double word.
+//
+// Boot commands carry a counter that the status echoes; it is not checked as a stream (each
+// flasher run starts its own, and a board in its bootloader may see several): every command is
+// checked against the phase instead, so a stray or replayed one cannot start what was not
+// verified. An old session replayed whole could put an older signed image back (no anti-rollback
+// version check yet).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "flex/boot/image_header.hpp"
+#include "flex/firmware/config_store.hpp"
+#include "flex/protocol/codec.hpp"
+
+namespace flex::fw {
+
+struct SlotLayout {
+  std::uint32_t slot_offset[2] = {};    // flash offsets of the two application slots (page aligned)
+  std::uint32_t slot_bytes = 0;         // each, a whole number of pages
+  std::uint32_t body_offset = 256;      // the body's place in a slot; the header at the slot's start
+  std::uint32_t boot_record_offset = 0;  // the boot record's two pages
+};
+
+inline constexpr std::uint8_t kNoSlot = 0xFF;
+
+struct BootRecord {
+  std::uint8_t active = 0;          // the slot to start
+  std::uint8_t previous = kNoSlot;  // where to return when a trial fails
+  bool trial = false;               // the active image has not confirmed itself yet
+  std::uint8_t trial_boots = 0;     // boots of it while on trial
+};
+
+template <hal::Flash F>
+class Updater {
+ public:
+  static constexpr std::uint16_t kBootRecordFormat = 2;
+  static constexpr std::uint8_t kTransferCrcDetail = 0xFF;  // kRefused: the end's CRC is not what arrived
+  static constexpr std::uint8_t kOutOfOrderDetail = 0xFE;   // kFailed: a command the phase does not take
+
+  Updater(F& flash, const SlotLayout& layout, boot::HardwareType board, const std::uint8_t* key, std::size_t key_bytes, int joint)
+      : flash_(flash), layout_(layout), board_(board), key_(key), key_bytes_(key_bytes), joint_(joint),
+        records_(flash, layout.boot_record_offset) {}
+
+  struct Boot {
+    bool start = false;  // an image checked valid in `slot`
+    int slot = -1;
+    bool reverted = false;  // its trial failed: back to the previous image
+    boot::ImageCheck check = boot::ImageCheck::kBadMagic;  // the active slot's
+    boot::ImageInfo info{};
+  };
+  // At power-up: the trial's count, a revert, the image to start (the active slot's, or the other
+  // one if the active is not valid), or none (stay in the bootloader).
+  Boot decide_boot() {
+    BootRecord r = record();
+    Boot b;
+    if (r.trial && r.trial_boots >= 1 && r.previous != kNoSlot) {  // booted once and never confirmed
+      r = {r.previous, kNoSlot, false, 0};
+      b.reverted = true;
+      save(r);
+    } else if (r.trial) {
+      r.trial_boots = static_cast<std::uint8_t>(r.trial_boots + 1);
+      save(r);
+    }
+    b.check = check_slot(r.active, b.info);
+    if (b.check == boot::ImageCheck::kOk) {
+      b.start = true;
+      b.slot = r.active;
+    } else if (check_slot(1 - r.active, b.info) == boot::ImageCheck::kOk) {
+      b.start = true;
+      b.slot = 1 - r.active;
+      save({static_cast<std::uint8_t>(b.slot), kNoSlot, false, 0});
+    }
+    return b;
+  }
+
+  // The running image confirms itself (healthy after its start): the trial ends. False: the
+  // record could not be saved.
+  bool confirm() {
+    BootRecord r = record();
+    if (!r.trial) return true;
+    r.trial = false;
+    r.trial_boots = 0;
+    return save(r);
+  }
+
+  BootRecord record() const {
+    std::uint8_t bytes[4];
+    const auto l = records_.load(bytes, sizeof bytes);
+    if (!l.found || l.format != kBootRecordFormat || l.bytes != 4 || bytes[0] > 1 || (bytes[1] > 1 && bytes[1] != kNoSlot)) return {};
+    return {bytes[0], bytes[1], bytes[2] != 0, bytes[3]};
+  }
+
+  // A frame of the update: a boot command for this joint (answered with a status into out: true)
+  // or boot data (no answer).
+  bool receive(const protocol::CanFrame& f, protocol::CanFrame& out) {
+    if (f.id == protocol::kBootDataLayout.base_id) {
+      protocol::BootDataMsg d;
+      if (protocol::decode_boot_data(f, d) != protocol::DecodeStatus::kOk) {
+        ++rejected_;
+        return false;
+      }
+      take(d);
+      return false;
+    }
+    protocol::BootCommandMsg c;
+    if (f.id != protocol::frame_id(protocol::kBootCommandLayout, joint_)) return false;
+    if (protocol::decode_boot_command(f, joint_, c) != protocol::DecodeStatus::kOk) {
+      ++rejected_;
+      return false;
+    }
+    command(c);
+    out = status(c.counter);
+    return true;
+  }
+
+  // One flash operation of an erase under way; true with a status into out when it ended.
+  bool step(protocol::CanFrame& out) {
+    if (phase_ != protocol::BootPhase::kErasing) return false;
+    const hal::FlashStatus s = flash_.erase_page(target_offset() + erased_);
+    erased_ += flash_.page_bytes();
+    if (s != hal::FlashStatus::kOk) {
+      fail(static_cast<std::uint8_t>(s));
+    } else if (erased_ < layout_.slot_bytes) {
+      return false;
+    } else {
+      phase_ = protocol::BootPhase::kReceiving;
+    }
+    out = status(last_counter_);
+    return true;
+  }
+
+  bool start_requested() const { return start_requested_; }  // the platform resets into the new image
+  protocol::BootPhase phase() const { return phase_; }
+  std::uint8_t detail() const { return detail_; }
+  std::uint32_t received() const { return received_; }
+  std::uint32_t rejected() const { return rejected_; }  // frames that failed their decoding (CRC, length)
+  std::uint32_t skipped() const { return skipped_; }    // boot data at an offset this board did not expect
+  int target_slot() const { return target_; }
+  // The largest image a slot takes.
+  std::uint32_t capacity_bytes() const { return static_cast<std::uint32_t>(boot::kImageHeaderBytes) + layout_.slot_bytes - layout_.body_offset; }
+
+ private:
+  // An image as it lies in a slot: the header from the slot's start (or from RAM while it is not
+  // written yet), the body from body_offset.
+  class SlotSource final : public boot::ImageSource {
+   public:
+    SlotSource(const F& flash, std::uint32_t slot, std::uint32_t body_offset, const std::uint8_t* header)
+        : flash_(flash), slot_(slot), body_offset_(body_offset), header_(header) {}
+    bool read(std::size_t offset, std::uint8_t* out, std::size_t n) const override {
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t o = offset + i;
+        if (o < boot::kImageHeaderBytes && header_ != nullptr) {
+          out[i] = header_[o];
+          continue;
+        }
+        const std::size_t at = o < boot::kImageHeaderBytes ? slot_ + o : slot_ + body_offset_ + (o - boot::kImageHeaderBytes);
+        if (flash_.read(static_cast<std::uint32_t>(at), out + i, 1) != hal::FlashStatus::kOk) return false;
+      }
+      return true;
+    }
+
+   private:
+    const F& flash_;
+    std::uint32_t slot_, body_offset_;
+    const std::uint8_t* header_;
+  };
+
+  boot::ImageCheck check_slot(int slot, boot::ImageInfo& info) const {
+    const SlotSource source(flash_, layout_.slot_offset[slot], layout_.body_offset, nullptr);
+    return boot::check_image(source, capacity_bytes(), board_, key_, key_bytes_, info);
+  }
+
+  bool save(const BootRecord& r) {
+    const std::uint8_t bytes[4] = {r.active, r.previous, static_cast<std::uint8_t>(r.trial ? 1 : 0), r.trial_boots};
+    return records_.save(bytes, sizeof bytes, kBootRecordFormat) == hal::FlashStatus::kOk;
+  }
+
+  std::uint32_t target_offset() const { return layout_.slot_offset[target_]; }
+
+  void fail(std::uint8_t detail) {
+    phase_ = protocol::BootPhase::kFailed;
+    detail_ = detail;
+  }
+
+  void command(const protocol::BootCommandMsg& c) {
+    using protocol::BootOp;
+    using protocol::BootPhase;
+    last_counter_ = c.counter;
+    switch (c.op) {
+      case BootOp::kStatus: return;
+      case BootOp::kAbort:  // the slot keeps no header: nothing of it can start
+        phase_ = BootPhase::kIdle;
+        detail_ = 0;
+        return;
+      case BootOp::kBegin:
+        if (phase_ == BootPhase::kErasing || phase_ == BootPhase::kReceiving) return fail(kOutOfOrderDetail);
+        if (c.value < boot::kImageHeaderBytes || c.value > capacity_bytes()) {
+          phase_ = BootPhase::kRefused;
+          detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kTruncated);
+          return;
+        }
+        target_ = 1 - record().active;  // never the slot that runs (or would run)
+        size_ = c.value;
+        received_ = erased_ = 0;
+        crc_ = protocol::Crc32P4{};
+        for (std::uint8_t& b : header_) b = 0xFF;
+        detail_ = 0;
+        phase_ = BootPhase::kErasing;
+        return;
+      case BootOp::kEnd: return end(c.value);
+      case BootOp::kStart:
+        if (phase_ != BootPhase::kVerified) return fail(kOutOfOrderDetail);
+        if (!save({static_cast<std::uint8_t>(target_), record().active, true, 0})) return fail(static_cast<std::uint8_t>(hal::FlashStatus::kPowerLost));
+        start_requested_ = true;
+        return;
+    }
+  }
+
+  void take(const protocol::BootDataMsg& d) {
+    if (phase_ != protocol::BootPhase::kReceiving) return;
+    if (d.offset != received_ || d.offset >= size_ || d.offset % protocol::kBootDataBytes != 0) {
+      ++skipped_;  // another board's retransmission, or one this board missed a frame before
+      return;
+    }
+    const std::uint32_t n = size_ - d.offset < static_cast<std::uint32_t>(protocol::kBootDataBytes) ? size_ - d.offset
+                                                                                                     : protocol::kBootDataBytes;
+    for (std::uint32_t i = 0; i < n && d.offset + i < boot::kImageHeaderBytes; ++i) header_[d.offset + i] = d.data[i];
+    // The body's part, a double word at a time (all ones: the erased word holds it).
+    for (std::uint32_t i = 0; i < n; i += hal::kFlashDoubleWordBytes) {
+      const std::uint32_t o = d.offset + i;
+      if (o < boot::kImageHeaderBytes) continue;  // header bytes (the header is a whole number of double words)
+      std::uint64_t w = ~std::uint64_t{0};
+      for (std::uint32_t b = 0; b < hal::kFlashDoubleWordBytes && i + b < n; ++b) {
+        w &= ~(std::uint64_t{0xFF} << (8 * b));
+        w |= std::uint64_t{d.data[i + b]} << (8 * b);
+      }
+      if (w == ~std::uint64_t{0}) continue;
+      const hal::FlashStatus s = flash_.program(target_offset() + layout_.body_offset + (o - boot::kImageHeaderBytes), w);
+      if (s != hal::FlashStatus::kOk) return fail(static_cast<std::uint8_t>(s));
+    }
+    crc_.add(d.data, n);
+    received_ += n;
+  }
+
+  void end(std::uint32_t transfer_crc) {
+    using protocol::BootPhase;
+    if (phase_ != BootPhase::kReceiving || received_ != size_) return fail(kOutOfOrderDetail);
+    if (crc_.value() != transfer_crc) {
+      phase_ = BootPhase::kRefused;
+      detail_ = kTransferCrcDetail;
+      return;
+    }
+    const SlotSource source(flash_, target_offset(), layout_.body_offset, header_);
+    boot::ImageInfo info;
+    const boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
+    if (check != boot::ImageCheck::kOk) {
+      phase_ = BootPhase::kRefused;
+      detail_ = static_cast<std::uint8_t>(check);
+      return;
+    }
+    // The header last: from here the slot holds a valid image.
+    for (std::uint32_t o = 0; o < boot::kImageHeaderBytes; o += hal::kFlashDoubleWordBytes) {
+      std::uint64_t w = 0;
+      for (std::uint32_t b = 0; b < hal::kFlashDoubleWordBytes; ++b) w |= std::uint64_t{header_[o + b]} << (8 * b);
+      const hal::FlashStatus s = flash_.program(target_offset() + o, w);
+      if (s != hal::FlashStatus::kOk) return fail(static_cast<std::uint8_t>(s));
+    }
+    phase_ = BootPhase::kVerified;
+    detail_ = 0;
+  }
+
+  protocol::CanFrame status(std::uint8_t counter) const {
+    return protocol::encode_boot_status({phase_, detail_, received_, counter}, joint_);
+  }
+
+  F& flash_;
+  SlotLayout layout_;
+  boot::HardwareType board_;
+  const std::uint8_t* key_;
+  std::size_t key_bytes_;
+  int joint_;
+  ConfigStore<F> records_;
+  protocol::BootPhase phase_ = protocol::BootPhase::kIdle;
+  std::uint8_t detail_ = 0, last_counter_ = 0;
+  int target_ = 1;
+  std::uint32_t size_ = 0, received_ = 0, erased_ = 0, rejected_ = 0, skipped_ = 0;
+  protocol::Crc32P4 crc_{};
+  std::uint8_t header_[boot::kImageHeaderBytes] = {};
+  bool start_requested_ = false;
+};
+
+}  // namespace flex::fw

@@ -1,0 +1,270 @@
+// The bootloader's firmware update (firmware/updater.hpp) on the STM32G4 flash model: a signed
+// image received frame by frame into the slot that does not run, verified, its header written
+// last, started on trial; the trial confirmed or, booted twice unconfirmed, returned to the
+// previous image; a corrupted frame skipped and resent; every bad image refused by name with the
+// old one still starting; a power cut at every flash operation of an update, each followed by a
+// boot into the old image and a complete update; the configuration pages untouched throughout.
+#include <catch2/catch.hpp>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "flex/firmware/config_store.hpp"
+#include "flex/firmware/updater.hpp"
+#include "flex/hal/sim/sim_flash.hpp"
+
+using namespace flex;
+using protocol::BootPhase;
+using protocol::CanFrame;
+
+namespace {
+
+constexpr std::uint32_t kPage = hal::sim::SimFlash::kG474PageBytes;
+// Slots of 6 pages (12 KiB), the boot record's two pages, the configuration's two.
+const fw::SlotLayout kLayout{{0, 6 * kPage}, 6 * kPage, 256, 12 * kPage};
+constexpr std::uint32_t kConfigOffset = 14 * kPage;
+constexpr std::uint32_t kPages = 16;
+constexpr int kJoint = 3;
+const std::vector<std::uint8_t> kKey = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
+
+std::vector<std::uint8_t> make_image(std::uint32_t version, std::size_t body_bytes, const std::vector<std::uint8_t>& key = kKey,
+                                     boot::HardwareType hw = boot::HardwareType::kStm32G474) {
+  std::mt19937 rng(version);
+  std::vector<std::uint8_t> image(boot::kImageHeaderBytes + body_bytes);
+  for (std::size_t i = boot::kImageHeaderBytes; i < image.size(); ++i) image[i] = static_cast<std::uint8_t>(rng());
+  boot::ImageInfo info{hw, version, 0x1234, static_cast<std::uint32_t>(body_bytes), 0};
+  std::uint8_t header[boot::kImageHeaderBytes];
+  boot::write_image_header(info, image.data() + boot::kImageHeaderBytes, key.data(), key.size(), header);
+  std::copy(header, header + boot::kImageHeaderBytes, image.begin());
+  return image;
+}
+
+std::uint32_t crc_of(const std::vector<std::uint8_t>& image) {
+  protocol::Crc32P4 c;
+  c.add(image.data(), image.size());
+  return c.value();
+}
+
+// As an SWD probe puts it there at the factory: the image in slot 0, nothing else.
+void factory_program(hal::sim::SimFlash& flash, const std::vector<std::uint8_t>& image) {
+  for (std::uint32_t p = 0; p < kLayout.slot_bytes; p += kPage) REQUIRE(flash.erase_page(kLayout.slot_offset[0] + p) == hal::FlashStatus::kOk);
+  const auto program = [&](std::uint32_t at, const std::uint8_t* bytes, std::size_t n) {
+    for (std::size_t o = 0; o < n; o += 8) {
+      std::uint64_t w = ~std::uint64_t{0};
+      for (std::size_t b = 0; b < 8 && o + b < n; ++b) {
+        w &= ~(std::uint64_t{0xFF} << (8 * b));
+        w |= std::uint64_t{bytes[o + b]} << (8 * b);
+      }
+      if (w != ~std::uint64_t{0}) REQUIRE(flash.program(static_cast<std::uint32_t>(at + o), w) == hal::FlashStatus::kOk);
+    }
+  };
+  program(kLayout.slot_offset[0] + kLayout.body_offset, image.data() + boot::kImageHeaderBytes, image.size() - boot::kImageHeaderBytes);
+  program(kLayout.slot_offset[0], image.data(), boot::kImageHeaderBytes);
+}
+
+using Updater = fw::Updater<hal::sim::SimFlash>;
+
+Updater board(hal::sim::SimFlash& flash) {
+  return Updater(flash, kLayout, boot::HardwareType::kStm32G474, kKey.data(), kKey.size(), kJoint);
+}
+
+protocol::BootStatusMsg command(Updater& u, protocol::BootOp op, std::uint32_t value = 0) {
+  static std::uint8_t counter = 0;
+  CanFrame out;
+  REQUIRE(u.receive(protocol::encode_boot_command({op, value, counter++}, kJoint), out));
+  protocol::BootStatusMsg s;
+  REQUIRE(protocol::decode_boot_status(out, kJoint, s) == protocol::DecodeStatus::kOk);
+  return s;
+}
+
+CanFrame data_frame(const std::vector<std::uint8_t>& image, std::uint32_t offset) {
+  protocol::BootDataMsg d;
+  d.offset = offset;
+  for (int i = 0; i < protocol::kBootDataBytes; ++i) d.data[i] = offset + i < image.size() ? image[offset + i] : 0xFF;
+  return protocol::encode_boot_data(d);
+}
+
+// begin, the erase stepped, every data frame, end: the board's phase after it (stops early when
+// the flash refuses).
+BootPhase transfer(Updater& u, const std::vector<std::uint8_t>& image, std::uint32_t end_crc) {
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(image.size()));
+  CanFrame out;
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  for (std::uint32_t o = 0; o < image.size() && u.phase() == BootPhase::kReceiving; o += protocol::kBootDataBytes) {
+    u.receive(data_frame(image, o), out);
+  }
+  if (u.phase() != BootPhase::kReceiving) return u.phase();
+  return command(u, protocol::BootOp::kEnd, end_crc).phase;
+}
+
+std::vector<std::uint8_t> config_record() { return {'c', 'o', 'n', 'f', 'i', 'g', 0, 1}; }
+
+}  // namespace
+
+TEST_CASE("updater: a signed image into the other slot, verified, started on trial, confirmed", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  fw::ConfigStore<hal::sim::SimFlash> config(flash, kConfigOffset);
+  REQUIRE(config.save(config_record().data(), 8, 1) == hal::FlashStatus::kOk);
+  const auto v1 = make_image(0x00010000, 5000), v2 = make_image(0x00020000, 9001);
+  factory_program(flash, v1);
+  {
+    Updater u = board(flash);
+    const auto b = u.decide_boot();
+    REQUIRE(b.start);
+    CHECK(b.slot == 0);
+    CHECK(b.info.version == 0x00010000u);
+    CHECK(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);
+    CHECK(u.target_slot() == 1);
+    CHECK(u.received() == v2.size());
+    CHECK(command(u, protocol::BootOp::kStart).phase == BootPhase::kVerified);
+    CHECK(u.start_requested());
+  }
+  {
+    Updater u = board(flash);  // the reset into the new image
+    const auto b = u.decide_boot();
+    CHECK(b.start);
+    CHECK(b.slot == 1);
+    CHECK(b.info.version == 0x00020000u);
+    CHECK(u.record().trial);
+    CHECK(u.confirm());
+  }
+  Updater u = board(flash);
+  const auto b = u.decide_boot();
+  CHECK(b.slot == 1);
+  CHECK_FALSE(b.reverted);
+  CHECK_FALSE(u.record().trial);
+  std::uint8_t kept[8];
+  REQUIRE(config.load(kept, 8).found);
+  CHECK(std::vector<std::uint8_t>(kept, kept + 8) == config_record());
+}
+
+TEST_CASE("updater: an image that never confirms itself: its second boot returns to the previous one", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(0x00010000, 3000));
+  const auto v2 = make_image(0x00020000, 3000);
+  {
+    Updater u = board(flash);
+    u.decide_boot();
+    REQUIRE(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);
+    command(u, protocol::BootOp::kStart);
+  }
+  {
+    Updater u = board(flash);
+    const auto b = u.decide_boot();
+    CHECK(b.slot == 1);  // on trial; it resets (its trial time ended, or the watchdog) without confirming
+    CHECK_FALSE(b.reverted);
+  }
+  Updater u = board(flash);
+  const auto b = u.decide_boot();
+  CHECK(b.reverted);
+  CHECK(b.slot == 0);
+  CHECK(b.info.version == 0x00010000u);
+  CHECK_FALSE(u.record().trial);
+}
+
+TEST_CASE("updater: a corrupted data frame is skipped, the next frames wait for it, its resend completes the image", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 2000));
+  const auto v2 = make_image(2, 2000);
+  Updater u = board(flash);
+  u.decide_boot();
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));
+  CanFrame out;
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  CanFrame bad = data_frame(v2, 2 * 56);
+  bad.data[10] ^= 0x04;  // on the bus: its CRC-32 fails
+  for (std::uint32_t o = 0; o < v2.size(); o += 56) u.receive(o == 2 * 56 ? bad : data_frame(v2, o), out);
+  CHECK(u.rejected() == 1);
+  CHECK(u.received() == 2 * 56);  // it waits at the lost frame; the later ones were skipped
+  CHECK(u.skipped() > 0);
+  for (std::uint32_t o = u.received(); o < v2.size(); o += 56) u.receive(data_frame(v2, o), out);  // from where its status says
+  CHECK(command(u, protocol::BootOp::kEnd, crc_of(v2)).phase == BootPhase::kVerified);
+}
+
+TEST_CASE("updater: every bad image is refused by name and the old image still starts", "[updater]") {
+  const auto v1 = make_image(1, 4000);
+  struct Bad {
+    const char* what;
+    std::vector<std::uint8_t> image;
+    std::uint8_t detail;
+    bool transfer_crc_of_image = true;
+  };
+  auto flipped = make_image(2, 4000);
+  flipped[boot::kImageHeaderBytes + 1234] ^= 0x01;  // one bit of the body: the body CRC fails
+  auto truncated = make_image(2, 4000);
+  truncated.resize(3000);  // shorter than its header says
+  const std::vector<Bad> bads = {
+      {"unsigned", make_image(2, 4000, {}), static_cast<std::uint8_t>(boot::ImageCheck::kUnsigned)},
+      {"another robot's key", make_image(2, 4000, std::vector<std::uint8_t>(16, 0xAA)), static_cast<std::uint8_t>(boot::ImageCheck::kBadTag)},
+      {"wrong hardware", make_image(2, 4000, kKey, boot::HardwareType::kMps2An386), static_cast<std::uint8_t>(boot::ImageCheck::kWrongHardware)},
+      {"one bit flipped", flipped, static_cast<std::uint8_t>(boot::ImageCheck::kBadCrc)},
+      {"truncated", truncated, static_cast<std::uint8_t>(boot::ImageCheck::kTruncated)},
+      {"a transfer CRC that is not the data's", make_image(2, 4000), Updater::kTransferCrcDetail, false},
+  };
+  for (const Bad& bad : bads) {
+    INFO(bad.what);
+    hal::sim::SimFlash flash(kPages);
+    factory_program(flash, v1);
+    Updater u = board(flash);
+    u.decide_boot();
+    CHECK(transfer(u, bad.image, bad.transfer_crc_of_image ? crc_of(bad.image) : crc_of(bad.image) ^ 1) == BootPhase::kRefused);
+    CHECK(u.detail() == bad.detail);
+    CHECK(command(u, protocol::BootOp::kStart).phase == BootPhase::kFailed);  // nothing verified: nothing to start
+    CHECK_FALSE(u.start_requested());
+    Updater again = board(flash);
+    const auto b = again.decide_boot();
+    CHECK(b.start);
+    CHECK(b.slot == 0);
+    CHECK(b.info.version == 1);
+  }
+  // Larger than a slot: refused at the begin, nothing erased.
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, v1);
+  const auto erases = flash.erases();
+  Updater u = board(flash);
+  CHECK(command(u, protocol::BootOp::kBegin, u.capacity_bytes() + 1).phase == BootPhase::kRefused);
+  CHECK(flash.erases() == erases);
+}
+
+TEST_CASE("updater: a power cut at every flash operation of an update: the old image starts, and the next update completes", "[updater]") {
+  const auto v1 = make_image(1, 1500), v2 = make_image(2, 1500);
+  // The operations of one whole update, counted once: the slot's erase, the body, the header, the record.
+  std::uint64_t operations = 0;
+  {
+    hal::sim::SimFlash flash(kPages);
+    factory_program(flash, v1);
+    Updater u = board(flash);
+    u.decide_boot();
+    const std::uint64_t before = flash.operations();
+    REQUIRE(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);
+    command(u, protocol::BootOp::kStart);
+    operations = flash.operations() - before;
+  }
+  REQUIRE(operations > 6 + 1500 / 8);
+  int old_started = 0;
+  for (const auto mode : {hal::sim::SimFlash::CutMode::kUnreadable, hal::sim::SimFlash::CutMode::kMixed}) {
+    for (std::uint64_t cut = 0; cut < operations; ++cut) {
+      INFO("cut at operation " << cut << (mode == hal::sim::SimFlash::CutMode::kMixed ? " (mixed)" : " (unreadable)"));
+      hal::sim::SimFlash flash(kPages);
+      factory_program(flash, v1);
+      {
+        Updater u = board(flash);
+        u.decide_boot();
+        flash.cut_power_at(cut, mode);
+        if (transfer(u, v2, crc_of(v2)) == BootPhase::kVerified) command(u, protocol::BootOp::kStart);
+      }
+      flash.power_on();
+      Updater after = board(flash);
+      const auto b = after.decide_boot();
+      REQUIRE(b.start);  // never none
+      // The old image: the new one's header is written after its body, and the record that starts
+      // it last of all (its magic word the update's last operation).
+      CHECK(b.info.version == 1);
+      old_started += b.info.version == 1 ? 1 : 0;
+      REQUIRE(transfer(after, v2, crc_of(v2)) == BootPhase::kVerified);
+      command(after, protocol::BootOp::kStart);
+      CHECK(board(flash).decide_boot().info.version == 2);
+    }
+  }
+  CHECK(old_started == static_cast<int>(2 * operations));
+}
