@@ -46,6 +46,9 @@ flex_warnings(sha_tool)
 add_test(NAME "unit: SHA-256 and HMAC-SHA256 equal to OpenSSL on random inputs"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/unit/sha_openssl.py $<TARGET_FILE:sha_tool>)
 set_tests_properties("unit: SHA-256 and HMAC-SHA256 equal to OpenSSL on random inputs" PROPERTIES LABELS unit)
+add_test(NAME "cli: flexctl flash --simulate: 7 boards within 2 s, bad images refused by name"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_flash_cli.py $<TARGET_FILE:flexctl>)
+set_tests_properties("cli: flexctl flash --simulate: 7 boards within 2 s, bad images refused by name" PROPERTIES LABELS sim)
 add_test(NAME "cli: flexctl image keygen, sign and check: the tag OpenSSL's, every bad image refused by name"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_image_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl image keygen, sign and check: the tag OpenSSL's, every bad image refused by name" PROPERTIES LABELS unit)
@@ -89,6 +92,7 @@ set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
 # The node's protocol side against the virtual robot in process (lockstep).
 flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop flex_node)
 flex_test(test_board_client unit SOURCES node/test_board_client.cpp LIBS flex_boards flex_firmware flex_hal_sim)
+flex_test(test_board_flasher sim SOURCES node/test_board_flasher.cpp LIBS flex_boards)
 
 # The whole robot across a real kernel CAN stack: node and virtual robot on vcan, in User-Mode
 # Linux where this kernel has no vcan (tests/socketcan/vcan_robot.sh). Function, not timing.

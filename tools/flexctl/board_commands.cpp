@@ -9,6 +9,8 @@
 
 #include "command.hpp"
 #include "flex/boards/board_client.hpp"
+#include "flex/boards/board_flasher.hpp"
+#include "flex/boards/sim_update_bus.hpp"
 #include "flex/boards/param_text.hpp"
 #include "flex/boot/image_header.hpp"
 #include "flex/common/joint_params_record.hpp"
@@ -169,6 +171,61 @@ int run_params(CLI::App* cmd, const ParamsOptions& o) {
   return 0;
 }
 
+struct FlashCommandOptions {
+  int simulate = 0;
+  std::string image, key, hardware;
+};
+
+// The update of `simulate` boards in their bootloaders on the simulated bus (CAN FD, 1 / 5 Mbit/s,
+// the G4's flash times), twice: the first fills each board's second slot, the second is timed
+// as an update of boards that run an image (the figure of the flashing time table).
+int run_flash_simulated(const FlashCommandOptions& o) {
+  const std::vector<std::uint8_t> image = io::read_image_file(o.image);
+  const std::vector<std::uint8_t> key = io::read_key_file(o.key);
+  boot::ImageInfo info;
+  const boot::ImageCheck header = boot::check_image(image.data(), image.size(), boot::HardwareType::kNone, nullptr, 0, info);
+  if (header == boot::ImageCheck::kBadMagic || header == boot::ImageCheck::kTruncated || header == boot::ImageCheck::kBadFormat) {
+    throw std::runtime_error(o.image + ": " + boot::describe(header));
+  }
+  boards::SimUpdateOptions so;
+  so.boards = o.simulate;
+  so.layout = boards::sim_slot_layout(static_cast<std::uint32_t>((image.size() + 1023) / 1024), so.flash_pages);
+  so.key = key;
+  so.hardware = o.hardware.empty() ? info.hardware : io::parse_hardware(o.hardware);
+  boards::SimUpdateBus bus(so);
+  std::vector<int> joints;
+  for (int j = 1; j <= o.simulate; ++j) joints.push_back(j);
+  boards::flash_image(bus, joints, image);
+  for (const int j : joints) {
+    bus.reboot(j);
+    bus.board(j).confirm();
+  }
+  const double bus_before = bus.bus().stats().busy_s;
+  std::vector<double> flash_before;
+  for (const int j : joints) flash_before.push_back(bus.flash(j).busy_s());
+  const boards::FlashReport r = boards::flash_image(bus, joints, image);
+  double flash_s = 0.0;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& b : r.boards) {
+    const double f = bus.flash(b.joint).busy_s() - flash_before[static_cast<std::size_t>(b.joint - 1)];
+    flash_s = std::max(flash_s, f);
+    list.push_back({{"joint", b.joint}, {"ok", b.ok}, {"message", b.message}, {"flash_busy_s", f}});
+  }
+  nlohmann::json j = {{"simulated_boards", o.simulate},
+                      {"image_bytes", image.size()},
+                      {"bus", {{"format", "fd"}, {"nominal_bitrate_bps", so.bus.nominal_bitrate_bps}, {"data_bitrate_bps", so.bus.data_bitrate_bps}}},
+                      {"end_to_end_s", r.elapsed_s},
+                      {"bus_busy_s", bus.bus().stats().busy_s - bus_before},
+                      {"flash_busy_s", flash_s},
+                      {"data_frames", r.data_frames},
+                      {"resent_frames", r.resent_frames},
+                      {"passes", r.passes},
+                      {"all_ok", r.all_ok()},
+                      {"boards", list}};
+  std::cout << j.dump() << "\n";
+  return r.all_ok() ? 0 : 1;
+}
+
 }  // namespace
 
 void add_board_commands(CLI::App& app, Action& action) {
@@ -191,6 +248,16 @@ void add_board_commands(CLI::App& app, Action& action) {
   get->excludes(set);
   params_cmd->add_flag("--save", p->save, "then save the board's active set into its flash (kept across resets)");
   params_cmd->callback([p, params_cmd, &action] { action = [p, params_cmd] { return run_params(params_cmd, *p); }; });
+
+  auto f = std::make_shared<FlashCommandOptions>();
+  auto* flash_cmd = app.add_subcommand("flash", "Update the joint boards' firmware over CAN (so far: on simulated boards, --simulate)");
+  flash_cmd->add_option("--simulate", f->simulate, "update N simulated boards on the simulated bus (CAN FD, the G4's flash times); JSON on stdout")
+      ->required()
+      ->check(CLI::Range(1, 7));
+  flash_cmd->add_option("--image", f->image, "a signed image (flexctl image sign)")->required();
+  flash_cmd->add_option("--key", f->key, "the robot's key the simulated boards hold")->required();
+  flash_cmd->add_option("--hardware", f->hardware, "the simulated boards' hardware (default: the image's)");
+  flash_cmd->callback([f, &action] { action = [f] { return run_flash_simulated(*f); }; });
 }
 
 }  // namespace flex::cli

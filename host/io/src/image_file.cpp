@@ -123,6 +123,8 @@ void write_signed_image(const std::string& body_path, const std::vector<std::uin
   out.commit();
 }
 
+std::vector<std::uint8_t> read_image_file(const std::string& path) { return read_bytes(path); }
+
 ImageFileCheck check_image_file(const std::string& path, boot::HardwareType board, const std::vector<std::uint8_t>& key) {
   const std::vector<std::uint8_t> image = read_bytes(path);
   ImageFileCheck c;

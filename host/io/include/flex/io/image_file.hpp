@@ -27,6 +27,9 @@ std::string version_text(std::uint32_t version);
 void write_signed_image(const std::string& body_path, const std::vector<std::uint8_t>& key, const boot::ImageInfo& info,
                         const std::string& out_path);
 
+// An image file's bytes (InputError naming the file when it cannot be read).
+std::vector<std::uint8_t> read_image_file(const std::string& path);
+
 struct ImageFileCheck {
   boot::ImageCheck verdict = boot::ImageCheck::kBadMagic;
   boot::ImageInfo info;

@@ -1,0 +1,52 @@
+#!/usr/bin/env python3
+"""flexctl flash --simulate as a user runs it: 7 simulated boards take a signed 32 KiB image within
+the issue's 2 s end to end (CAN FD 1 / 5 Mbit/s, the G4's flash times), with the bus and flash
+times reported; an image signed with another robot's key and one for another board are refused by
+name on every board, exit 1.
+
+  test_flash_cli.py FLEXCTL"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from checks import Checks  # noqa: E402
+
+FLEXCTL = sys.argv[1]
+c = Checks()
+
+
+def flexctl(*args):
+    return subprocess.run([FLEXCTL, *args], capture_output=True, text=True)
+
+
+with tempfile.TemporaryDirectory() as d:
+    key, other, body, image = (os.path.join(d, n) for n in ("robot.key", "other.key", "app.bin", "app.img"))
+    with open(body, "wb") as f:
+        f.write(os.urandom(32 * 1024 - 64))
+    flexctl("image", "keygen", "--out", key)
+    flexctl("image", "keygen", "--out", other)
+    r = flexctl("image", "sign", "--image", body, "--key", key, "--hardware", "stm32g474", "--version", "0.2.0", "--out", image)
+    c.check(r.returncode == 0, f"image sign: {r.stderr}")
+    r = flexctl("flash", "--simulate", "7", "--image", image, "--key", key)
+    c.check(r.returncode == 0, f"flash --simulate 7 exits 0: {r.stderr}")
+    out = json.loads(r.stdout) if r.returncode == 0 else {}
+    c.check(out.get("all_ok") is True and len(out.get("boards", [])) == 7, f"every board verified: {out.get('boards')}")
+    c.check(out.get("image_bytes") == 32 * 1024, "the image is 32 KiB")
+    c.check(0 < out.get("end_to_end_s", 99) <= 2.0, f"end to end within 2 s: {out.get('end_to_end_s')}")
+    c.check(0 < out.get("bus_busy_s", 0) < out.get("end_to_end_s", 0), f"bus time reported: {out.get('bus_busy_s')}")
+    c.check(0 < out.get("flash_busy_s", 0) < out.get("end_to_end_s", 0), f"flash time reported: {out.get('flash_busy_s')}")
+    for what, args, message in [
+        ("another robot's key", ["--key", other], "the image's signature does not verify with this robot's key"),
+        ("another board", ["--key", key, "--hardware", "mps2-an386"], "the image is built for another board"),
+    ]:
+        r = flexctl("flash", "--simulate", "7", "--image", image, *args)
+        c.check(r.returncode == 1, f"{what}: exit 1")
+        boards = json.loads(r.stdout)["boards"] if r.stdout else []
+        c.check(len(boards) == 7 and all(b["message"] == f"joint {b['joint']}: {message}" for b in boards),
+                f"{what}: refused by name on every board: {boards[:1]}")
+    r = flexctl("flash", "--simulate", "7", "--image", body, "--key", key)
+    c.check(r.returncode == 1 and "not a joint-board image" in r.stderr, f"a body without a header: {r.stderr}")
+c.finish()
