@@ -240,7 +240,8 @@ TEST_CASE("updater: a power cut at every flash operation of an update: the old i
     command(u, protocol::BootOp::kStart);
     operations = flash.operations() - before;
   }
-  REQUIRE(operations > 6 + 1500 / 8);
+  // The slot's 6 page erases, the body's double words, the header's 8, the record's erase, payload and two header words.
+  REQUIRE(operations == 6 + (1500 + 7) / 8 + 8 + 4);
   int old_started = 0;
   for (const auto mode : {hal::sim::SimFlash::CutMode::kUnreadable, hal::sim::SimFlash::CutMode::kMixed}) {
     for (std::uint64_t cut = 0; cut < operations; ++cut) {

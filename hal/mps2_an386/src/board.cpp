@@ -50,12 +50,8 @@ extern "C" std::uint32_t __stack_bottom[], __stack_top[];  // linker script
 inline constexpr std::uint32_t kPaint = 0x5AA5C33Cu;        // startup.cpp paints with this
 
 fw::BoardIdentity board_identity(int joint) {
-  fw::BoardIdentity id;
-  id.hardware = static_cast<std::uint32_t>(boot::HardwareType::kMps2An386);
-  id.firmware_version = kProjectVersion;
-  id.unique_id[0] = 0x3253504Du;  // "MPS2"
-  id.unique_id[1] = static_cast<std::uint32_t>(joint);
-  return id;
+  constexpr std::uint32_t kTag = 0x3253504Du;  // "MPS2"
+  return fw::numbered_identity(static_cast<std::uint32_t>(boot::HardwareType::kMps2An386), kProjectVersion, kTag, joint);
 }
 
 std::uint32_t stack_high_water_bytes() {

@@ -134,12 +134,8 @@ node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool
 }
 
 fw::BoardIdentity virtual_board_identity(int joint) {
-  fw::BoardIdentity id;
-  id.hardware = static_cast<std::uint32_t>(boot::HardwareType::kVirtual);
-  id.firmware_version = kProjectVersion;
-  id.unique_id[0] = 0x4C545256u;  // "VRTL"
-  id.unique_id[1] = static_cast<std::uint32_t>(joint);
-  return id;
+  constexpr std::uint32_t kTag = 0x4C545256u;  // "VRTL"
+  return fw::numbered_identity(static_cast<std::uint32_t>(boot::HardwareType::kVirtual), kProjectVersion, kTag, joint);
 }
 
 fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,

@@ -21,6 +21,16 @@ struct BoardIdentity {
   std::uint32_t firmware_version = 0, build_id = 0, bootloader_version = 0;
   std::uint32_t unique_id[3] = {};
 };
+// A board without a unique-id register of its own (QEMU's, a simulated one): its unique id is a
+// tag naming the platform and its joint number.
+constexpr BoardIdentity numbered_identity(std::uint32_t hardware, std::uint32_t firmware_version, std::uint32_t tag, int joint) {
+  BoardIdentity id;
+  id.hardware = hardware;
+  id.firmware_version = firmware_version;
+  id.unique_id[0] = tag;
+  id.unique_id[1] = static_cast<std::uint32_t>(joint);
+  return id;
+}
 
 struct JointAppConfig {
   int joint = 1;          // 1 ... protocol::kMaxJoints
