@@ -70,17 +70,30 @@ void compare(const flex::protocol::CanFrame& f, int joint) {
   compare_decode<L>(x, joint);
 }
 
-// Every layout with a fast path, for every joint (and classic command group).
+// Every layout (the codec's encoders and decoders all take the compiled-in path), for every joint
+// (and classic command group).
 inline void compare_codec_paths(const flex::protocol::CanFrame& f) {
   using namespace flex::protocol;
   compare<kCommandLayout>(f, 0);
   compare<kNodeHeartbeatLayout>(f, 0);
+  compare<kControlLayout>(f, 0);
+  compare<kBoardQueryLayout>(f, 0);
+  compare<kBootDataLayout>(f, 0);
   for (int g = 1; g <= 3; ++g) compare<kCommandPartLayout>(f, g);
   for (int j = 1; j <= kMaxJoints; ++j) {
     compare<kStateLayout>(f, j);
     compare<kStateALayout>(f, j);
     compare<kStateBLayout>(f, j);
     compare<kJointHeartbeatLayout>(f, j);
+    compare<kEmergencyLayout>(f, j);
+    compare<kParamWriteLayout>(f, j);
+    compare<kParamAckLayout>(f, j);
+    compare<kScopeRequestLayout>(f, j);
+    compare<kScopeStatusLayout>(f, j);
+    compare<kScopeDataLayout>(f, j);
+    compare<kBoardInfoLayout>(f, j);
+    compare<kBootCommandLayout>(f, j);
+    compare<kBootStatusLayout>(f, j);
   }
 }
 

@@ -81,7 +81,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     f.len = static_cast<std::uint8_t>(f.fd ? len : (len > 8 ? 8 : len));
     pos += 4;
     for (int i = 0; i < f.len && pos < size; ++i) f.data[i] = data[pos++];
-    fuzz_paths::compare_codec_paths(f);  // the cyclic frames' fast path against the table path
+    fuzz_paths::compare_codec_paths(f);  // every frame's compiled-in path against the table path
     // Every decoder, for every joint.
     for (int j = 1; j <= protocol::kMaxJoints; ++j) {
       protocol::StateMsg s;

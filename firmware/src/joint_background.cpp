@@ -43,6 +43,7 @@ void JointBackground::reset(const JointAppConfig& config) {
   commit_ = PendingCommit{};
   save_ = PendingSave{};
   identity_ = config.identity;
+  bootloader_requested_ = false;
   storage_ = config.storage;
   last_tick_ = ticks_missed_ = rx_lost_ = events_lost_ = 0;
   state_counter_ = emergency_counter_ = ack_counter_ = heartbeat_counter_ = 0;
@@ -165,6 +166,9 @@ void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChanne
     case Kind::kBoardQuery:
       answer(m.query);
       break;
+    case Kind::kBootCommand:
+      answer_boot(m.boot);
+      break;
     case Kind::kNone:
       break;
   }
@@ -214,6 +218,14 @@ bool JointBackground::info_page(std::uint8_t page, std::uint32_t& value) const {
     case InfoPage::kStreamCounters: value = inbox_.stream_counters(); return true;
     default: return false;
   }
+}
+
+// A firmware update's begin: taken only while the motor is off and the brake holds (boot or
+// ready); the platform then resets into its bootloader (JointApp::bootloader_requested()).
+void JointBackground::answer_boot(const protocol::BootCommandMsg& c) {
+  const bool enter = c.op == protocol::BootOp::kBegin && accepts_parameters(view_);
+  bootloader_requested_ = bootloader_requested_ || enter;
+  tx_.push(protocol::encode_boot_status({protocol::BootPhase::kApplication, static_cast<std::uint8_t>(enter ? 1 : 0), 0, c.counter}, joint_));
 }
 
 // Only while not enabled (kBoardQueryLayout: outside the cyclic schedule's bus budget).

@@ -233,3 +233,37 @@ TEST_CASE("params save: a power cut at every operation of a save is a refusal, a
     CHECK(read.stiffness_Nm_per_rad == before.stiffness_Nm_per_rad);
   }
 }
+
+TEST_CASE("firmware update: the application takes a begin only with the motor off and the brake on, then asks for its bootloader",
+          "[board-info]") {
+  const auto begin = [](std::uint8_t counter) { return encode_boot_command({BootOp::kBegin, 32768, counter}, 2); };
+  const auto last_boot_status = [](const Bench& b) {
+    for (auto it = b.sent.rbegin(); it != b.sent.rend(); ++it) {
+      BootStatusMsg s;
+      if (decode_boot_status(*it, 2, s) == DecodeStatus::kOk) return s;
+    }
+    FAIL("no boot status");
+    return BootStatusMsg{};
+  };
+  Bench enabled;
+  enabled.to_enabled();
+  enabled.tick({enabled.command(0.0), begin(4)});
+  BootStatusMsg s = last_boot_status(enabled);
+  CHECK(s.phase == BootPhase::kApplication);
+  CHECK(s.detail == 0);
+  CHECK(s.counter == 4);
+  CHECK_FALSE(enabled.app.bootloader_requested());
+  CHECK(enabled.app.state() == JointState::kEnabled);
+  // A status or an end is never an entry.
+  Bench ready;
+  ready.tick({ready.heartbeat()});
+  ready.tick({encode_boot_command({BootOp::kStatus, 0, 1}, 2), encode_boot_command({BootOp::kEnd, 0, 2}, 2)});
+  CHECK_FALSE(ready.app.bootloader_requested());
+  ready.tick({begin(9)});
+  s = last_boot_status(ready);
+  CHECK(s.phase == BootPhase::kApplication);
+  CHECK(s.detail == 1);
+  CHECK(ready.app.bootloader_requested());
+  CHECK(ready.app.state() == JointState::kReady);  // brake on, motor off
+  CHECK(ready.last.brake);
+}

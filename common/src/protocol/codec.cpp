@@ -16,12 +16,6 @@ std::int32_t wire(fx::Fixed<F> v, const Signal& s) {
   return clamp_raw(v.raw(), s);
 }
 
-CanFrame encode(const Layout& l, int joint, const std::int32_t* raw) {
-  CanFrame f;
-  encode_raw(l, joint, raw, f);  // ranges hold by construction (enums, clamped values)
-  return f;
-}
-
 
 std::uint8_t u8of(std::int32_t v) { return static_cast<std::uint8_t>(v & 0xFF); }
 
@@ -96,61 +90,61 @@ CanFrame encode_state_b(const StateMsg& m, int joint) {
 
 CanFrame encode_control(const ControlMsg& m) {
   const std::int32_t raw[kMaxSignals] = {m.target, static_cast<std::int32_t>(m.command), m.counter};
-  return encode(kControlLayout, 0, raw);
+  return encode_cyclic<kControlLayout>(0, raw);
 }
 
 CanFrame encode_emergency(const EmergencyMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.fault), static_cast<std::int32_t>(m.state), m.counter};
-  return encode(kEmergencyLayout, joint, raw);
+  return encode_cyclic<kEmergencyLayout>(joint, raw);
 }
 
 CanFrame encode_param_write(const ParamWriteMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {m.param & 0x3F, static_cast<std::int32_t>(m.op),
                                          static_cast<std::int32_t>(m.value_bits), m.counter};
-  return encode(kParamWriteLayout, joint, raw);
+  return encode_cyclic<kParamWriteLayout>(joint, raw);
 }
 
 CanFrame encode_param_ack(const ParamAckMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {m.param & 0x3F, static_cast<std::int32_t>(m.op), m.status, m.counter};
-  return encode(kParamAckLayout, joint, raw);
+  return encode_cyclic<kParamAckLayout>(joint, raw);
 }
 
 CanFrame encode_scope_request(const ScopeRequestMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.op), m.ticks, static_cast<std::int32_t>(m.trigger), m.counter};
-  return encode(kScopeRequestLayout, joint, raw);
+  return encode_cyclic<kScopeRequestLayout>(joint, raw);
 }
 
 CanFrame encode_board_query(const BoardQueryMsg& m) {
   const std::int32_t raw[kMaxSignals] = {m.target, m.page & kMaxInfoPage, m.counter};
-  return encode(kBoardQueryLayout, 0, raw);
+  return encode_cyclic<kBoardQueryLayout>(0, raw);
 }
 
 CanFrame encode_board_info(const BoardInfoMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {m.page & kMaxInfoPage, m.known ? 1 : 0, static_cast<std::int32_t>(m.value), m.counter};
-  return encode(kBoardInfoLayout, joint, raw);
+  return encode_cyclic<kBoardInfoLayout>(joint, raw);
 }
 
 CanFrame encode_boot_command(const BootCommandMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.op), static_cast<std::int32_t>(m.value), m.counter};
-  return encode(kBootCommandLayout, joint, raw);
+  return encode_cyclic<kBootCommandLayout>(joint, raw);
 }
 
 CanFrame encode_boot_status(const BootStatusMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.phase), m.detail, static_cast<std::int32_t>(m.received & 0xFFFFFFu),
                                          m.counter};
-  return encode(kBootStatusLayout, joint, raw);
+  return encode_cyclic<kBootStatusLayout>(joint, raw);
 }
 
 CanFrame encode_boot_data(const BootDataMsg& m) {
   std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.offset & 0xFFFFFFu), m.counter};
   for (int w = 0; w < kBootDataBytes / 4; ++w) raw[boot_data::kWord0 + w] = static_cast<std::int32_t>(load_le32(m.data + 4 * w));
-  return encode(kBootDataLayout, 0, raw);
+  return encode_cyclic<kBootDataLayout>(0, raw);
 }
 
 CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.phase), m.captured, m.counter, m.previous_tau_raw,
                                          m.tau_dot_raw, m.has_previous ? 1 : 0};
-  return encode(kScopeStatusLayout, joint, raw);
+  return encode_cyclic<kScopeStatusLayout>(joint, raw);
 }
 
 CanFrame encode_scope_data(const ScopeDataMsg& m, int joint) {
@@ -160,7 +154,7 @@ CanFrame encode_scope_data(const ScopeDataMsg& m, int joint) {
     raw[scope_data::kRecord0 + 3 * r + 1] = m.records[r].u_raw;
     raw[scope_data::kRecord0 + 3 * r + 2] = m.records[r].tau_m_raw;
   }
-  return encode(kScopeDataLayout, joint, raw);
+  return encode_cyclic<kScopeDataLayout>(joint, raw);
 }
 
 CanFrame encode_node_heartbeat(const HeartbeatMsg& m) {
@@ -233,7 +227,7 @@ DecodeStatus decode_state_b(const CanFrame& f, int joint, StateMsg& m) {
 
 DecodeStatus decode_control(const CanFrame& f, ControlMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kControlLayout, 0, f, raw);
+  const DecodeStatus s = decode_fixed<kControlLayout>(0, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {u8of(raw[control::kTarget]), static_cast<ControlCommand>(raw[control::kCommand]), u8of(raw[control::kCounter])};
   return s;
@@ -241,7 +235,7 @@ DecodeStatus decode_control(const CanFrame& f, ControlMsg& m) {
 
 DecodeStatus decode_emergency(const CanFrame& f, int joint, EmergencyMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kEmergencyLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kEmergencyLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {static_cast<FaultCode>(raw[emergency::kFault]), static_cast<JointState>(raw[emergency::kState]),
        u8of(raw[emergency::kCounter])};
@@ -250,7 +244,7 @@ DecodeStatus decode_emergency(const CanFrame& f, int joint, EmergencyMsg& m) {
 
 DecodeStatus decode_param_write(const CanFrame& f, int joint, ParamWriteMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kParamWriteLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kParamWriteLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   const auto bits = static_cast<std::uint32_t>(raw[param_write::kValue]);
   const auto op = static_cast<ParamOp>(raw[param_write::kOp]);
@@ -261,7 +255,7 @@ DecodeStatus decode_param_write(const CanFrame& f, int joint, ParamWriteMsg& m) 
 
 DecodeStatus decode_param_ack(const CanFrame& f, int joint, ParamAckMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kParamAckLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kParamAckLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {u8of(raw[param_ack::kParam]), static_cast<ParamOp>(raw[param_ack::kOp]), u8of(raw[param_ack::kStatus]),
        u8of(raw[param_ack::kCounter])};
@@ -270,7 +264,7 @@ DecodeStatus decode_param_ack(const CanFrame& f, int joint, ParamAckMsg& m) {
 
 DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kScopeRequestLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kScopeRequestLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {static_cast<ScopeOp>(raw[scope_request::kOp]), static_cast<std::uint16_t>(raw[scope_request::kTicks]),
        static_cast<ScopeTrigger>(raw[scope_request::kTrigger]), u8of(raw[scope_request::kCounter])};
@@ -279,7 +273,7 @@ DecodeStatus decode_scope_request(const CanFrame& f, int joint, ScopeRequestMsg&
 
 DecodeStatus decode_board_query(const CanFrame& f, BoardQueryMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kBoardQueryLayout, 0, f, raw);
+  const DecodeStatus s = decode_fixed<kBoardQueryLayout>(0, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {u8of(raw[board_query::kTarget]), u8of(raw[board_query::kPage]), u8of(raw[board_query::kCounter])};
   return s;
@@ -287,7 +281,7 @@ DecodeStatus decode_board_query(const CanFrame& f, BoardQueryMsg& m) {
 
 DecodeStatus decode_board_info(const CanFrame& f, int joint, BoardInfoMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kBoardInfoLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kBoardInfoLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   if (raw[board_info::kKnown] == 0 && raw[board_info::kValue] != 0) return DecodeStatus::kOutOfRange;  // an unknown page has no value
   m = {u8of(raw[board_info::kPage]), raw[board_info::kKnown] == 1, static_cast<std::uint32_t>(raw[board_info::kValue]),
@@ -297,7 +291,7 @@ DecodeStatus decode_board_info(const CanFrame& f, int joint, BoardInfoMsg& m) {
 
 DecodeStatus decode_boot_command(const CanFrame& f, int joint, BootCommandMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kBootCommandLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kBootCommandLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {static_cast<BootOp>(raw[boot_command::kOp]), static_cast<std::uint32_t>(raw[boot_command::kValue]), u8of(raw[boot_command::kCounter])};
   return s;
@@ -305,7 +299,7 @@ DecodeStatus decode_boot_command(const CanFrame& f, int joint, BootCommandMsg& m
 
 DecodeStatus decode_boot_status(const CanFrame& f, int joint, BootStatusMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kBootStatusLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kBootStatusLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {static_cast<BootPhase>(raw[boot_status::kPhase]), u8of(raw[boot_status::kDetail]), static_cast<std::uint32_t>(raw[boot_status::kReceived]),
        u8of(raw[boot_status::kCounter])};
@@ -314,7 +308,7 @@ DecodeStatus decode_boot_status(const CanFrame& f, int joint, BootStatusMsg& m) 
 
 DecodeStatus decode_boot_data(const CanFrame& f, BootDataMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kBootDataLayout, 0, f, raw);
+  const DecodeStatus s = decode_fixed<kBootDataLayout>(0, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m.offset = static_cast<std::uint32_t>(raw[boot_data::kOffset]);
   m.counter = u8of(raw[boot_data::kCounter]);
@@ -327,7 +321,7 @@ DecodeStatus decode_boot_data(const CanFrame& f, BootDataMsg& m) {
 
 DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kScopeStatusLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kScopeStatusLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m = {static_cast<ScopePhase>(raw[scope_status::kPhase]), static_cast<std::uint16_t>(raw[scope_status::kCaptured]),
        u8of(raw[scope_status::kCounter]), raw[scope_status::kPreviousTau], raw[scope_status::kTauDot],
@@ -337,7 +331,7 @@ DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m
 
 DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m) {
   std::int32_t raw[kMaxSignals];
-  const DecodeStatus s = decode_raw(kScopeDataLayout, joint, f, raw);
+  const DecodeStatus s = decode_fixed<kScopeDataLayout>(joint, f, raw);
   if (s != DecodeStatus::kOk) return s;
   m.index = static_cast<std::uint16_t>(raw[scope_data::kIndex]);
   m.counter = u8of(raw[scope_data::kCounter]);
@@ -462,6 +456,10 @@ JointInbox::Kind JointInbox::receive(const CanFrame& f, Message& m) {
     counts_.add(s);
     if (s != DecodeStatus::kOk || (m.query.target != 0 && m.query.target != joint_)) return m.kind = Kind::kNone;
     return m.kind = Kind::kBoardQuery;  // no stream: the counter is the client's tag (kBoardQueryLayout)
+  } else if (f.id == frame_id(kBootCommandLayout, joint_)) {
+    s = decode_boot_command(f, joint_, m.boot);
+    counts_.add(s);
+    return m.kind = s == DecodeStatus::kOk ? Kind::kBootCommand : Kind::kNone;  // checked by phase, as the bootloader does
   } else {
     return m.kind = Kind::kNone;  // not addressed to this board
   }

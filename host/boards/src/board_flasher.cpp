@@ -108,6 +108,9 @@ std::string boot_detail_text(BootPhase phase, std::uint8_t detail) {
     case BootPhase::kErasing: return "still erasing";
     case BootPhase::kReceiving: return "the image did not arrive whole";
     case BootPhase::kVerified: return "verified";
+    case BootPhase::kApplication:
+      if (detail == 1) return "reset into its bootloader, which did not answer";
+      return "refused: the joint is enabled, stopping or in fault (an update starts only with the motor off and the brake on)";
   }
   return "unknown phase";
 }
@@ -122,6 +125,17 @@ FlashReport flash_image(BoardLink& link, const std::vector<int>& joints, const s
   for (protocol::CanFrame stale[kMaxFrames]; link.receive(stale, kMaxFrames, 0.0) > 0;) {
   }
   s.command(joints, BootOp::kBegin, size);
+  // Boards that answered from their application and took the begin reset into their bootloader:
+  // asked again until it answers. One that refused (enabled) keeps its answer: its update ends.
+  for (double waited = 0.0; waited < o.reset_timeout_s; waited += o.status_poll_s) {
+    std::vector<int> resetting;
+    for (const int j : s.in(BootPhase::kApplication)) {
+      if (s.status_[j].detail == 1) resetting.push_back(j);
+    }
+    if (resetting.empty()) break;
+    s.wait(o.status_poll_s);
+    s.command(resetting, BootOp::kBegin, size);
+  }
   // The erase: each board says when it is done (its status unasked), or is asked.
   for (double waited = 0.0; !s.in(BootPhase::kErasing).empty() && waited < o.erase_timeout_s; waited += o.status_poll_s) {
     s.wait(o.status_poll_s);

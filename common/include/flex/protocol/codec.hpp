@@ -217,7 +217,7 @@ struct FrameCounts {
 // every frame).
 class JointInbox {
  public:
-  enum class Kind : std::uint8_t { kNone, kCommand, kControl, kParamWrite, kNodeHeartbeat, kScopeRequest, kBoardQuery };
+  enum class Kind : std::uint8_t { kNone, kCommand, kControl, kParamWrite, kNodeHeartbeat, kScopeRequest, kBoardQuery, kBootCommand };
   struct Message {
     Kind kind = Kind::kNone;
     CommandMsg command;  // u of this joint in command.u[joint - 1]
@@ -226,6 +226,7 @@ class JointInbox {
     HeartbeatMsg heartbeat;
     ScopeRequestMsg scope;
     BoardQueryMsg query;
+    BootCommandMsg boot;
   };
   // max_gap: how many lost frames in a row a stream tolerates before the counter check rejects;
   // sync_frames: in-order frames after a jump before the stream is accepted again (AliveCounter).

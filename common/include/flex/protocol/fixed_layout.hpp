@@ -1,4 +1,4 @@
-// The cyclic frames' fast path: encode_raw and decode_raw for one layout known at compile time.
+// Every frame's codec (codec.cpp): encode_raw and decode_raw for one layout known at compile time.
 // The code is generated from the same table (a Layout is a constant expression), so the table
 // stays the single source of the frame, the DBC and the generic path: every signal's position,
 // width and range, the padding mask and the CRC's kind are constants here, and the loops over

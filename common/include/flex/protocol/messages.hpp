@@ -85,6 +85,8 @@ enum class BootPhase : std::uint8_t {
   kVerified = 3,   // the image is whole, checked (CRC, hardware, tag) and its header written: kStart boots it
   kRefused = 4,    // the image failed a check (detail: boot::ImageCheck) or the transfer's CRC (detail 0xFF)
   kFailed = 5,     // the flash refused (detail: hal::FlashStatus), or a command out of order (detail 0xFE)
+  kApplication = 6,  // the application answers: detail 1, it resets into its bootloader (a begin while the
+                     // motor is off and the brake holds); detail 0, refused (enabled, stopping or in fault)
 };
 inline constexpr int kBootDataBytes = 56;  // per boot data frame (7 double words of flash)
 // The scope: a capture of the torque loop's ticks on a trigger, uploaded while the board is not
@@ -210,7 +212,7 @@ inline constexpr Layout kBootCommandLayout{
 inline constexpr Layout kBootStatusLayout{
     "boot_status", 0x660, true, false, 8, Direction::kJointToNode, Timing::kOffline, CrcKind::kCrc16Ccitt, 6,
     boot_status::kCounter, 4,
-    {u8("phase", 0, 0, 5), u8("detail", 8), {"received", 16, 24, false, 0, 0, 16777215, "byte"}, u8("counter", 40)}};
+    {u8("phase", 0, 0, 6), u8("detail", 8), {"received", 16, 24, false, 0, 0, 16777215, "byte"}, u8("counter", 40)}};
 
 namespace detail {
 constexpr Signal word(const char* n, std::uint16_t bit) { return {n, bit, 32, false, 0, kI32Min, kI32Max, ""}; }

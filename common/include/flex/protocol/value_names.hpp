@@ -68,7 +68,8 @@ inline constexpr ValueName kBootOpNames[] = {
 inline constexpr ValueName kBootPhaseNames[] = {
     {static_cast<std::uint8_t>(BootPhase::kIdle), "idle"},         {static_cast<std::uint8_t>(BootPhase::kErasing), "erasing"},
     {static_cast<std::uint8_t>(BootPhase::kReceiving), "receiving"}, {static_cast<std::uint8_t>(BootPhase::kVerified), "verified"},
-    {static_cast<std::uint8_t>(BootPhase::kRefused), "refused"},   {static_cast<std::uint8_t>(BootPhase::kFailed), "failed"}};
+    {static_cast<std::uint8_t>(BootPhase::kRefused), "refused"},   {static_cast<std::uint8_t>(BootPhase::kFailed), "failed"},
+    {static_cast<std::uint8_t>(BootPhase::kApplication), "application"}};
 
 template <int N>
 constexpr ValueTable table(const char* enum_name, const ValueName (&entries)[N]) {

@@ -99,6 +99,9 @@ class JointApp {
   std::uint32_t now_ticks() const { return control_.machine().now; }
   const TorqueLoopParams& params() const { return background_.params(); }
   std::uint32_t config_crc() const { return background_.config_crc(); }  // of params(): params_record_crc
+  // A firmware update's begin was taken (the motor off, the brake on): the platform resets into
+  // its bootloader, which the update then continues with.
+  bool bootloader_requested() const { return background_.bootloader_requested(); }
   TorqueQ command_Nm() const { return control_.machine().u_applied; }  // the u the torque loop tracks (or holds)
   protocol::ScopePhase scope_phase() const {
     return background_.uploading() ? protocol::ScopePhase::kUploading : control_.scope().phase();

@@ -39,6 +39,7 @@ class JointBackground {
   std::uint32_t config_crc() const { return stager_.active_crc(); }
   bool uploading() const { return uploading_; }
   bool saving() const { return save_.saving; }
+  bool bootloader_requested() const { return bootloader_requested_; }
   std::uint32_t frames_dropped() const { return tx_.dropped(); }
   std::uint32_t ticks_missed() const { return ticks_missed_; }  // control ticks the background never saw (overload)
 
@@ -55,6 +56,7 @@ class JointBackground {
   void start_save(const protocol::ParamWriteMsg& p);
   void step_save();  // one flash operation of the save in progress, its ack when it ends
   void answer(const protocol::BoardQueryMsg& q);
+  void answer_boot(const protocol::BootCommandMsg& c);
   // A board info page's value; false: no such page.
   bool info_page(std::uint8_t page, std::uint32_t& value) const;
   // A scope arm or abort posted and not yet applied: the capture's buffer may change under an upload.
@@ -86,6 +88,7 @@ class JointBackground {
     protocol::ParamWriteMsg frame{};
   } save_{};
   BoardIdentity identity_{};
+  bool bootloader_requested_ = false;  // a begin taken: the platform resets into the bootloader
   ParamsStorage* storage_ = nullptr;
   bool uploading_ = false;
   std::uint16_t upload_index_ = 0;

@@ -21,7 +21,8 @@ struct FlashOptions {
   double frame_interval_s = 7 * 90.8e-6;
   double answer_timeout_s = 0.2;
   double erase_timeout_s = 5.0;  // a slot's erase: 16 pages of 24.5 ms at most for 32 KiB
-  double status_poll_s = 0.01;   // while the boards erase
+  double status_poll_s = 0.01;   // while the boards erase, or reset into their bootloader
+  double reset_timeout_s = 2.0;  // from the application's yes to its bootloader's first answer
   // Data passes: the first, then a resend from the earliest byte a board still needs, as long as
   // each pass moves some board on (two that do not: given up).
   int max_passes = 64;
