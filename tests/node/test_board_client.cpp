@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "flex/boards/board_client.hpp"
+#include "flex/boards/param_text.hpp"
 #include "flex/common/joint_params_record.hpp"
 #include "flex/firmware/joint_app.hpp"
 #include "flex/firmware/params_storage.hpp"
@@ -214,4 +215,13 @@ TEST_CASE("board client: an enabled board and an absent one are refused by name"
   CHECK(l.enabled == std::vector<int>{1, 2});
   CHECK_THROWS_WITH(client.read_params(3), Catch::Contains("joint 3 did not answer"));
   CHECK_THROWS_WITH(client.read_page(9, 0), "joint 9: joints are numbered 1 to 7");
+}
+
+TEST_CASE("board client: a value read as binary32 prints as the shortest decimal of that binary32", "[boards]") {
+  CHECK(boards::binary32_decimal(static_cast<double>(0.32f)) == 0.32);
+  CHECK(boards::binary32_decimal(10000.0) == 10000.0);
+  for (const double v : {0.1, 1e-7, 123456.789, 3.4e38, -2.5e-3}) {
+    INFO(v);
+    CHECK(static_cast<float>(boards::binary32_decimal(v)) == static_cast<float>(v));
+  }
 }

@@ -133,8 +133,9 @@ int run_params(CLI::App* cmd, const ParamsOptions& o) {
     if (keys.empty()) keys = boards::param_keys();
     for (const std::string& key : keys) {
       const TorqueLoopFieldInfo& f = boards::field_named(key);  // throws naming the known keys
-      values[f.key] = before.*(f.member);
-      if (!o.bus.json) std::cout << f.key << " = " << io::format_double(before.*(f.member)) << "\n";
+      const double v = boards::binary32_decimal(before.*(f.member));
+      values[f.key] = v;
+      if (!o.bus.json) std::cout << f.key << " = " << io::format_double(v) << "\n";
     }
     out["params"] = values;
   }
@@ -152,10 +153,10 @@ int run_params(CLI::App* cmd, const ParamsOptions& o) {
     nlohmann::json set = nlohmann::json::object();
     for (const auto& [field, value] : change.values) {
       const TorqueLoopFieldInfo* f = field_info(field);
-      set[f->key] = {{"was", before.*(f->member)}, {"now", static_cast<double>(static_cast<float>(value))}};
+      const double was = boards::binary32_decimal(before.*(f->member)), now = boards::binary32_decimal(value);
+      set[f->key] = {{"was", was}, {"now", now}};
       if (!o.bus.json) {
-        std::cout << "joint " << o.joint << ": " << f->key << " = " << io::format_double(static_cast<double>(static_cast<float>(value)))
-                  << " (was " << io::format_double(before.*(f->member)) << ")\n";
+        std::cout << "joint " << o.joint << ": " << f->key << " = " << io::format_double(now) << " (was " << io::format_double(was) << ")\n";
       }
     }
     out["set"] = set;

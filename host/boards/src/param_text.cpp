@@ -1,5 +1,7 @@
 #include "flex/boards/param_text.hpp"
 
+#include <charconv>
+#include <cstdlib>
 #include <stdexcept>
 
 #include "flex/io/numbers.hpp"
@@ -41,6 +43,13 @@ ParamChange parse_changes(const std::vector<std::string>& texts, const TorqueLoo
     throw std::invalid_argument(std::string("refused, nothing was sent: ") + describe(check.status) + " (" + key_name(check.field) + ")");
   }
   return c;
+}
+
+double binary32_decimal(double v) {
+  char text[32];
+  const auto r = std::to_chars(text, text + sizeof text - 1, static_cast<float>(v));
+  *r.ptr = '\0';
+  return std::strtod(text, nullptr);
 }
 
 ParamValues all_fields(const TorqueLoopParams& p) {

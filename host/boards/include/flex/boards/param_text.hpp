@@ -24,6 +24,10 @@ struct ParamChange {
 // (the rule, describe(ParamStatus), and the key it blames).
 ParamChange parse_changes(const std::vector<std::string>& texts, const TorqueLoopParams& before);
 
+// A value the wire carried as binary32, as the shortest decimal that reads back to the same
+// binary32 (0.32, not 0.3199999928474426): what a person wrote, and exact for the board.
+double binary32_decimal(double v);
+
 // Every field of p, for a write that leaves nothing of the board's old set.
 ParamValues all_fields(const TorqueLoopParams& p);
 
