@@ -35,7 +35,9 @@ TARGETS = {
     "firmware/src/joint_background.cpp": ["from_wire", "JointBackground::reset", "JointBackground::refresh_view",
                                           "JointBackground::post", "JointBackground::receive", "JointBackground::handle_upload",
                                           "JointBackground::handle", "JointBackground::count_lost", "JointBackground::ack",
-                                          "JointBackground::settle_commit", "JointBackground::after_tick"],
+                                          "JointBackground::settle_commit", "JointBackground::after_tick",
+                                          "JointBackground::start_save", "JointBackground::step_save", "JointBackground::info_page",
+                                          "JointBackground::answer", "JointBackground::answer_boot"],
     "firmware/include/flex/firmware/board_channels.hpp": ["after_request", "accepts_parameters"],
     "firmware/include/flex/firmware/supervisor.hpp": ["RawBounds::outside", "Supervisor::check"],
     "firmware/include/flex/firmware/torque_loop.hpp": ["TorqueLoop::step"],
@@ -52,8 +54,9 @@ TARGETS = {
     "common/src/protocol/joint_heartbeat.cpp": ["encode_joint_heartbeat", "decode_joint_heartbeat"],
 }
 # The tests that cover it (Catch2 executables of the host build; -a: stop at the first failure).
-TESTS = [["tests/test_firmware_torque_loop", "-a"], ["tests/test_e2e", "-a"], ["tests/test_common", "-a", "[protocol]"]]
-TARGET_NAMES = ["test_firmware_torque_loop", "test_e2e", "test_common"]
+TESTS = [["tests/test_firmware_torque_loop", "-a"], ["tests/test_e2e", "-a"], ["tests/test_common", "-a", "[protocol]"],
+         ["tests/test_board_info", "-a"], ["tests/test_updater", "-a"]]
+TARGET_NAMES = ["test_firmware_torque_loop", "test_e2e", "test_common", "test_board_info", "test_updater"]
 TEST_TIMEOUT_S = 120
 
 
