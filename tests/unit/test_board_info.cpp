@@ -170,6 +170,28 @@ TEST_CASE("params save: refused by name without storage, with the wrong key, whi
   CHECK(flash.operations() == 0);
 }
 
+TEST_CASE("params save: a storage that refuses to start is a save failed, and nothing waits for it", "[board-info]") {
+  struct Refusing final : fw::ParamsStorage {
+    int steps = 0;
+    bool begin_save(const TorqueLoopParams&) override { return false; }
+    Step step() override {
+      ++steps;
+      return Step::kBusy;
+    }
+  } refusing;
+  fw::JointAppConfig c;
+  c.storage = &refusing;
+  Bench b(2, false, c);
+  b.tick({b.heartbeat()});
+  std::size_t from = b.sent.size();
+  b.tick({save_frame(b)});
+  CHECK(ack_after(b, from).status == static_cast<std::uint8_t>(AckStatus::kSaveFailed));
+  from = b.sent.size();
+  b.tick({b.param(TorqueLoopField::kDamping, ParamOp::kStage, 30.0f)});  // not held back: no save under way
+  CHECK(ack_after(b, from, 1).status == static_cast<std::uint8_t>(AckStatus::kStaged));
+  CHECK(refusing.steps == 0);
+}
+
 TEST_CASE("params save: the active set into flash one operation a tick, and a board boots from it", "[board-info]") {
   hal::sim::SimFlash flash(2);
   fw::FlashParamsStorage storage(flash, 0);
@@ -263,6 +285,7 @@ TEST_CASE("firmware update: the application takes a begin only with the motor of
   s = last_boot_status(ready);
   CHECK(s.phase == BootPhase::kApplication);
   CHECK(s.detail == 1);
+  CHECK(s.received == 0);  // nothing of an image is taken here: the bootloader takes it
   CHECK(ready.app.bootloader_requested());
   CHECK(ready.app.state() == JointState::kReady);  // brake on, motor off
   CHECK(ready.last.brake);

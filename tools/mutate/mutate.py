@@ -11,7 +11,7 @@ A mutant that does not compile is stillborn (counted, not a survivor). Survivors
 tools/mutate/equivalent.txt (by file, mutation and the original line's text) with a reason are
 reported as equivalent.
 
-  tools/mutate/mutate.py [--jobs N] [--only FILE[:LINE]] [--list] [--rerun PREVIOUS.json]
+  tools/mutate/mutate.py [--jobs N] [--only FILE[:LINE[-LAST]]] [--list] [--rerun PREVIOUS.json]
   prints one JSON object: mutants, killed, survived (file:line, what), equivalent, stillborn
 """
 import argparse
@@ -127,7 +127,7 @@ def all_mutants(only):
         lines = open(os.path.join(ROOT, path)).read().split("\n")
         for first, last in function_bodies(lines, names):
             for i in range(first, last):
-                if only and not (only[0] == path and (only[1] is None or only[1] == i + 1)):
+                if only and not (only[0] == path and (only[1] is None or only[1] <= i + 1 <= only[2])):
                     continue
                 for what, new in mutants_of_line(lines[i]):
                     if new != lines[i] and (path, i, what, new) not in seen:
@@ -181,15 +181,16 @@ def prepare(work, jobs):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
-    ap.add_argument("--only", help="FILE or FILE:LINE")
+    ap.add_argument("--only", help="FILE, FILE:LINE or FILE:FIRST-LAST")
     ap.add_argument("--list", action="store_true", help="list the mutants, run nothing")
     ap.add_argument("--rerun", help="a previous run's JSON: test again every mutant it did not kill, and every mutant it did not have")
     ap.add_argument("--work", default=os.path.join(ROOT, "build", "mutate"))
     a = ap.parse_args()
     only = None
     if a.only:
-        f, _, line = a.only.partition(":")
-        only = (f, int(line) if line else None)
+        f, _, lines = a.only.partition(":")
+        first, _, last = lines.partition("-")
+        only = (f, int(first) if first else None, int(last or first or 0))
     mutants = list(all_mutants(only))
     if a.rerun:
         previous = json.load(open(a.rerun))
