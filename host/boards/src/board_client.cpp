@@ -180,9 +180,7 @@ TorqueLoopParams BoardClient::read_params(int joint) {
 
 // The counter after the last one the board accepted on its parameter stream (any, if none yet).
 std::uint8_t BoardClient::next_param_counter(int joint) {
-  const std::uint32_t page = read_page(joint, page_number(InfoPage::kStreamCounters));
-  const bool synced = (page >> 25) & 1u;
-  return synced ? static_cast<std::uint8_t>(((page >> 8) & 0xFFu) + 1) : 0;
+  return protocol::next_param_counter(read_page(joint, page_number(InfoPage::kStreamCounters)));
 }
 
 protocol::ParamAckMsg BoardClient::request(int joint, const protocol::ParamWriteMsg& m, double timeout_s) {

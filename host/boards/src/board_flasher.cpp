@@ -14,7 +14,6 @@ using protocol::BootOp;
 using protocol::BootPhase;
 
 constexpr int kMaxFrames = 64;
-constexpr std::uint8_t kTransferCrcDetail = 0xFF, kOutOfOrderDetail = 0xFE;  // firmware/updater.hpp
 
 class Session {
  public:
@@ -99,10 +98,10 @@ bool FlashReport::all_ok() const {
 std::string boot_detail_text(BootPhase phase, std::uint8_t detail) {
   switch (phase) {
     case BootPhase::kRefused:
-      if (detail == kTransferCrcDetail) return "the image arrived corrupted (its transfer CRC differs)";
+      if (detail == protocol::kBootDetailTransferCrc) return "the image arrived corrupted (its transfer CRC differs)";
       return boot::describe(static_cast<boot::ImageCheck>(detail));
     case BootPhase::kFailed:
-      if (detail == kOutOfOrderDetail) return "the board took a command out of order (its update was interrupted)";
+      if (detail == protocol::kBootDetailOutOfOrder) return "the board took a command out of order (its update was interrupted)";
       return "the board's flash refused (status " + std::to_string(detail) + ")";
     case BootPhase::kIdle: return "in its bootloader, no update under way";
     case BootPhase::kErasing: return "still erasing";

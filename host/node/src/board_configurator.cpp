@@ -84,8 +84,7 @@ void BoardConfigurator::take(const protocol::NodeInbox::Message& m) {
     if (m.info.counter != s.query || m.info.page != static_cast<std::uint8_t>(page)) return;
     if (!m.info.known) return fail(ConfigFailure::kSilent, j);  // a board without the page: not this protocol
     if (s.step == Step::kCounters) {
-      const bool synced = (m.info.value >> 25) & 1u;  // the parameter stream's bit
-      s.param_counter = synced ? static_cast<std::uint8_t>(((m.info.value >> 8) & 0xFFu) + 1) : 0;
+      s.param_counter = protocol::next_param_counter(m.info.value);
     } else if (m.info.value != expected_crc_[j]) {
       result_.expected_crc = expected_crc_[j];
       result_.reported_crc = m.info.value;

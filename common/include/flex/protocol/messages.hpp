@@ -89,6 +89,15 @@ enum class BootPhase : std::uint8_t {
                      // motor is off and the brake holds); detail 0, refused (enabled, stopping or in fault)
 };
 inline constexpr int kBootDataBytes = 56;  // per boot data frame (7 double words of flash)
+inline constexpr std::uint8_t kBootDetailTransferCrc = 0xFF;  // kRefused: the end's CRC is not what arrived
+inline constexpr std::uint8_t kBootDetailOutOfOrder = 0xFE;   // kFailed: a command the phase does not take
+
+// The counter a sender continues a board's parameter stream with, from its stream counters page
+// (InfoPage::kStreamCounters): the one after the last accepted, or any (0) if none was yet.
+constexpr std::uint8_t next_param_counter(std::uint32_t stream_counters_page) {
+  const bool synced = ((stream_counters_page >> 25) & 1u) != 0;  // bit 24 + 1: the parameter stream
+  return synced ? static_cast<std::uint8_t>(((stream_counters_page >> 8) & 0xFFu) + 1) : std::uint8_t{0};
+}
 // The scope: a capture of the torque loop's ticks on a trigger, uploaded while the board is not
 // enabled (flex/firmware/joint_app.hpp).
 inline constexpr int kScopeCapacity = 256;  // ticks a board holds (85 ms at 3 kHz; 3 KiB of RAM)

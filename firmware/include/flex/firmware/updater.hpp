@@ -47,8 +47,8 @@ template <hal::Flash F>
 class Updater {
  public:
   static constexpr std::uint16_t kBootRecordFormat = 2;
-  static constexpr std::uint8_t kTransferCrcDetail = 0xFF;  // kRefused: the end's CRC is not what arrived
-  static constexpr std::uint8_t kOutOfOrderDetail = 0xFE;   // kFailed: a command the phase does not take
+  static constexpr std::uint8_t kTransferCrcDetail = protocol::kBootDetailTransferCrc;
+  static constexpr std::uint8_t kOutOfOrderDetail = protocol::kBootDetailOutOfOrder;
 
   Updater(F& flash, const SlotLayout& layout, boot::HardwareType board, const std::uint8_t* key, std::size_t key_bytes, int joint)
       : flash_(flash), layout_(layout), board_(board), key_(key), key_bytes_(key_bytes), joint_(joint),
