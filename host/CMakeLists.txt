@@ -54,12 +54,13 @@ flex_warnings(flex_node)
 
 # Board management (protocol 1.3): identity, parameters, save, over any bus (BoardLink).
 add_library(flex_boards STATIC boards/src/board_client.cpp boards/src/param_text.cpp boards/src/board_flasher.cpp
-                        boards/src/sim_update_bus.cpp)
+                        boards/src/sim_update_bus.cpp boards/src/board_update.cpp)
 target_include_directories(flex_boards PUBLIC boards/include)
 target_link_libraries(flex_boards PUBLIC flex_node flex_common flex_firmware flex_hal_sim PRIVATE flex_io)
 flex_warnings(flex_boards)
 
-add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/params_update.cpp)
+add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/params_update.cpp
+                            closedloop/src/virtual_board_flash.cpp)
 target_include_directories(flex_closedloop PUBLIC closedloop/include)
 target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim)
 flex_warnings(flex_closedloop)

@@ -93,6 +93,7 @@ set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
 flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop flex_node)
 flex_test(test_board_client unit SOURCES node/test_board_client.cpp LIBS flex_boards flex_firmware flex_hal_sim)
 flex_test(test_board_flasher sim SOURCES node/test_board_flasher.cpp LIBS flex_boards)
+flex_test(test_virtual_update sim SOURCES node/test_virtual_update.cpp LIBS flex_boards flex_closedloop)
 
 # The whole robot across a real kernel CAN stack: node and virtual robot on vcan, in User-Mode
 # Linux where this kernel has no vcan (tests/socketcan/vcan_robot.sh). Function, not timing.

@@ -2,7 +2,7 @@
 """flexctl flash --simulate as a user runs it: 7 simulated boards take a signed 32 KiB image within
 the issue's 2 s end to end (CAN FD 1 / 5 Mbit/s, the G4's flash times), with the bus and flash
 times reported; an image signed with another robot's key and one for another board are refused by
-name on every board, exit 1.
+name on every board, exit 1; the command line of an update on a bus refused without one.
 
   test_flash_cli.py FLEXCTL"""
 import json
@@ -49,4 +49,16 @@ with tempfile.TemporaryDirectory() as d:
                 f"{what}: refused by name on every board: {boards[:1]}")
     r = flexctl("flash", "--simulate", "7", "--image", body, "--key", key)
     c.check(r.returncode == 1 and "not a joint-board image" in r.stderr, f"a body without a header: {r.stderr}")
+    # The command line of an update on a bus: where, and which boards.
+    for args, message in [
+        (["--image", image], "--iface (or --simulate N) is required"),
+        (["--iface", "vcan0", "--image", image], "--joint N or --all is required"),
+        (["--iface", "vcan0", "--image", image, "--joint", "2", "--all"], "excludes"),
+        (["--iface", "vcan0", "--image", image, "--joint", "9"], "--joint"),
+        (["--simulate", "7", "--image", image], "--key (with --simulate) is required"),
+    ]:
+        r = flexctl("flash", *args)
+        c.check(r.returncode != 0 and message in r.stderr, f"flash {' '.join(args[:1])}...: {message}: {r.stderr.strip()}")
+    r = flexctl("flash", "--iface", "nosuchcan0", "--image", image, "--all")
+    c.check(r.returncode == 1 and "nosuchcan0" in r.stderr, f"an interface that does not exist is named: {r.stderr.strip()}")
 c.finish()

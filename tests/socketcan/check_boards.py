@@ -36,8 +36,13 @@ def flexctl(*args):
     return r
 
 
-def start_robot():
-    p = subprocess.Popen([a.flexctl, "virtual-robot", "--iface", a.iface, "--duration", "600", "--flash-dir", flash_dir],
+key, other_key = os.path.join(a.work, "robot.key"), os.path.join(a.work, "other.key")
+subprocess.run([a.flexctl, "image", "keygen", "--out", key], check=True)
+subprocess.run([a.flexctl, "image", "keygen", "--out", other_key], check=True)
+
+
+def start_robot(*extra):
+    p = subprocess.Popen([a.flexctl, "virtual-robot", "--iface", a.iface, "--flash-dir", flash_dir, "--key", key, *extra],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(1.0)
     return p
@@ -50,7 +55,7 @@ def stop_robot(p):
 
 
 report = {}
-robot = start_robot()
+robot = start_robot("--duration", "600")
 try:
     r = flexctl("boards", "--iface", a.iface, "--json", *T)
     c.check(r.returncode == 0, f"flexctl boards exits 0: {r.returncode}")
@@ -98,8 +103,9 @@ finally:
     stop_robot(robot)
 
 flash3 = os.path.join(flash_dir, "joint-3.flash")
-c.check(os.path.exists(flash3) and os.path.getsize(flash3) == 4096, "joint 3's flash file: two 2 KiB pages")
-robot = start_robot()
+c.check(os.path.exists(flash3) and os.path.getsize(flash3) == 132 * 2048,
+        "joint 3's flash file: 132 pages of 2 KiB (configuration, boot record, two slots)")
+robot = start_robot("--duration", "600")
 try:
     after = flexctl("params", "--iface", a.iface, "--joint", "3", "--get", "--json", *T)
     values = json.loads(after.stdout)["params"] if after.returncode == 0 else {}
@@ -112,8 +118,90 @@ try:
     others = flexctl("params", "--iface", a.iface, "--joint", "4", "--get", "stiffness_Nm_per_rad", "--json", *T)
     c.check(others.returncode == 0 and json.loads(others.stdout)["params"]["stiffness_Nm_per_rad"] == four_before,
             "joint 4 (nothing saved) starts with the config's")
+
+    # The firmware update. Images: a body, signed for these boards, unsigned, for another board,
+    # with another robot's key, and cut short.
+    body = os.path.join(a.work, "app.bin")
+    with open(body, "wb") as fh:
+        fh.write(os.urandom(24 * 1024))
+
+    def sign(name, *args):
+        out = os.path.join(a.work, name)
+        subprocess.run([a.flexctl, "image", "sign", "--image", body, "--out", out, "--version", "0.9.1", "--build-id", "0x5eed",
+                        *args], check=True, capture_output=True)
+        return out
+    good = sign("good.img", "--key", key, "--hardware", "virtual")
+    foreign = sign("foreign.img", "--key", key, "--hardware", "stm32g474")
+    wrong_key = sign("wrong-key.img", "--key", other_key, "--hardware", "virtual")
+    cut = os.path.join(a.work, "cut.img")
+    with open(good, "rb") as fh, open(cut, "wb") as out:
+        out.write(fh.read()[:10000])
+    unsigned = os.path.join(a.work, "unsigned.img")
+    with open(good, "rb") as fh, open(unsigned, "wb") as out:
+        data = bytearray(fh.read())
+        data[32:64] = bytes(32)
+        out.write(data)
+    refusals = {}
+    for name, img, message in [
+            ("unsigned", unsigned, "refused, nothing was sent: the image is not signed"),
+            ("another board", foreign, "refused, nothing was sent: joint 1 is a virtual board, the image is for stm32g474"),
+            ("truncated", cut, "refused, nothing was sent: the image is truncated"),
+            ("not an image", body, "not a joint-board image")]:
+        r = flexctl("flash", "--iface", a.iface, "--image", img, "--all", *T)
+        refusals[name] = r.stderr.strip()
+        c.check(r.returncode == 1 and message in r.stderr, f"{name}: refused by name, exit 1: {r.stderr}")
+    r = flexctl("flash", "--iface", a.iface, "--image", wrong_key, "--joint", "2", "--json", *T)
+    res = json.loads(r.stdout) if r.stdout.startswith("{") else {}
+    msg = res.get("boards", [{}])[0].get("message", "")
+    refusals["another robot's key"] = msg
+    c.check(r.returncode == 1 and "does not verify with this robot's key" in msg, f"another robot's key: refused by the board: {msg}")
+    listed = flexctl("boards", "--iface", a.iface, "--json", *T)
+    lj = json.loads(listed.stdout) if listed.returncode == 0 else {}
+    c.check([b["joint"] for b in lj.get("in_bootloader", [])] == [2] and len(lj.get("boards", [])) == 6,
+            f"the refusing board stays in its bootloader, the others run on: {lj.get('in_bootloader')}")
+    report["refusals"] = refusals
+
+    r = flexctl("flash", "--iface", a.iface, "--image", good, "--all", "--json", *T)
+    c.check(r.returncode == 0, f"flash --all exits 0: {r.stderr[-800:]}")
+    flashed = json.loads(r.stdout) if r.stdout.startswith("{") else {}
+    report["flash"] = flashed
+    fb = flashed.get("boards", [])
+    c.check([b["joint"] for b in fb] == list(range(1, 8)) and all(b["ok"] for b in fb), f"all 7 updated: {fb}")
+    c.check(all(b["after"]["firmware_version"] == "0.9.1" and b["after"]["build_id"] == "0x00005eed" for b in fb if b.get("after")),
+            "each reports the image's version and build id")
+    c.check(all(b["config_kept"] is True for b in fb if b["joint"] != 2), f"every configuration kept: {[b.get('config_kept') for b in fb]}")
+    c.check(fb[1]["before"] is None if len(fb) > 1 else False, "joint 2 was flashed from its bootloader")
+    table = flexctl("flash", "--iface", a.iface, "--image", good, "--joint", "5", *T)
+    c.check(table.returncode == 0 and "all updated" in table.stdout and "0.9.1" in table.stdout, f"the table: {table.stdout}")
+    listed = flexctl("boards", "--iface", a.iface, "--json", *T)
+    versions = {b["joint"]: b["firmware_version"] for b in json.loads(listed.stdout)["boards"]} if listed.returncode == 0 else {}
+    c.check(versions == {j: "0.9.1" for j in range(1, 8)}, f"flexctl boards shows the new version on all 7: {versions}")
+    time.sleep(1.5)  # the new images confirm themselves after 1 s
 finally:
     stop_robot(robot)
+
+robot = start_robot("--duration", "600")
+try:
+    listed = flexctl("boards", "--iface", a.iface, "--json", *T)
+    lj = json.loads(listed.stdout) if listed.returncode == 0 else {"boards": []}
+    versions = {b["joint"]: b["firmware_version"] for b in lj["boards"]}
+    c.check(versions == {j: "0.9.1" for j in range(1, 8)}, f"after a restart the boards still run 0.9.1: {versions}")
+    crcs = {b["joint"]: b["config_crc"] for b in lj["boards"]}
+    c.check(crcs.get(3) == crc, f"joint 3's saved set survived the update: {crcs.get(3)} vs {crc}")
+finally:
+    stop_robot(robot)
+
+# The node on the updated boards: configured from ROBOT.yaml, enabled, the pose held.
+robot = start_robot("--lockstep", "--duration", "2")
+node = flexctl("node", "--iface", a.iface, "--lockstep", "--duration", "1.5", "--no-realtime")
+out, err = robot.communicate(timeout=300)
+nj = json.loads(node.stdout) if node.stdout.startswith("{") else {}
+rj = json.loads(out) if out.startswith("{") else {}
+report["session"] = {"node": nj, "robot_boards": rj.get("boards")}
+c.check(node.returncode == 0 and nj.get("started") is True and nj.get("stopped") is False,
+        f"the node starts and runs on the updated boards: {node.returncode} {node.stderr[-500:]}")
+c.check(nj.get("max_tip_error_m", 1) < 1e-3, f"and holds the pose within 1 mm: {nj.get('max_tip_error_m')}")
+c.check([b.get("firmware_version") for b in rj.get("boards", [])] == ["0.9.1"] * 7, f"the robot's boards run 0.9.1: {rj.get('boards')}")
 
 with open(a.out, "w") as fh:
     json.dump({"passed": c.passed, "failures": c.failures, **report}, fh, indent=1)

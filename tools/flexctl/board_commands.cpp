@@ -1,8 +1,12 @@
 // flexctl boards: every joint board on a CAN interface with its identity (a table, or --json).
 // flexctl params: a board's torque-loop parameters read, written (checked here, then by the
 // board, confirmed by its configuration CRC) and saved into its flash, for commissioning.
+// flexctl flash: the boards' firmware updated over CAN FD (flex/boards/board_update.hpp), or simulated boards timed.
 // The protocol side is flex/boards/board_client.hpp; this file holds options and formatting.
+#include <unistd.h>
+
 #include <cstdio>
+#include <map>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -10,6 +14,7 @@
 #include "command.hpp"
 #include "flex/boards/board_client.hpp"
 #include "flex/boards/board_flasher.hpp"
+#include "flex/boards/board_update.hpp"
 #include "flex/boards/sim_update_bus.hpp"
 #include "flex/boards/param_text.hpp"
 #include "flex/boot/image_header.hpp"
@@ -17,6 +22,8 @@
 #include "flex/hal/socketcan/socketcan_port.hpp"
 #include "flex/io/image_file.hpp"
 #include "flex/io/numbers.hpp"
+#include "flex/protocol/value_names.hpp"
+#include "flex/robot/robot.hpp"
 
 namespace flex::cli {
 
@@ -84,7 +91,16 @@ int run_boards(const BusOptions& o) {
                       {"bootloader_version", io::version_text(b.bootloader_version)},
                       {"config_crc", hex32(b.config_crc)}});
     }
-    std::cout << nlohmann::json{{"iface", o.iface}, {"format", fd ? "fd" : "classic"}, {"boards", list}, {"enabled", l.enabled}}.dump()
+    nlohmann::json boot = nlohmann::json::array();
+    for (const auto& b : l.in_bootloader) {
+      boot.push_back({{"joint", b.joint},
+                      {"phase", name_or_number(protocol::boot_phase_name(b.status.phase), static_cast<int>(b.status.phase))},
+                      {"received", b.status.received},
+                      {"message", boards::boot_detail_text(b.status.phase, b.status.detail)}});
+    }
+    std::cout << nlohmann::json{{"iface", o.iface}, {"format", fd ? "fd" : "classic"}, {"boards", list}, {"enabled", l.enabled},
+                                {"in_bootloader", boot}}
+                     .dump()
               << "\n";
   } else {
     std::printf("%-5s  %-10s  %-24s  %-8s  %-10s  %-10s  %-10s\n", "joint", "hardware", "unique id", "firmware", "build",
@@ -95,8 +111,12 @@ int run_boards(const BusOptions& o) {
                   io::version_text(b.bootloader_version).c_str(), hex32(b.config_crc).c_str());
     }
     for (const int j : l.enabled) std::printf("joint %d is enabled: boards answer only while disabled\n", j);
+    for (const auto& b : l.in_bootloader) {
+      std::printf("joint %d is in its bootloader: %s (flexctl flash can update it)\n", b.joint,
+                  boards::boot_detail_text(b.status.phase, b.status.detail).c_str());
+    }
   }
-  if (l.boards.empty()) {
+  if (l.boards.empty() && l.in_bootloader.empty()) {
     std::cerr << "flexctl boards: no board answered on " << o.iface
               << (l.enabled.empty() ? "" : " (the enabled ones answer only once disabled)") << "\n";
     return 1;
@@ -175,7 +195,111 @@ int run_params(CLI::App* cmd, const ParamsOptions& o) {
 struct FlashCommandOptions {
   int simulate = 0;
   std::string image, key, hardware;
+  BusOptions bus;
+  std::vector<int> joints;
+  bool all = false;
+  std::string config;
+  int retries = 2;
 };
+
+// A progress bar per board on stderr: redrawn in place on a terminal, a line per quarter otherwise.
+class ProgressBars {
+ public:
+  explicit ProgressBars(const std::vector<int>& joints) : tty_(::isatty(STDERR_FILENO) != 0) {
+    for (const int j : joints) shown_[j] = -1;
+  }
+  void update(int joint, std::uint32_t received, std::uint32_t size) {
+    if (shown_.count(joint) == 0 || size == 0) return;
+    const int percent = static_cast<int>(100.0 * received / size);
+    if (tty_) {
+      percent_[joint] = percent;
+      if (drawn_) std::fprintf(stderr, "\x1b[%zuA", shown_.size());
+      for (const auto& [j, p] : shown_) {
+        const int q = percent_.count(j) != 0 ? percent_[j] : 0;
+        std::fprintf(stderr, "\rjoint %d [%-40s] %3d %%\x1b[K\n", j, std::string(static_cast<std::size_t>(q * 40 / 100), '#').c_str(), q);
+      }
+      drawn_ = true;
+    } else if (percent / 25 > shown_[joint] / 25 || (percent == 100 && shown_[joint] < 100)) {
+      std::fprintf(stderr, "joint %d: %3d %% (%u of %u bytes)\n", joint, percent, received, size);
+    }
+    shown_[joint] = std::max(shown_[joint], percent);
+  }
+
+ private:
+  bool tty_, drawn_ = false;
+  std::map<int, int> shown_, percent_;
+};
+
+nlohmann::json identity_json(const std::optional<boards::BoardIdentityReport>& b) {
+  if (!b) return nullptr;
+  return {{"firmware_version", io::version_text(b->firmware_version)}, {"build_id", hex32(b->build_id)}, {"config_crc", hex32(b->config_crc)}};
+}
+
+// The update of the boards on a CAN interface (flex/boards/board_update.hpp).
+int run_flash(const FlashCommandOptions& o) {
+  const std::vector<std::uint8_t> image = io::read_image_file(o.image);
+  std::vector<int> joints = o.joints;
+  std::map<int, std::uint32_t> robot_crc;  // the robot's configuration of each joint, with --config
+  if (!o.config.empty()) {
+    const robot::Robot robot = robot::load_robot(o.config, {});
+    if (o.all) {
+      for (int j = 1; j <= robot.model.n; ++j) joints.push_back(j);
+    }
+    for (int j = 1; j <= robot.model.n; ++j) {
+      robot_crc[j] = params_record_crc(as_binary32(robot.config.joints.at(static_cast<std::size_t>(j - 1)).torque_loop));
+    }
+  }
+  bool fd = true;
+  auto port = open_port(o.bus.iface, fd);
+  if (!fd) throw std::runtime_error(o.bus.iface + ": a firmware update needs CAN FD (the boot data frames are 64 bytes)");
+  boards::PortLink<hal::socketcan::SocketCanPort> link(*port);
+  boards::UpdateOptions uo;
+  uo.client.fd = fd;
+  uo.client.answer_timeout_s = o.bus.timeout_s;
+  uo.flash.answer_timeout_s = o.bus.timeout_s;
+  uo.retries = o.retries;
+  ProgressBars bars(joints.empty() ? std::vector<int>{1, 2, 3, 4, 5, 6, 7} : joints);
+  uo.flash.progress = [&bars](int joint, std::uint32_t received, std::uint32_t size) { bars.update(joint, received, size); };
+  const boards::UpdateReport r = boards::update_boards(link, joints, image, uo);
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& b : r.boards) {
+    nlohmann::json e = {{"joint", b.joint},
+                        {"ok", b.ok},
+                        {"attempts", b.attempts},
+                        {"message", b.message},
+                        {"before", identity_json(b.before)},
+                        {"after", identity_json(b.after)}};
+    e["config_kept"] = b.before && b.after ? nlohmann::json(b.before->config_crc == b.after->config_crc) : nlohmann::json(nullptr);
+    if (robot_crc.count(b.joint) != 0) {
+      e["config_matches_robot"] = b.after ? nlohmann::json(b.after->config_crc == robot_crc[b.joint]) : nlohmann::json(nullptr);
+    }
+    list.push_back(e);
+  }
+  if (o.bus.json) {
+    std::cout << nlohmann::json{{"iface", o.bus.iface},
+                                {"image", {{"file", o.image}, {"bytes", image.size()}, {"version", io::version_text(r.image.version)},
+                                           {"build_id", hex32(r.image.build_id)}, {"hardware", io::hardware_name(r.image.hardware)}}},
+                                {"elapsed_s", r.elapsed_s},
+                                {"data_frames", r.data_frames},
+                                {"resent_frames", r.resent_frames},
+                                {"all_ok", r.all_ok()},
+                                {"boards", list}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("%-5s  %-8s  %-8s  %-10s  %-10s  %s\n", "joint", "before", "after", "config", "", "result");
+    for (const auto& b : r.boards) {
+      const std::string before = b.before ? io::version_text(b.before->firmware_version) : "(boot)";
+      const std::string after = b.after ? io::version_text(b.after->firmware_version) : "-";
+      const std::string config = b.after ? hex32(b.after->config_crc) : "-";
+      const char* kept = b.before && b.after ? (b.before->config_crc == b.after->config_crc ? "kept" : "CHANGED") : "";
+      std::printf("%-5d  %-8s  %-8s  %-10s  %-10s  %s\n", b.joint, before.c_str(), after.c_str(), config.c_str(), kept,
+                  b.ok ? "ok" : b.message.c_str());
+    }
+    std::printf("%zu board(s), %s, in %.2f s\n", r.boards.size(), r.all_ok() ? "all updated" : "NOT all updated", r.elapsed_s);
+  }
+  return r.all_ok() ? 0 : 1;
+}
 
 // The update of `simulate` boards in their bootloaders on the simulated bus (CAN FD, 1 / 5 Mbit/s,
 // the G4's flash times), twice: the first fills each board's second slot, the second is timed
@@ -251,14 +375,36 @@ void add_board_commands(CLI::App& app, Action& action) {
   params_cmd->callback([p, params_cmd, &action] { action = [p, params_cmd] { return run_params(params_cmd, *p); }; });
 
   auto f = std::make_shared<FlashCommandOptions>();
-  auto* flash_cmd = app.add_subcommand("flash", "Update the joint boards' firmware over CAN (so far: on simulated boards, --simulate)");
-  flash_cmd->add_option("--simulate", f->simulate, "update N simulated boards on the simulated bus (CAN FD, the G4's flash times); JSON on stdout")
-      ->required()
-      ->check(CLI::Range(1, 7));
+  auto* flash_cmd = app.add_subcommand(
+      "flash", "Update the joint boards' firmware over CAN FD (refused unless every board is disabled with its brake on)");
+  flash_cmd->add_option("--iface", f->bus.iface, "CAN interface (SocketCAN), e.g. can0 or vcan0");
+  flash_cmd->add_flag("--json", f->bus.json, "one JSON object on stdout instead of the table");
+  flash_cmd->add_option("--timeout", f->bus.timeout_s, "seconds to wait for each answer (default 0.2)")->check(CLI::Range(0.001, 60.0));
+  auto* joint = flash_cmd->add_option("--joint", f->joints, "the board's joint number (1 ... 7), repeatable")
+                    ->check(CLI::Range(1, 7))
+                    ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  auto* all = flash_cmd->add_flag("--all", f->all, "every board on the bus (with --config: every joint of the robot)");
+  joint->excludes(all);
+  flash_cmd->add_option("--config", f->config, "ROBOT.yaml: its joints for --all, and each board's configuration checked after");
+  flash_cmd->add_option("--retries", f->retries, "flash again the boards whose transfer failed, this many times (default 2)")
+      ->check(CLI::Range(0, 10));
+  auto* simulate = flash_cmd->add_option(
+      "--simulate", f->simulate, "instead: update N simulated boards on the simulated bus (CAN FD, the G4's flash times); JSON on stdout");
+  simulate->check(CLI::Range(1, 7));
+  simulate->excludes(joint)->excludes(all);
   flash_cmd->add_option("--image", f->image, "a signed image (flexctl image sign)")->required();
-  flash_cmd->add_option("--key", f->key, "the robot's key the simulated boards hold")->required();
-  flash_cmd->add_option("--hardware", f->hardware, "the simulated boards' hardware (default: the image's)");
-  flash_cmd->callback([f, &action] { action = [f] { return run_flash_simulated(*f); }; });
+  flash_cmd->add_option("--key", f->key, "--simulate: the robot's key the simulated boards hold");
+  flash_cmd->add_option("--hardware", f->hardware, "--simulate: the simulated boards' hardware (default: the image's)");
+  flash_cmd->callback([f, &action] {
+    if (f->simulate > 0) {
+      if (f->key.empty()) throw CLI::RequiredError("--key (with --simulate)");
+      action = [f] { return run_flash_simulated(*f); };
+      return;
+    }
+    if (f->bus.iface.empty()) throw CLI::RequiredError("--iface (or --simulate N)");
+    if (f->joints.empty() && !f->all) throw CLI::RequiredError("--joint N or --all");
+    action = [f] { return run_flash(*f); };
+  });
 }
 
 }  // namespace flex::cli

@@ -27,6 +27,9 @@ void add_board_commands(CLI::App& app, Action& action);  // boards, params
 
 // --set KEY=VALUE, repeatable: overrides of ROBOT.yaml (io::apply_overrides), checked like the
 // file; a violation is an error and nothing runs.
+// A protocol value's name (flex/protocol/value_names.hpp), or its number if it has none.
+inline std::string name_or_number(const char* name, int value) { return name != nullptr ? name : std::to_string(value); }
+
 inline void add_set_option(CLI::App* cmd, std::vector<std::string>& sets) {
   cmd->add_option("--set", sets,
                   "override a ROBOT.yaml value: KEY=VALUE, KEY a path the file has, map keys dotted "

@@ -16,9 +16,8 @@
 #include "flex/boards/board_client.hpp"
 #include "flex/closedloop/params_update.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
-#include "flex/firmware/params_storage.hpp"
-#include "flex/hal/sim/file_flash.hpp"
 #include "flex/hal/socketcan/socketcan_port.hpp"
+#include "flex/io/image_file.hpp"
 #include "flex/io/robot_config.hpp"
 #include "flex/node/node_runner.hpp"
 #include "flex/protocol/value_names.hpp"
@@ -93,36 +92,7 @@ struct RunOptions {
   int priority = 80;
   std::uint64_t seed = 1;
   double linger_s = 0.0;
-  std::string flash_dir;
-};
-
-// The virtual boards' flash, one file per joint in dir (hal/sim/file_flash.hpp): what they save
-// survives the process, and each powers up with the set it saved.
-class BoardFlashes {
- public:
-  explicit BoardFlashes(std::string dir) : dir_(std::move(dir)) {
-    if (!dir_.empty()) std::filesystem::create_directories(dir_);
-  }
-  fw::ParamsStorage* storage(int joint, TorqueLoopParams& params) {
-    if (dir_.empty()) return nullptr;
-    const std::string path = dir_ + "/joint-" + std::to_string(joint) + ".flash";
-    auto& flash = flashes_.emplace_back(std::make_unique<hal::sim::FileFlash>(path, 2));
-    auto& storage = storages_.emplace_back(std::make_unique<fw::FlashParamsStorage<hal::sim::FileFlash>>(*flash, 0));
-    TorqueLoopParams saved;
-    const auto loaded = storage->load(saved);
-    if (loaded.found && loaded.check.ok()) {
-      params = saved;
-    } else if (loaded.found) {
-      std::cerr << "flexctl virtual-robot: " << path << ": the saved set is refused (" << describe(loaded.check.params.status)
-                << "): joint " << joint << " starts with the config's\n";
-    }
-    return storage.get();
-  }
-
- private:
-  std::string dir_;
-  std::vector<std::unique_ptr<hal::sim::FileFlash>> flashes_;
-  std::vector<std::unique_ptr<fw::FlashParamsStorage<hal::sim::FileFlash>>> storages_;
+  std::string flash_dir, key;
 };
 
 void add_common(CLI::App* c, RunOptions& o) {
@@ -134,9 +104,6 @@ void add_common(CLI::App* c, RunOptions& o) {
   c->add_flag("--no-realtime", o.no_realtime, "do not ask for SCHED_FIFO and mlockall");
   c->add_option("--priority", o.priority, "SCHED_FIFO priority (default 80)")->check(CLI::Range(1, 99));
 }
-
-// A protocol value's name (flex/protocol/value_names.hpp), or its number if it has none.
-std::string name_or_number(const char* name, int value) { return name != nullptr ? name : std::to_string(value); }
 
 node::RealtimeRequest realtime_request(const RunOptions& o) {
   node::RealtimeRequest r;
@@ -247,8 +214,12 @@ int run_virtual_robot_command(const RunOptions& o) {
   options.bus.fd = fd;
   options.ideal_sensors = o.ideal_sensors;
   options.seed = o.seed;
-  BoardFlashes flashes(o.flash_dir);
-  options.board_storage = [&flashes](int joint, TorqueLoopParams& p) { return flashes.storage(joint, p); };
+  if (!o.key.empty() && o.flash_dir.empty()) throw std::runtime_error("--key needs --flash-dir (the boards keep their images there)");
+  closedloop::VirtualBoardFlash flashes(o.flash_dir, o.key.empty() ? std::vector<std::uint8_t>{} : io::read_key_file(o.key));
+  if (!o.flash_dir.empty()) {
+    options.board_storage = [&flashes](int joint, TorqueLoopParams& p) { return flashes.storage(joint, p); };
+    options.board_identity = [&flashes](int joint) { return flashes.identity(joint); };
+  }
   closedloop::ClosedLoop loop(robot, params, options);
   hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
   install_signal_handlers();
@@ -259,6 +230,7 @@ int run_virtual_robot_command(const RunOptions& o) {
   run.realtime = realtime_request(o);
   run.realtime.sched_fifo = run.realtime.lock_memory = o.realtime && !o.no_realtime;
   run.stop = &g_stop;
+  if (!o.flash_dir.empty()) run.flash = &flashes;
   const closedloop::VirtualRobotSummary s = closedloop::run_virtual_robot(robot, loop, port, fd, run);
   if (!o.lockstep) print_notices("virtual-robot", s.realtime);
   nlohmann::json boards = nlohmann::json::array();
@@ -269,6 +241,8 @@ int run_virtual_robot_command(const RunOptions& o) {
                       {"state_name", name_or_number(protocol::state_name(b.state()), static_cast<int>(b.state()))},
                       {"fault", static_cast<int>(b.fault())},
                       {"fault_name", name_or_number(protocol::fault_name(b.fault()), static_cast<int>(b.fault()))},
+                      {"firmware_version", io::version_text(b.identity().firmware_version)},
+                      {"in_bootloader", flashes.in_bootloader(j)},
                       {"frames_rejected", b.counts().total_rejected()}});
   }
   const auto& ps = port.status();
@@ -319,7 +293,11 @@ void add_node_commands(CLI::App& app, Action& action) {
   r->add_option("--linger", v->linger_s, "seconds to keep ticking on the wall clock after the node disabled the boards (scope uploads)")
       ->check(CLI::NonNegativeNumber);
   r->add_option("--flash-dir", v->flash_dir,
-                "keep each board's flash in DIR/joint-N.flash: a parameter save survives, and the boards start with what they saved");
+                "keep each board's flash in DIR/joint-N.flash: a parameter save and a firmware update survive, and the boards "
+                "start with what they saved");
+  r->add_option("--key", v->key,
+                "the robot's KEY file (flexctl image keygen), provisioned into the boards: their bootloaders take images "
+                "signed with it (flexctl flash; wall clock only)");
   r->callback([v, &action] { action = [v] { return run_virtual_robot_command(*v); }; });
 }
 

@@ -66,6 +66,7 @@ void BoardClient::take(const protocol::CanFrame& f) {
     case Kind::kJointHeartbeat: state_[m.joint - 1] = m.heartbeat.state; break;
     case Kind::kBoardInfo: answers_.push_back({m.joint, m.info}); break;
     case Kind::kParamAck: acks_.push_back({m.joint, m.ack}); break;
+    case Kind::kBootStatus: boot_answers_.push_back({m.joint, m.boot}); break;
     default: break;
   }
 }
@@ -156,9 +157,32 @@ BoardList BoardClient::list() {
   }
   BoardList out;
   for (const auto& [joint, report] : found) out.boards.push_back(report);
+  std::vector<int> unlisted;
   for (int j = 1; j <= protocol::kMaxJoints; ++j) {
-    if (found.count(j) == 0 && seen_state(j) == JointState::kEnabled) out.enabled.push_back(j);
+    if (found.count(j) != 0) continue;
+    if (seen_state(j) == JointState::kEnabled) {
+      out.enabled.push_back(j);
+    } else {
+      unlisted.push_back(j);
+    }
   }
+  if (!unlisted.empty()) out.in_bootloader = bootloaders(unlisted);
+  return out;
+}
+
+std::vector<BootloaderReport> BoardClient::bootloaders(const std::vector<int>& joints) {
+  const std::uint8_t counter = query_counter_++;
+  boot_answers_.clear();
+  for (const int j : joints) link_.send(protocol::encode_boot_command({protocol::BootOp::kStatus, 0, counter}, j));
+  const auto all = [&] { return boot_answers_.size() >= joints.size(); };
+  pump(link_.now_s() + options_.answer_timeout_s, all);
+  std::map<int, BootloaderReport> by_joint;
+  for (const BootloaderReport& r : boot_answers_) {
+    const bool asked = std::find(joints.begin(), joints.end(), r.joint) != joints.end();
+    if (asked && r.status.counter == counter && r.status.phase != protocol::BootPhase::kApplication) by_joint[r.joint] = r;
+  }
+  std::vector<BootloaderReport> out;
+  for (const auto& [joint, r] : by_joint) out.push_back(r);
   return out;
 }
 

@@ -26,6 +26,7 @@ class Session {
     std::vector<int> missing = joints;
     for (int attempt = 0; attempt < 3 && !missing.empty(); ++attempt) {
       const std::uint8_t counter = counter_++;
+      polls_.erase(counter);  // the 8-bit counter came round: now a command's
       for (const int j : missing) {
         answered_[j] = false;
         asked_[j] = counter;
@@ -44,6 +45,14 @@ class Session {
     for (const int j : missing) silent_[j] = true;
   }
 
+  // Asks joints where they stand without waiting: their answers are taken as they come.
+  // Their answers only feed the progress (one may come after the next command was sent).
+  void poll(const std::vector<int>& joints) {
+    const std::uint8_t counter = counter_++;
+    polls_[counter] = true;
+    for (const int j : joints) link_.send(protocol::encode_boot_command({BootOp::kStatus, 0, counter}, j));
+  }
+
   // Takes what arrived within timeout_s (the first frame ends the wait).
   void drain(double timeout_s) {
     protocol::CanFrame rx[kMaxFrames];
@@ -52,6 +61,10 @@ class Session {
       const protocol::NodeInbox::Message m = inbox_.receive(rx[i]);
       // The answer to this session's last command to the board (an older one, still queued, is not).
       if (m.kind != protocol::NodeInbox::Kind::kBootStatus || status_.count(m.joint) == 0) continue;
+      if (polls_.count(m.boot.counter) != 0) {
+        if (options_.progress && m.boot.phase == BootPhase::kReceiving) options_.progress(m.joint, m.boot.received, size_);
+        continue;
+      }
       if (asked_.count(m.joint) == 0 || asked_[m.joint] != m.boot.counter) continue;
       status_[m.joint] = m.boot;
       answered_[m.joint] = true;
@@ -79,6 +92,7 @@ class Session {
   std::map<int, protocol::BootStatusMsg> status_;
   std::map<int, bool> answered_, silent_;
   std::map<int, std::uint8_t> asked_;  // the counter of the last command to each board
+  std::map<std::uint8_t, bool> polls_;  // the counters of the progress polls
   std::uint32_t size_ = 0;
   std::uint8_t counter_ = 0;
 };
@@ -157,6 +171,7 @@ FlashReport flash_image(BoardLink& link, const std::vector<int>& joints, const s
       link.send(protocol::encode_boot_data(d));
       ++report.data_frames;
       if (pass > 0) ++report.resent_frames;
+      if (o.status_every_frames > 0 && report.data_frames % static_cast<std::uint64_t>(o.status_every_frames) == 0) s.poll(receiving);
       s.wait(o.frame_interval_s);
     }
     s.wait(o.frame_interval_s);  // the last frame programmed

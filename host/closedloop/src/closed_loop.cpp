@@ -181,6 +181,20 @@ fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control:
   return c;
 }
 
+void ClosedLoop::power_up_board(int joint) {
+  fw::JointAppConfig c = board_config(robot_, joint - 1, params_, options_);
+  if (options_.board_storage) c.storage = options_.board_storage(joint, c.params);
+  if (options_.board_identity) c.identity = options_.board_identity(joint);
+  if (!fw::JointApp::create(c, apps_.at(static_cast<std::size_t>(joint - 1)))) {
+    throw std::invalid_argument("closed loop over CAN: joint " + std::to_string(joint) + ": the board refuses the set its flash holds");
+  }
+}
+
+void ClosedLoop::reset_board(int joint) {
+  if (!options_.can_bus) throw std::logic_error("closed loop: reset_board needs can_bus");
+  power_up_board(joint);
+}
+
 void ClosedLoop::start_boards() {
   const int n = robot_.model.n;
   if (n > protocol::kMaxJoints) {
@@ -189,13 +203,7 @@ void ClosedLoop::start_boards() {
   }
   bus_ = std::make_unique<hal::sim::SimBus>(options_.bus, n + 1);
   apps_.assign(static_cast<std::size_t>(n), fw::JointApp{});
-  for (int j = 0; j < n; ++j) {
-    fw::JointAppConfig c = board_config(robot_, j, params_, options_);
-    if (options_.board_storage) c.storage = options_.board_storage(j + 1, c.params);
-    if (!fw::JointApp::create(c, apps_[static_cast<std::size_t>(j)])) {
-      throw std::invalid_argument("closed loop over CAN: joint " + std::to_string(j + 1) + ": the board refuses the set its flash holds");
-    }
-  }
+  for (int j = 1; j <= n; ++j) power_up_board(j);
   node_ = std::make_unique<node::NodeCore>(node::NodeCoreOptions{n, options_.bus.fd});
   joint_silent_.assign(static_cast<std::size_t>(n), false);
   bus_off_from_s_.assign(static_cast<std::size_t>(n), 0.0);

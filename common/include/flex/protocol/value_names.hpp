@@ -97,6 +97,7 @@ constexpr const char* value_name(const ValueTable& table, std::uint8_t value) {
 }
 constexpr const char* state_name(JointState s) { return value_name(kJointStateNames, static_cast<std::uint8_t>(s)); }
 constexpr const char* fault_name(FaultCode f) { return value_name(kFaultCodeNames, static_cast<std::uint8_t>(f)); }
+constexpr const char* boot_phase_name(BootPhase p) { return value_name(kBootPhaseNames, static_cast<std::uint8_t>(p)); }
 
 // A signal that carries an enum: the frame's layout, the signal's index in it, the names.
 struct SignalValues {

@@ -102,6 +102,7 @@ class JointApp {
   // A firmware update's begin was taken (the motor off, the brake on): the platform resets into
   // its bootloader, which the update then continues with.
   bool bootloader_requested() const { return background_.bootloader_requested(); }
+  const BoardIdentity& identity() const { return background_.identity(); }
   TorqueQ command_Nm() const { return control_.machine().u_applied; }  // the u the torque loop tracks (or holds)
   protocol::ScopePhase scope_phase() const {
     return background_.uploading() ? protocol::ScopePhase::kUploading : control_.scope().phase();

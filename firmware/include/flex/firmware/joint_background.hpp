@@ -40,6 +40,7 @@ class JointBackground {
   bool uploading() const { return uploading_; }
   bool saving() const { return save_.saving; }
   bool bootloader_requested() const { return bootloader_requested_; }
+  const BoardIdentity& identity() const { return identity_; }
   std::uint32_t frames_dropped() const { return tx_.dropped(); }
   std::uint32_t ticks_missed() const { return ticks_missed_; }  // control ticks the background never saw (overload)
 

@@ -36,9 +36,17 @@ struct BoardIdentityReport {
   std::array<std::uint32_t, 3> unique_id{};  // least significant word first
 };
 
+struct BootloaderReport {
+  int joint = 0;
+  protocol::BootStatusMsg status;  // its phase, detail and the bytes of an update it holds
+};
+
 struct BoardList {
   std::vector<BoardIdentityReport> boards;  // by joint
   std::vector<int> enabled;                 // joints seen enabled (they do not answer): not in boards
+  // Joints that did not answer the query but whose bootloader did (an update under way or failed:
+  // it can be flashed again).
+  std::vector<BootloaderReport> in_bootloader;
 };
 
 struct BoardClientOptions {
@@ -56,8 +64,12 @@ class BoardClient {
  public:
   explicit BoardClient(BoardLink& link, BoardClientOptions options = {});
 
-  // Every board that answers a broadcast query, each page of its identity.
+  // Every board that answers a broadcast query, each page of its identity; the joints up to
+  // kMaxJoints that did not, asked whether their bootloader runs.
   BoardList list();
+  // The joints' bootloaders asked where they stand (BootOp::kStatus, all at once): the answers from
+  // a bootloader, by joint (an application's answer, phase kApplication, is not one).
+  std::vector<BootloaderReport> bootloaders(const std::vector<int>& joints);
   // One page of one board. Throws BoardError when it does not answer or does not have the page.
   std::uint32_t read_page(int joint, std::uint8_t page);
   BoardIdentityReport identity(int joint);
@@ -93,6 +105,7 @@ class BoardClient {
   protocol::NodeInbox inbox_;
   std::vector<Answer> answers_;
   std::vector<Ack> acks_;
+  std::vector<BootloaderReport> boot_answers_;
   std::optional<protocol::JointState> state_[protocol::kMaxJoints];
   std::uint8_t query_counter_ = 0;
 };

@@ -27,6 +27,9 @@ struct FlashOptions {
   // each pass moves some board on (two that do not: given up).
   int max_passes = 64;
   bool start = true;             // start the verified image (kStart)
+  // During a data pass, the receiving boards asked where they stand every this many frames (not
+  // waited for: the progress), and 0: only at the pass's end.
+  int status_every_frames = 64;
   // Called with each board's bytes received after every status (a progress bar per board).
   std::function<void(int joint, std::uint32_t received, std::uint32_t size)> progress;
 };

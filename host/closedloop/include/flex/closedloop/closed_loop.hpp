@@ -78,6 +78,9 @@ struct ClosedLoopOptions {
   // power up: its storage for saves (outliving the loop), and params replaced by the set it
   // saved, if any. Empty: the boards keep nothing (a save is refused).
   std::function<fw::ParamsStorage*(int joint, TorqueLoopParams& params)> board_storage;
+  // can_bus mode: each board's identity at its power-up (the image its flash starts); empty:
+  // virtual_board_identity.
+  std::function<fw::BoardIdentity(int joint)> board_identity;
 };
 
 // What the node saw on the bus (can_bus mode).
@@ -148,6 +151,9 @@ class ClosedLoop {
   const protocol::FrameCounts& node_counts() const { return node_->counts(); }
   void set_node_silent(bool silent) { node_->set_silent(silent); }   // the node sends nothing
   void set_joint_silent(int joint, bool silent) { joint_silent_.at(static_cast<std::size_t>(joint - 1)) = silent; }
+  // can_bus mode: the board of joint powers up again (its configuration, storage and identity
+  // asked for anew; boot state, brake on), as after a reset into a new image.
+  void reset_board(int joint);
   // Sends a control frame from the node (reset, enable ...) at the start of the next cycle.
   void send_control(protocol::ControlCommand command, int target = 0);
   // The node's recovery after a stop (node::NodeCore::restart): reset every joint, start again.
@@ -180,6 +186,7 @@ class ClosedLoop {
   template <typename Source, typename Sink>
   void board_tick(double t_s, Source&& source, Sink&& sink);
   void start_boards();
+  void power_up_board(int joint);
   void node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out);
   void joint_tick();
   void sample_boards();

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "flex/closedloop/closed_loop.hpp"
+#include "flex/closedloop/virtual_board_flash.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/node/realtime.hpp"
 
@@ -30,6 +31,9 @@ struct VirtualRobotOptions {
   // scope uploads, which wait for a board that is not enabled).
   double linger_s = 0.0;
   node::RealtimeRequest realtime{};  // wall-clock mode only
+  // The boards' flash and bootloaders (virtual_board_flash.hpp), given the frames of every tick;
+  // an update runs in wall-clock mode (lockstep ticks only on the node's commands).
+  VirtualBoardFlash* flash = nullptr;
   const volatile std::sig_atomic_t* stop = nullptr;
 };
 
@@ -70,7 +74,8 @@ VirtualRobotSummary run_virtual_robot(const robot::Robot& robot, ClosedLoop& loo
     return true;
   };
   const auto tick = [&](const protocol::CanFrame* frames, int count) {
-    const int sent = loop.external_tick(frames, count, tx, kMaxFrames);
+    int sent = loop.external_tick(frames, count, tx, kMaxFrames);
+    if (options.flash != nullptr) sent += options.flash->tick(loop, frames, count, tx + sent, kMaxFrames - sent);
     for (int i = 0; i < sent; ++i) {
       if (!port.send(tx[i])) ++s.send_failures;
     }
