@@ -1,11 +1,12 @@
 # Fuzz targets (libFuzzer, clang). The `fuzz` preset builds them instrumented (FLEX_FUZZ) for
 # `tools/run fuzz`; the host build compiles the same targets with a standalone main that replays
 # their corpus and every past crash (fuzz/regressions/<target>/) as a unit test.
-set(FLEX_FUZZ_TARGETS protocol candump config_yaml urdf)
+set(FLEX_FUZZ_TARGETS protocol candump config_yaml urdf updater)
 set(FLEX_FUZZ_LIBS_protocol flex_firmware flex_common)
 set(FLEX_FUZZ_LIBS_candump flex_trace)
 set(FLEX_FUZZ_LIBS_config_yaml flex_io)
 set(FLEX_FUZZ_LIBS_urdf flex_model flex_io)
+set(FLEX_FUZZ_LIBS_updater flex_firmware flex_common flex_hal_sim)
 
 if(FLEX_FUZZ)
   add_custom_target(fuzz_targets)

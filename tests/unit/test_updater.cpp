@@ -139,6 +139,8 @@ TEST_CASE("updater: a signed image into the other slot, verified, started on tri
 }
 
 TEST_CASE("updater: an image that never confirms itself: its second boot returns to the previous one", "[updater]") {
+  for (const int starts : {1, 2}) {
+  INFO(starts << " start command(s): a repeated start (its answer lost) keeps the image to return to");
   hal::sim::SimFlash flash(kPages);
   factory_program(flash, make_image(0x00010000, 3000));
   const auto v2 = make_image(0x00020000, 3000);
@@ -146,7 +148,8 @@ TEST_CASE("updater: an image that never confirms itself: its second boot returns
     Updater u = board(flash);
     u.decide_boot();
     REQUIRE(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);
-    command(u, protocol::BootOp::kStart);
+    for (int k = 0; k < starts; ++k) command(u, protocol::BootOp::kStart);
+    CHECK(u.record().previous == 0);
   }
   {
     Updater u = board(flash);
@@ -160,6 +163,7 @@ TEST_CASE("updater: an image that never confirms itself: its second boot returns
   CHECK(b.slot == 0);
   CHECK(b.info.version == 0x00010000u);
   CHECK_FALSE(u.record().trial);
+  }
 }
 
 TEST_CASE("updater: a corrupted data frame is skipped, the next frames wait for it, its resend completes the image", "[updater]") {

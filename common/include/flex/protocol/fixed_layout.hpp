@@ -50,8 +50,10 @@ constexpr void put_fixed(std::uint8_t* data, std::uint32_t value, std::index_seq
   }
 }
 
-template <const Signal& S>
-constexpr std::make_index_sequence<static_cast<std::size_t>((S.start_bit % 8 + S.length + 7) / 8)> kSpan{};
+// The bytes a signal spans. On its position and width, not on the Signal: a reference to a
+// table's element as a template argument is C++20 that clang 14 (the fuzz build's) does not take.
+template <int Start, int Length>
+constexpr std::make_index_sequence<static_cast<std::size_t>((Start % 8 + Length + 7) / 8)> kSpan{};
 
 // The payload bytes that hold padding (a bit of no signal and not the CRC), checked to be zero;
 // the cyclic frames have none, so nothing is checked for them.
@@ -85,7 +87,7 @@ bool decode_signals(const std::uint8_t* data, std::int32_t* values, std::index_s
   // In signal order; && stops at the first value out of range (decode_raw does the same).
   ((ok = ok && [&] {
       constexpr const Signal& s = L.signals[I];
-      const std::uint32_t bits = get_fixed<s.start_bit, s.length>(data, kSpan<s>);
+      const std::uint32_t bits = get_fixed<s.start_bit, s.length>(data, kSpan<s.start_bit, s.length>);
       values[I] = s.is_signed ? sign_extend(bits, s.length) : static_cast<std::int32_t>(bits);
       return values[I] >= s.min_raw && values[I] <= s.max_raw;
     }()),
@@ -100,7 +102,9 @@ bool signals_in_range(const std::int32_t* raw, std::index_sequence<I...>) {
 
 template <const Layout& L, std::size_t... I>
 void encode_signals(std::uint8_t* data, const std::int32_t* raw, std::index_sequence<I...>) {
-  (put_fixed<L.signals[I].start_bit, L.signals[I].length>(data, static_cast<std::uint32_t>(raw[I]), kSpan<L.signals[I]>), ...);
+  (put_fixed<L.signals[I].start_bit, L.signals[I].length>(data, static_cast<std::uint32_t>(raw[I]),
+                                                          kSpan<L.signals[I].start_bit, L.signals[I].length>),
+   ...);
 }
 
 }  // namespace detail

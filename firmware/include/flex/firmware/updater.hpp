@@ -221,11 +221,17 @@ class Updater {
         phase_ = BootPhase::kErasing;
         return;
       case BootOp::kEnd: return end(c.value);
-      case BootOp::kStart:
+      case BootOp::kStart: {
         if (phase_ != BootPhase::kVerified) return fail(kOutOfOrderDetail);
-        if (!save({static_cast<std::uint8_t>(target_), record().active, true, 0})) return fail(static_cast<std::uint8_t>(hal::FlashStatus::kPowerLost));
+        const BootRecord now = record();
+        // A start repeated (its answer lost) keeps the record: the previous image stays the one to return to.
+        const bool recorded = now.active == target_ && now.trial && now.trial_boots == 0;
+        if (!recorded && !save({static_cast<std::uint8_t>(target_), now.active, true, 0})) {
+          return fail(static_cast<std::uint8_t>(hal::FlashStatus::kPowerLost));
+        }
         start_requested_ = true;
         return;
+      }
     }
   }
 
