@@ -28,29 +28,39 @@ if(CMAKE_CROSSCOMPILING)
   # The interrupt handlers are the control and receive contexts: for speed, as the firmware's control path.
   set_source_files_properties(mps2_an386/src/runtime.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 
-  set(FLEX_MPS2_LD ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld CACHE INTERNAL "the MPS2 AN386 linker script")
-  # The product image (the board's runtime) and the test image (the same firmware with the
-  # budget and fault-test modes), each with its .bin and .hex.
-  foreach(image joint-board-mps2 joint-board-mps2-test)
-    if(image STREQUAL "joint-board-mps2")
-      add_executable(${image}.elf mps2_an386/src/joint_board_main.cpp)
-    else()
-      add_executable(${image}.elf mps2_an386/src/joint_board_test_main.cpp)
-    endif()
+  # The linker script for a code region (ORIGIN, LENGTH), generated into the build tree.
+  function(flex_mps2_linker_script name origin length)
+    set(FLEX_CODE_ORIGIN ${origin})
+    set(FLEX_CODE_LENGTH ${length})
+    configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld.in ${CMAKE_CURRENT_BINARY_DIR}/${name}.ld @ONLY)
+  endfunction()
+  flex_mps2_linker_script(mps2_an386 0x00000000 4M)            # the standalone images: the whole code memory
+  flex_mps2_linker_script(mps2_an386_boot 0x00000000 64K)      # the bootloader (flash_map.hpp)
+  flex_mps2_linker_script(mps2_an386_slot1 0x00020100 0xFF00)  # an application in slot 1, after its header's 256 bytes
+  set(FLEX_MPS2_LD ${CMAKE_CURRENT_BINARY_DIR}/mps2_an386.ld CACHE INTERNAL "the MPS2 AN386 linker script")
+  # The product image (the board's runtime), the test image (the same firmware with the budget
+  # and fault-test modes), the bootloader, and the product linked into slot 1 (what a firmware
+  # update carries, signed: flexctl image sign), each with its .bin and .hex.
+  function(flex_mps2_image image source script)
+    add_executable(${image}.elf ${source})
     target_link_libraries(${image}.elf PRIVATE flex_firmware flex_hal_mps2)
     flex_embedded(${image}.elf)
     # -fstack-usage: per-function stack frames, for the budget's static estimate beside the painted stack.
     target_compile_options(${image}.elf PRIVATE -fstack-usage)
-    target_link_options(${image}.elf PRIVATE -T${FLEX_MPS2_LD} -nostartfiles --specs=nano.specs
+    target_link_options(${image}.elf PRIVATE -T${CMAKE_CURRENT_BINARY_DIR}/${script}.ld -nostartfiles --specs=nano.specs
                         -Wl,--gc-sections -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${image}.map)
-    set_target_properties(${image}.elf PROPERTIES LINK_DEPENDS ${FLEX_MPS2_LD})
+    set_target_properties(${image}.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld.in)
     add_custom_command(TARGET ${image}.elf POST_BUILD
       COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:${image}.elf> ${CMAKE_CURRENT_BINARY_DIR}/${image}.bin
       COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:${image}.elf> ${CMAKE_CURRENT_BINARY_DIR}/${image}.hex
       COMMAND ${CMAKE_SIZE} $<TARGET_FILE:${image}.elf>
       BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/${image}.bin ${CMAKE_CURRENT_BINARY_DIR}/${image}.hex
       VERBATIM)
-  endforeach()
+  endfunction()
+  flex_mps2_image(joint-board-mps2 mps2_an386/src/joint_board_main.cpp mps2_an386)
+  flex_mps2_image(joint-board-mps2-test mps2_an386/src/joint_board_test_main.cpp mps2_an386)
+  flex_mps2_image(joint-boot-mps2 mps2_an386/src/joint_boot_main.cpp mps2_an386_boot)
+  flex_mps2_image(joint-board-mps2-slot1 mps2_an386/src/joint_board_main.cpp mps2_an386_slot1)
 
   # Boot the test image in QEMU (its default mode: the instruction and stack budget, a JSON line).
   add_custom_target(run-qemu

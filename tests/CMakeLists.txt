@@ -143,6 +143,17 @@ set_tests_properties("firmware: SHA-256 and HMAC-SHA256 under QEMU: FIPS 180-4, 
 add_test(NAME "firmware: watchdog, HardFault and receive-ring overflow under QEMU"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/fault_tests.py --image ${FLEX_M4_TEST_IMAGE})
 set_tests_properties("firmware: watchdog, HardFault and receive-ring overflow under QEMU" PROPERTIES LABELS firmware)
+# The bootloader image under QEMU: an update over the board's CAN port, the jump into slot 1,
+# the refusals, the configuration kept.
+add_executable(boot_vector firmware/boot_vector.cpp)
+target_link_libraries(boot_vector PRIVATE flex_firmware flex_hal_sim)
+flex_warnings(boot_vector)
+add_test(NAME "firmware: the bootloader under QEMU takes a signed image over CAN, starts it in its slot, refuses a flipped bit"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/bootloader_qemu.py --boot ${FLEX_M4_IMAGE_DIR}/joint-boot-mps2.elf
+                 --app-bin ${FLEX_M4_IMAGE_DIR}/joint-board-mps2-slot1.bin --flexctl $<TARGET_FILE:flexctl>
+                 --boot-vector $<TARGET_FILE:boot_vector>)
+set_tests_properties("firmware: the bootloader under QEMU takes a signed image over CAN, starts it in its slot, refuses a flipped bit"
+                     PROPERTIES LABELS firmware)
 add_subdirectory(target)  # the target checks of common/, on the host
 # The flash path for a real board: OpenOCD parses the board configuration (no probe needed).
 add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"

@@ -213,7 +213,11 @@ TEST_CASE("updater: every bad image is refused by name and the old image still s
     u.decide_boot();
     CHECK(transfer(u, bad.image, bad.transfer_crc_of_image ? crc_of(bad.image) : crc_of(bad.image) ^ 1) == BootPhase::kRefused);
     CHECK(u.detail() == bad.detail);
-    CHECK(command(u, protocol::BootOp::kStart).phase == BootPhase::kFailed);  // nothing verified: nothing to start
+    // Nothing verified: nothing starts, and the answer keeps the refusal's reason.
+    const protocol::BootStatusMsg start = command(u, protocol::BootOp::kStart);
+    CHECK(start.phase == BootPhase::kRefused);
+    CHECK(start.detail == bad.detail);
+    CHECK(command(u, protocol::BootOp::kEnd, crc_of(bad.image)).phase == BootPhase::kRefused);
     CHECK_FALSE(u.start_requested());
     Updater again = board(flash);
     const auto b = again.decide_boot();
@@ -272,4 +276,25 @@ TEST_CASE("updater: a power cut at every flash operation of an update: the old i
     }
   }
   CHECK(old_started == static_cast<int>(2 * operations));
+}
+
+TEST_CASE("updater: commands out of order fail by name and start nothing, a begin after a failure starts over", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  Updater u = board(flash);
+  u.decide_boot();
+  const auto out_of_order = [&](protocol::BootOp op, std::uint32_t value) {
+    const protocol::BootStatusMsg s = command(u, op, value);
+    CHECK(s.phase == BootPhase::kFailed);
+    CHECK(s.detail == Updater::kOutOfOrderDetail);
+  };
+  out_of_order(protocol::BootOp::kStart, 0);  // nothing received
+  out_of_order(protocol::BootOp::kEnd, 0);
+  const auto v2 = make_image(2, 3000);
+  CHECK(command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size())).phase == BootPhase::kErasing);
+  out_of_order(protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));  // a second begin interrupts the first
+  CHECK_FALSE(u.start_requested());
+  CHECK(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);  // begins again from the failure
+  Updater again = board(flash);
+  CHECK(again.decide_boot().info.version == 1);  // verified, never started: the running image stays
 }

@@ -220,8 +220,11 @@ class Updater {
         detail_ = 0;
         phase_ = BootPhase::kErasing;
         return;
-      case BootOp::kEnd: return end(c.value);
+      case BootOp::kEnd:
+        if (phase_ == BootPhase::kRefused) return;  // the refusal stands, with its reason
+        return end(c.value);
       case BootOp::kStart: {
+        if (phase_ == BootPhase::kRefused) return;  // nothing starts; the refusal's reason stays the answer
         if (phase_ != BootPhase::kVerified) return fail(kOutOfOrderDetail);
         const BootRecord now = record();
         // A start repeated (its answer lost) keeps the record: the previous image stays the one to return to.

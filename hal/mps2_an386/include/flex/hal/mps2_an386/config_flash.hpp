@@ -1,10 +1,14 @@
-// Two 2 KiB pages standing in for an STM32G4 flash bank on the AN386, which has no flash
-// controller: the top of its code memory (SSRAM1, 4 MiB at 0x00000000; QEMU reloads only the
-// image's segments at a reset and leaves the rest as it was, as flash would). The rules of
-// hal/flash.hpp are enforced in software: a page is erased to 0xFF; a double word is programmed
-// only while it reads all ones (erased), or with zeros; a program of anything else is PROGERR.
-// (The one difference from the G4: a double word programmed with all ones counts as still
-// erased; the config store never programs one.) No program or erase time is modelled.
+// The AN386's code memory standing in for an STM32G4 flash bank (the AN386 has no flash
+// controller): ZBT SSRAM1, 4 MiB at 0x00000000, which QEMU reloads only where the loaded image's
+// segments lie at a reset, leaving the rest as it was, as flash would. The rules of hal/flash.hpp
+// are enforced in software: a page is erased to 0xFF; a double word is programmed only while it
+// reads all ones (erased), or with zeros; a program of anything else is PROGERR. (The one
+// difference from the G4: a double word programmed with all ones counts as still erased; the
+// config store never programs one.) No program or erase time is modelled.
+//
+// The flash map (flash_map.hpp) gives each user its region: the bootloader's image at the start,
+// which the regions above it cannot reach (offsets are from a region's base), as the G4's write
+// protection keeps a bootloader's pages.
 #pragma once
 
 #include <cstddef>
@@ -14,13 +18,15 @@
 
 namespace flex::hal::mps2 {
 
-class ConfigFlash {
+template <std::uint32_t Base, std::uint32_t Bytes>
+class SsramFlash {
  public:
-  static constexpr std::uint32_t kBase = 0x003FF000u;  // the last 4 KiB of SSRAM1, far past any image
-  static constexpr std::uint32_t kPageBytes = 2048, kPages = 2;
+  static constexpr std::uint32_t kBase = Base;
+  static constexpr std::uint32_t kPageBytes = 2048;
+  static_assert(Base % kPageBytes == 0 && Bytes % kPageBytes == 0 && Base + Bytes <= 0x00400000u, "a region of whole pages in SSRAM1");
 
   std::uint32_t page_bytes() const { return kPageBytes; }
-  std::uint32_t size_bytes() const { return kPageBytes * kPages; }
+  std::uint32_t size_bytes() const { return Bytes; }
 
   FlashStatus erase_page(std::uint32_t offset) {
     if (offset >= size_bytes()) return FlashStatus::kOutOfRange;
@@ -41,15 +47,17 @@ class ConfigFlash {
 
   FlashStatus read(std::uint32_t offset, std::uint8_t* out, std::size_t bytes) const {
     if (offset > size_bytes() || bytes > size_bytes() - offset) return FlashStatus::kOutOfRange;
-    const auto* from = reinterpret_cast<const volatile std::uint8_t*>(kBase + offset);
+    const auto* from = reinterpret_cast<const volatile std::uint8_t*>(Base + offset);
     for (std::size_t i = 0; i < bytes; ++i) out[i] = from[i];
     return FlashStatus::kOk;
   }
 
  private:
-  static volatile std::uint32_t& word(std::uint32_t offset) { return *reinterpret_cast<volatile std::uint32_t*>(kBase + offset); }
+  static volatile std::uint32_t& word(std::uint32_t offset) { return *reinterpret_cast<volatile std::uint32_t*>(Base + offset); }
 };
 
+// The persistent configuration's two pages: the last 4 KiB of SSRAM1, far past any image.
+using ConfigFlash = SsramFlash<0x003FF000u, 2 * 2048>;
 static_assert(Flash<ConfigFlash>);
 
 }  // namespace flex::hal::mps2
