@@ -38,6 +38,12 @@ with tempfile.TemporaryDirectory() as d:
     c.check(0 < out.get("end_to_end_s", 99) <= 2.0, f"end to end within 2 s: {out.get('end_to_end_s')}")
     c.check(0 < out.get("bus_busy_s", 0) < out.get("end_to_end_s", 0), f"bus time reported: {out.get('bus_busy_s')}")
     c.check(0 < out.get("flash_busy_s", 0) < out.get("end_to_end_s", 0), f"flash time reported: {out.get('flash_busy_s')}")
+    r = flexctl("flash", "--simulate", "7", "--image", image, "--key", key, "--classic")
+    out = json.loads(r.stdout) if r.returncode == 0 else {}
+    c.check(r.returncode == 0 and out.get("all_ok") is True and out.get("bus", {}).get("format") == "classic",
+            f"flash --simulate 7 --classic: every board verified: {r.stderr}")
+    c.check(0 < out.get("end_to_end_s", 99) <= 2.0, f"classic: end to end within 2 s: {out.get('end_to_end_s')}")
+    c.check(out.get("bus_busy_s", 0) > out.get("flash_busy_s", 1), "classic: bus-bound (the bus busier than the flash)")
     for what, args, message in [
         ("another robot's key", ["--key", other], "the image's signature does not verify with this robot's key"),
         ("another board", ["--key", key, "--hardware", "mps2-an386"], "the image is built for another board"),

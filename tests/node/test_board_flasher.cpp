@@ -1,6 +1,7 @@
 // The flasher (flex/boards/board_flasher.hpp) against 7 boards in their bootloaders on the
 // simulated bus (sim_update_bus.hpp), in simulated time: all flashed at once within the issue's
-// 2 s for 32 KiB on CAN FD (1 / 5 Mbit/s) with the G4's flash times; frames corrupted on the bus
+// 2 s for 32 KiB on CAN FD (1 / 5 Mbit/s) and on classic CAN (1 Mbit/s) with the G4's flash
+// times; frames corrupted on the bus
 // resent from where each board stands; a power cut at every k-th flash operation of one board,
 // which then starts its old image and takes the update again; a wrong image refused by name
 // everywhere, the old image still starting.
@@ -71,13 +72,40 @@ TEST_CASE("flasher: 7 boards, a 32 KiB image, CAN FD: within 2 s, every board ve
   require_running(bus, 0x00020000);
 }
 
-TEST_CASE("flasher: frames corrupted on the bus are resent from where each board stands", "[flash]") {
+TEST_CASE("flasher: 7 boards, a 32 KiB image, classic CAN at 1 Mbit/s: within 2 s, bus-bound", "[flash]") {
+  auto o = options();
+  o.bus.fd = false;
+  boards::SimUpdateBus bus(o);
+  boards::FlashOptions fo;
+  fo.classic = true;
+  REQUIRE(boards::flash_image(bus, kAll, signed_image(0x00010000, 32 * 1024 - boot::kImageHeaderBytes), fo).all_ok());
+  require_running(bus, 0x00010000);
+  const auto v2 = signed_image(0x00020000, 32 * 1024 - boot::kImageHeaderBytes);
+  const double bus_before = bus.bus().stats().busy_s, flash_before = bus.flash(1).busy_s();
+  const boards::FlashReport r = boards::flash_image(bus, kAll, v2, fo);
+  const double bus_s = bus.bus().stats().busy_s - bus_before, flash_s = bus.flash(1).busy_s() - flash_before;
+  INFO(r.elapsed_s << " s end to end, bus busy " << bus_s << " s, board 1's flash busy " << flash_s << " s");
+  REQUIRE(r.all_ok());
+  CHECK(r.elapsed_s <= 2.0);
+  CHECK(r.passes == 1);
+  CHECK(r.data_frames == (v2.size() + 4) / 5);
+  CHECK(r.resent_frames == 0);
+  CHECK(bus_s > flash_s);  // the bus, not the flash, is the limit on classic CAN
+  require_running(bus, 0x00020000);
+}
+
+TEST_CASE("flasher: frames corrupted on the bus are resent from where each board stands, FD and classic", "[flash]") {
+  for (const bool classic : {false, true}) {
+  INFO((classic ? "classic CAN" : "CAN FD"));
   auto o = options(8);
+  o.bus.fd = !classic;
   o.bus.corruption_probability = 0.02;
   o.bus.seed = 7;
   boards::SimUpdateBus bus(o);
   const auto image = signed_image(3, 8000);
-  const boards::FlashReport r = boards::flash_image(bus, kAll, image);
+  boards::FlashOptions fo;
+  fo.classic = classic;
+  const boards::FlashReport r = boards::flash_image(bus, kAll, image, fo);
   std::string messages;
   for (const auto& b : r.boards) messages += b.message + "; ";
   INFO(messages);
@@ -88,6 +116,7 @@ TEST_CASE("flasher: frames corrupted on the bus are resent from where each board
   for (const int j : kAll) rejected += bus.board(j).rejected();
   CHECK(rejected > 0);
   require_running(bus, 3);
+  }
 }
 
 TEST_CASE("flasher: a power cut at every k-th flash operation of a board: it starts its old image, then takes the update",

@@ -240,6 +240,33 @@ TEST_CASE("protocol: the joint heartbeat carries the board's dropped frames, sat
   CHECK(decode_joint_heartbeat(short_frame, 3, untouched, kept) == DecodeStatus::kWrongLength);
 }
 
+TEST_CASE("protocol: the boot data frames round-trip, FD and classic, and every single-bit error fails the CRC", "[protocol]") {
+  BootDataMsg d, db;
+  d.offset = 0xABCDE8;
+  d.counter = 5;
+  for (int i = 0; i < kBootDataBytes; ++i) d.data[i] = static_cast<std::uint8_t>(i * 37 + 1);
+  const CanFrame fd = encode_boot_data(d);
+  CHECK((fd.id == 0x6E0 && fd.len == 64 && fd.fd));
+  REQUIRE(decode_boot_data(fd, db) == DecodeStatus::kOk);
+  CHECK((db.offset == d.offset && db.counter == 5 && std::memcmp(db.data, d.data, kBootDataBytes) == 0));
+  BootDataClassicMsg c, cb;
+  c.index = 65535;
+  for (int i = 0; i < kBootDataClassicBytes; ++i) c.data[i] = static_cast<std::uint8_t>(0xF0 + i);
+  const CanFrame classic = encode_boot_data_classic(c);
+  CHECK((classic.id == 0x6E1 && classic.len == 8 && !classic.fd));
+  REQUIRE(decode_boot_data_classic(classic, cb) == DecodeStatus::kOk);
+  CHECK((cb.index == 65535 && std::memcmp(cb.data, c.data, kBootDataClassicBytes) == 0));
+  for (const CanFrame& good : {fd, classic}) {
+    for (int b = 0; b < 8 * good.len; ++b) {
+      CanFrame f = good;
+      f.data[b / 8] = static_cast<std::uint8_t>(f.data[b / 8] ^ (1u << (b % 8)));
+      INFO("frame " << good.id << ", bit " << b);
+      CHECK((good.fd ? decode_boot_data(f, db) : decode_boot_data_classic(f, cb)) != DecodeStatus::kOk);
+    }
+  }
+  CHECK(decode_boot_data_classic(fd, cb) == DecodeStatus::kUnknownId);
+}
+
 TEST_CASE("protocol: decoding refuses and changes nothing", "[protocol]") {
   const CommandMsg c = sample_command();
   const CanFrame good = encode_command(c);

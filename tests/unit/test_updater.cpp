@@ -138,6 +138,38 @@ TEST_CASE("updater: a signed image into the other slot, verified, started on tri
   CHECK(std::vector<std::uint8_t>(kept, kept + 8) == config_record());
 }
 
+TEST_CASE("updater: classic boot data, 5 bytes a frame, fills the double words in order: the same image verified", "[updater]") {
+  hal::sim::SimFlash flash(kPages), fd_flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  factory_program(fd_flash, make_image(1, 3000));
+  const auto v2 = make_image(2, 3001);  // an odd length: the last double word is partial
+  Updater u = board(flash), fd = board(fd_flash);
+  u.decide_boot();
+  fd.decide_boot();
+  REQUIRE(transfer(fd, v2, crc_of(v2)) == BootPhase::kVerified);
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));
+  CanFrame out;
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  const auto frame = [&](std::uint32_t index) {
+    protocol::BootDataClassicMsg d;
+    d.index = static_cast<std::uint16_t>(index);
+    for (int i = 0; i < protocol::kBootDataClassicBytes; ++i) {
+      const std::size_t o = std::size_t{index} * protocol::kBootDataClassicBytes + static_cast<std::size_t>(i);
+      d.data[i] = o < v2.size() ? v2[o] : 0xFF;
+    }
+    return protocol::encode_boot_data_classic(d);
+  };
+  const auto frames = static_cast<std::uint32_t>((v2.size() + 4) / 5);
+  for (std::uint32_t k = 0; k < frames; ++k) {
+    if (k == 100) u.receive(frame(101), out);  // one ahead: skipped, the board waits for 100
+    u.receive(frame(k), out);
+  }
+  CHECK(u.skipped() == 1);
+  CHECK(u.received() == v2.size());
+  CHECK(command(u, protocol::BootOp::kEnd, crc_of(v2)).phase == BootPhase::kVerified);
+  CHECK(flash.bytes() == fd_flash.bytes());  // byte for byte what the FD frames wrote
+}
+
 TEST_CASE("updater: an image that never confirms itself: its second boot returns to the previous one", "[updater]") {
   for (const int starts : {1, 2}) {
   INFO(starts << " start command(s): a repeated start (its answer lost) keeps the image to return to");
@@ -297,4 +329,36 @@ TEST_CASE("updater: commands out of order fail by name and start nothing, a begi
   CHECK(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);  // begins again from the failure
   Updater again = board(flash);
   CHECK(again.decide_boot().info.version == 1);  // verified, never started: the running image stays
+}
+
+TEST_CASE("updater: a command repeated with its counter (its answer lost) is answered, not done again", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  Updater u = board(flash);
+  u.decide_boot();
+  const auto v2 = make_image(2, 3000);
+  const auto send = [&](protocol::BootOp op, std::uint32_t value, std::uint8_t counter) {
+    CanFrame out;
+    REQUIRE(u.receive(protocol::encode_boot_command({op, value, counter}, kJoint), out));
+    protocol::BootStatusMsg s;
+    REQUIRE(protocol::decode_boot_status(out, kJoint, s) == protocol::DecodeStatus::kOk);
+    CHECK(s.counter == counter);
+    return s;
+  };
+  const auto size = static_cast<std::uint32_t>(v2.size());
+  CHECK(send(protocol::BootOp::kBegin, size, 40).phase == BootPhase::kErasing);
+  CanFrame out;
+  u.step(out);
+  CHECK(send(protocol::BootOp::kBegin, size, 40).phase == BootPhase::kErasing);  // the erase goes on
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  for (std::uint32_t o = 0; o < v2.size(); o += protocol::kBootDataBytes) u.receive(data_frame(v2, o), out);
+  CHECK(send(protocol::BootOp::kEnd, crc_of(v2), 41).phase == BootPhase::kVerified);
+  CHECK(send(protocol::BootOp::kEnd, crc_of(v2), 41).phase == BootPhase::kVerified);  // the repeat: still verified
+  CHECK(send(protocol::BootOp::kStart, 0, 42).phase == BootPhase::kVerified);
+  CHECK(send(protocol::BootOp::kStart, 0, 42).phase == BootPhase::kVerified);
+  CHECK(u.start_requested());
+  // The same op with another counter is a new command: an end once verified is out of order.
+  const protocol::BootStatusMsg again = send(protocol::BootOp::kEnd, crc_of(v2), 43);
+  CHECK(again.phase == BootPhase::kFailed);
+  CHECK(again.detail == Updater::kOutOfOrderDetail);
 }

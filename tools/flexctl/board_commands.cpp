@@ -1,7 +1,7 @@
 // flexctl boards: every joint board on a CAN interface with its identity (a table, or --json).
 // flexctl params: a board's torque-loop parameters read, written (checked here, then by the
 // board, confirmed by its configuration CRC) and saved into its flash, for commissioning.
-// flexctl flash: the boards' firmware updated over CAN FD (flex/boards/board_update.hpp), or simulated boards timed.
+// flexctl flash: the boards' firmware updated over CAN (flex/boards/board_update.hpp), or simulated boards timed.
 // The protocol side is flex/boards/board_client.hpp; this file holds options and formatting.
 #include <unistd.h>
 
@@ -200,6 +200,7 @@ struct FlashCommandOptions {
   bool all = false;
   std::string config;
   int retries = 2;
+  bool classic = false;
 };
 
 // A progress bar per board on stderr: redrawn in place on a terminal, a line per quarter otherwise.
@@ -251,12 +252,12 @@ int run_flash(const FlashCommandOptions& o) {
   }
   bool fd = true;
   auto port = open_port(o.bus.iface, fd);
-  if (!fd) throw std::runtime_error(o.bus.iface + ": a firmware update needs CAN FD (the boot data frames are 64 bytes)");
   boards::PortLink<hal::socketcan::SocketCanPort> link(*port);
   boards::UpdateOptions uo;
   uo.client.fd = fd;
   uo.client.answer_timeout_s = o.bus.timeout_s;
   uo.flash.answer_timeout_s = o.bus.timeout_s;
+  uo.flash.classic = !fd;  // classic boot data on a classic bus (5 image bytes a frame instead of 56)
   uo.retries = o.retries;
   ProgressBars bars(joints.empty() ? std::vector<int>{1, 2, 3, 4, 5, 6, 7} : joints);
   uo.flash.progress = [&bars](int joint, std::uint32_t received, std::uint32_t size) { bars.update(joint, received, size); };
@@ -314,13 +315,16 @@ int run_flash_simulated(const FlashCommandOptions& o) {
   }
   boards::SimUpdateOptions so;
   so.boards = o.simulate;
+  so.bus.fd = !o.classic;
+  boards::FlashOptions fo;
+  fo.classic = o.classic;
   so.layout = boards::sim_slot_layout(static_cast<std::uint32_t>((image.size() + 1023) / 1024), so.flash_pages);
   so.key = key;
   so.hardware = o.hardware.empty() ? info.hardware : io::parse_hardware(o.hardware);
   boards::SimUpdateBus bus(so);
   std::vector<int> joints;
   for (int j = 1; j <= o.simulate; ++j) joints.push_back(j);
-  boards::flash_image(bus, joints, image);
+  boards::flash_image(bus, joints, image, fo);
   for (const int j : joints) {
     bus.reboot(j);
     bus.board(j).confirm();
@@ -328,7 +332,7 @@ int run_flash_simulated(const FlashCommandOptions& o) {
   const double bus_before = bus.bus().stats().busy_s;
   std::vector<double> flash_before;
   for (const int j : joints) flash_before.push_back(bus.flash(j).busy_s());
-  const boards::FlashReport r = boards::flash_image(bus, joints, image);
+  const boards::FlashReport r = boards::flash_image(bus, joints, image, fo);
   double flash_s = 0.0;
   nlohmann::json list = nlohmann::json::array();
   for (const auto& b : r.boards) {
@@ -338,7 +342,8 @@ int run_flash_simulated(const FlashCommandOptions& o) {
   }
   nlohmann::json j = {{"simulated_boards", o.simulate},
                       {"image_bytes", image.size()},
-                      {"bus", {{"format", "fd"}, {"nominal_bitrate_bps", so.bus.nominal_bitrate_bps}, {"data_bitrate_bps", so.bus.data_bitrate_bps}}},
+                      {"bus", {{"format", o.classic ? "classic" : "fd"}, {"nominal_bitrate_bps", so.bus.nominal_bitrate_bps},
+                               {"data_bitrate_bps", o.classic ? so.bus.nominal_bitrate_bps : so.bus.data_bitrate_bps}}},
                       {"end_to_end_s", r.elapsed_s},
                       {"bus_busy_s", bus.bus().stats().busy_s - bus_before},
                       {"flash_busy_s", flash_s},
@@ -376,7 +381,7 @@ void add_board_commands(CLI::App& app, Action& action) {
 
   auto f = std::make_shared<FlashCommandOptions>();
   auto* flash_cmd = app.add_subcommand(
-      "flash", "Update the joint boards' firmware over CAN FD (refused unless every board is disabled with its brake on)");
+      "flash", "Update the joint boards' firmware over CAN (refused unless every board is disabled with its brake on)");
   flash_cmd->add_option("--iface", f->bus.iface, "CAN interface (SocketCAN), e.g. can0 or vcan0");
   flash_cmd->add_flag("--json", f->bus.json, "one JSON object on stdout instead of the table");
   flash_cmd->add_option("--timeout", f->bus.timeout_s, "seconds to wait for each answer (default 0.2)")->check(CLI::Range(0.001, 60.0));
@@ -389,8 +394,10 @@ void add_board_commands(CLI::App& app, Action& action) {
   flash_cmd->add_option("--retries", f->retries, "flash again the boards whose transfer failed, this many times (default 2)")
       ->check(CLI::Range(0, 10));
   auto* simulate = flash_cmd->add_option(
-      "--simulate", f->simulate, "instead: update N simulated boards on the simulated bus (CAN FD, the G4's flash times); JSON on stdout");
+      "--simulate", f->simulate,
+      "instead: update N simulated boards on the simulated bus (CAN FD 1 / 5 Mbit/s, or --classic; the G4's flash times); JSON on stdout");
   simulate->check(CLI::Range(1, 7));
+  flash_cmd->add_flag("--classic", f->classic, "--simulate: on classic CAN at 1 Mbit/s (classic boot data frames)")->needs(simulate);
   simulate->excludes(joint)->excludes(all);
   flash_cmd->add_option("--image", f->image, "a signed image (flexctl image sign)")->required();
   flash_cmd->add_option("--key", f->key, "--simulate: the robot's key the simulated boards hold");

@@ -141,6 +141,12 @@ CanFrame encode_boot_data(const BootDataMsg& m) {
   return encode_cyclic<kBootDataLayout>(0, raw);
 }
 
+CanFrame encode_boot_data_classic(const BootDataClassicMsg& m) {
+  std::int32_t raw[kMaxSignals] = {m.index};
+  for (int b = 0; b < kBootDataClassicBytes; ++b) raw[boot_data_classic::kByte0 + b] = m.data[b];
+  return encode_cyclic<kBootDataClassicLayout>(0, raw);
+}
+
 CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint) {
   const std::int32_t raw[kMaxSignals] = {static_cast<std::int32_t>(m.phase), m.captured, m.counter, m.previous_tau_raw,
                                          m.tau_dot_raw, m.has_previous ? 1 : 0};
@@ -316,6 +322,15 @@ DecodeStatus decode_boot_data(const CanFrame& f, BootDataMsg& m) {
     const auto v = static_cast<std::uint32_t>(raw[boot_data::kWord0 + w]);
     for (int b = 0; b < 4; ++b) m.data[4 * w + b] = static_cast<std::uint8_t>(v >> (8 * b));
   }
+  return s;
+}
+
+DecodeStatus decode_boot_data_classic(const CanFrame& f, BootDataClassicMsg& m) {
+  std::int32_t raw[kMaxSignals];
+  const DecodeStatus s = decode_fixed<kBootDataClassicLayout>(0, f, raw);
+  if (s != DecodeStatus::kOk) return s;
+  m.index = static_cast<std::uint16_t>(raw[boot_data_classic::kIndex]);
+  for (int b = 0; b < kBootDataClassicBytes; ++b) m.data[b] = u8of(raw[boot_data_classic::kByte0 + b]);
   return s;
 }
 

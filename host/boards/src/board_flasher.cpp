@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <map>
+#include <stdexcept>
 
 #include "flex/boot/image_header.hpp"
 #include "flex/protocol/crc.hpp"
@@ -24,9 +25,11 @@ class Session {
   // Sends op to each of joints and waits for every answer (asked again up to twice).
   void command(const std::vector<int>& joints, BootOp op, std::uint32_t value) {
     std::vector<int> missing = joints;
+    // One counter for the command and its repeats: a board that took it and whose answer was
+    // lost answers a repeat without doing it again (firmware/updater.hpp).
+    const std::uint8_t counter = counter_++;
+    polls_.erase(counter);  // the 8-bit counter came round: now a command's
     for (int attempt = 0; attempt < 3 && !missing.empty(); ++attempt) {
-      const std::uint8_t counter = counter_++;
-      polls_.erase(counter);  // the 8-bit counter came round: now a command's
       for (const int j : missing) {
         answered_[j] = false;
         asked_[j] = counter;
@@ -97,6 +100,21 @@ class Session {
   std::uint8_t counter_ = 0;
 };
 
+// The boot data frame that carries the image from offset (a multiple of the frame's bytes).
+protocol::CanFrame boot_data_frame(const std::vector<std::uint8_t>& image, std::uint32_t offset, bool classic) {
+  const auto byte = [&](std::uint32_t i) -> std::uint8_t { return offset + i < image.size() ? image[offset + i] : 0xFF; };
+  if (classic) {
+    protocol::BootDataClassicMsg d;
+    d.index = static_cast<std::uint16_t>(offset / protocol::kBootDataClassicBytes);
+    for (int i = 0; i < protocol::kBootDataClassicBytes; ++i) d.data[i] = byte(static_cast<std::uint32_t>(i));
+    return protocol::encode_boot_data_classic(d);
+  }
+  protocol::BootDataMsg d;
+  d.offset = offset;
+  for (int i = 0; i < protocol::kBootDataBytes; ++i) d.data[i] = byte(static_cast<std::uint32_t>(i));
+  return protocol::encode_boot_data(d);
+}
+
 std::uint32_t crc32p4(const std::vector<std::uint8_t>& image) {
   protocol::Crc32P4 c;
   c.add(image.data(), image.size());
@@ -132,6 +150,9 @@ FlashReport flash_image(BoardLink& link, const std::vector<int>& joints, const s
   FlashReport report;
   Session s(link, joints, o);
   const auto size = static_cast<std::uint32_t>(image.size());
+  if (o.classic && image.size() > std::size_t{65536} * protocol::kBootDataClassicBytes) {
+    throw std::invalid_argument("an image of " + std::to_string(image.size()) + " bytes: classic boot data addresses 320 KiB at most");
+  }
   s.size_ = size;
   const double t0 = link.now_s();
   // What the bus still holds from before (another session's answers) is not this session's.
@@ -164,15 +185,17 @@ FlashReport flash_image(BoardLink& link, const std::vector<int>& joints, const s
     idle = pass > 0 && from <= reached ? idle + 1 : 0;  // a pass that moved no board on: the link is lost
     reached = from;
     ++report.passes;
-    for (std::uint32_t offset = from; offset < size; offset += protocol::kBootDataBytes) {
-      protocol::BootDataMsg d;
-      d.offset = offset;
-      for (int i = 0; i < protocol::kBootDataBytes; ++i) d.data[i] = offset + i < size ? image[offset + i] : 0xFF;
-      link.send(protocol::encode_boot_data(d));
+    const std::uint32_t per_frame = o.classic ? protocol::kBootDataClassicBytes : protocol::kBootDataBytes;
+    const double interval_s = o.classic ? o.classic_frame_interval_s : o.frame_interval_s;
+    // A poll's commands and answers need bus time that the classic pace leaves only every few
+    // hundred frames (15 us a frame); FD's pace is the flash's, with time to spare on the bus.
+    const std::uint64_t every = static_cast<std::uint64_t>(o.status_every_frames) * (o.classic ? 8 : 1);
+    for (std::uint32_t offset = from - from % per_frame; offset < size; offset += per_frame) {
+      link.send(boot_data_frame(image, offset, o.classic));
       ++report.data_frames;
       if (pass > 0) ++report.resent_frames;
-      if (o.status_every_frames > 0 && report.data_frames % static_cast<std::uint64_t>(o.status_every_frames) == 0) s.poll(receiving);
-      s.wait(o.frame_interval_s);
+      if (every > 0 && report.data_frames % every == 0) s.poll(receiving);
+      s.wait(interval_s);
     }
     s.wait(o.frame_interval_s);  // the last frame programmed
     s.command(receiving, BootOp::kStatus, 0);

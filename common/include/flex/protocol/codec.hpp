@@ -77,6 +77,10 @@ struct BootDataMsg {
   std::uint8_t counter = 0;
   std::uint8_t data[kBootDataBytes] = {};  // past the image's end: 0xFF (erased flash)
 };
+struct BootDataClassicMsg {
+  std::uint16_t index = 0;  // offset / kBootDataClassicBytes
+  std::uint8_t data[kBootDataClassicBytes] = {};  // past the image's end: 0xFF (erased flash)
+};
 struct ScopeRequestMsg {
   ScopeOp op = ScopeOp::kArm;
   std::uint16_t ticks = 1;  // to capture (arm), 1 ... kScopeCapacity
@@ -123,6 +127,7 @@ CanFrame encode_board_info(const BoardInfoMsg& m, int joint);
 CanFrame encode_boot_command(const BootCommandMsg& m, int joint);
 CanFrame encode_boot_status(const BootStatusMsg& m, int joint);
 CanFrame encode_boot_data(const BootDataMsg& m);
+CanFrame encode_boot_data_classic(const BootDataClassicMsg& m);
 CanFrame encode_scope_status(const ScopeStatusMsg& m, int joint);
 CanFrame encode_scope_data(const ScopeDataMsg& m, int joint);
 // The board's cyclic frames written in place (a transmit slot: no frame built and copied), the
@@ -149,6 +154,7 @@ DecodeStatus decode_board_info(const CanFrame& f, int joint, BoardInfoMsg& m);
 DecodeStatus decode_boot_command(const CanFrame& f, int joint, BootCommandMsg& m);
 DecodeStatus decode_boot_status(const CanFrame& f, int joint, BootStatusMsg& m);
 DecodeStatus decode_boot_data(const CanFrame& f, BootDataMsg& m);
+DecodeStatus decode_boot_data_classic(const CanFrame& f, BootDataClassicMsg& m);
 DecodeStatus decode_scope_status(const CanFrame& f, int joint, ScopeStatusMsg& m);
 DecodeStatus decode_scope_data(const CanFrame& f, int joint, ScopeDataMsg& m);
 

@@ -37,7 +37,7 @@ namespace flex::protocol {
 inline constexpr std::uint8_t kVersionMajor = 1;
 // 1.1: the joint heartbeat carries frames_dropped (8 bytes); 1.2: faults watchdog_reset, hard_fault;
 // 1.3: board query and board info, the parameter save
-inline constexpr std::uint8_t kVersionMinor = 3;
+inline constexpr std::uint8_t kVersionMinor = 4;
 inline constexpr int kMaxJoints = 7;  // one FD command frame carries u of 7 joints
 
 // Fractional bits of the wire formats.
@@ -89,6 +89,9 @@ enum class BootPhase : std::uint8_t {
                      // motor is off and the brake holds); detail 0, refused (enabled, stopping or in fault)
 };
 inline constexpr int kBootDataBytes = 56;  // per boot data frame (7 double words of flash)
+// Per classic boot data frame: 8 bytes less the frame's index (2) and its CRC-8; the index times
+// this is the offset, so an image of up to 65536 x 5 bytes (320 KiB) is addressed.
+inline constexpr int kBootDataClassicBytes = 5;
 inline constexpr std::uint8_t kBootDetailTransferCrc = 0xFF;  // kRefused: the end's CRC is not what arrived
 inline constexpr std::uint8_t kBootDetailOutOfOrder = 0xFE;   // kFailed: a command the phase does not take
 
@@ -132,6 +135,7 @@ namespace board_query { enum : std::uint8_t { kTarget, kPage, kCounter }; }
 namespace boot_command { enum : std::uint8_t { kOp, kValue, kCounter }; }
 namespace boot_status { enum : std::uint8_t { kPhase, kDetail, kReceived, kCounter }; }
 namespace boot_data { enum : std::uint8_t { kOffset, kCounter, kWord0 }; }  // then 13 more words
+namespace boot_data_classic { enum : std::uint8_t { kIndex, kByte0 }; }  // then 4 more bytes
 namespace board_info { enum : std::uint8_t { kPage, kKnown, kValue, kCounter }; }
 namespace node_heartbeat { enum : std::uint8_t { kMajor, kMinor, kNodeState, kCounter }; }
 namespace joint_heartbeat { enum : std::uint8_t { kMajor, kMinor, kState, kFault, kCounter, kFramesDropped }; }
@@ -235,6 +239,14 @@ inline constexpr Layout kBootDataLayout{
      detail::word("data_6", 224), detail::word("data_7", 256), detail::word("data_8", 288), detail::word("data_9", 320),
      detail::word("data_10", 352), detail::word("data_11", 384), detail::word("data_12", 416), detail::word("data_13", 448)}};
 
+// The boot data on a classic bus (1.4): the frame's index (offset / kBootDataClassicBytes, which
+// also serves as its alive counter: one more per frame of a pass), its CRC-8, 5 image bytes.
+inline constexpr Layout kBootDataClassicLayout{
+    "boot_data_classic", 0x6E1, false, false, 8, Direction::kNodeToJoint, Timing::kOffline, CrcKind::kCrc8J1850, 2,
+    boot_data_classic::kIndex, 6,
+    {{"index", 0, 16, false, 0, 0, 65535, "frame"}, u8("data_0", 24), u8("data_1", 32), u8("data_2", 40), u8("data_3", 48),
+     u8("data_4", 56)}};
+
 inline constexpr Layout kNodeHeartbeatLayout{
     "node_heartbeat", 0x700, false, false, 6, Direction::kNodeToJoint, Timing::kSporadic, CrcKind::kCrc16Ccitt, 4,
     node_heartbeat::kCounter, 4, {u8("version_major", 0), u8("version_minor", 8), u8("node_state", 16), u8("counter", 24)}};
@@ -278,7 +290,8 @@ inline constexpr Layout kScopeDataLayout{
 inline constexpr const Layout* kAllLayouts[] = {&kControlLayout,  &kEmergencyLayout, &kCommandLayout,   &kCommandPartLayout,   &kStateLayout,         &kStateALayout,
                                                 &kStateBLayout,   &kParamAckLayout,  &kParamWriteLayout, &kNodeHeartbeatLayout, &kJointHeartbeatLayout,
                                                 &kScopeRequestLayout, &kScopeStatusLayout, &kScopeDataLayout, &kBoardQueryLayout,
-                                                &kBoardInfoLayout, &kBootCommandLayout, &kBootStatusLayout, &kBootDataLayout};
+                                                &kBoardInfoLayout, &kBootCommandLayout, &kBootStatusLayout, &kBootDataLayout,
+                                                &kBootDataClassicLayout};
 inline constexpr int kLayoutCount = static_cast<int>(sizeof(kAllLayouts) / sizeof(kAllLayouts[0]));
 
 // How many instances (identifiers) a layout has: per joint, the classic command's 3 groups, or 1.

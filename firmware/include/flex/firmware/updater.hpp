@@ -1,5 +1,5 @@
 // The bootloader's firmware update (protocol::BootOp, firmware/README.md "Firmware update"): two
-// application slots, the image received over CAN into the slot that is not running, checked
+// application slots, the image received over CAN (FD or classic boot data) into the slot that is not running, checked
 // whole (transfer CRC, hardware, body CRC, the robot's HMAC tag) and only then given its header
 // (written last: an interrupted update leaves no valid image there, and the running one stands),
 // and a trial boot: the new image must confirm itself, or its second boot returns to the previous
@@ -8,13 +8,14 @@
 //
 // A slot holds the 64-byte image header at its start and the body (the application, vector table
 // first) at body_offset, the alignment the processor needs for a relocated vector table. The
-// image arrives as boot data frames at offsets that are multiples of kBootDataBytes (56 bytes:
-// seven double words), so every frame's body part starts on a double word.
+// image arrives as boot data frames in order (56 bytes each on FD, 5 on classic CAN); the body's
+// bytes fill a double word that is programmed once whole.
 //
 // Boot commands carry a counter that the status echoes; it is not checked as a stream (each
 // flasher run starts its own, and a board in its bootloader may see several): every command is
 // checked against the phase instead, so a stray or replayed one cannot start what was not
-// verified. An old session replayed whole could put an older signed image back (no anti-rollback
+// verified. A sender repeats a command whose answer it lost with the same counter; the board
+// answers such a repeat without doing it again. An old session replayed whole could put an older signed image back (no anti-rollback
 // version check yet).
 #pragma once
 
@@ -112,7 +113,16 @@ class Updater {
         ++rejected_;
         return false;
       }
-      take(d);
+      take(d.offset, d.data, protocol::kBootDataBytes);
+      return false;
+    }
+    if (f.id == protocol::kBootDataClassicLayout.base_id) {
+      protocol::BootDataClassicMsg d;
+      if (protocol::decode_boot_data_classic(f, d) != protocol::DecodeStatus::kOk) {
+        ++rejected_;
+        return false;
+      }
+      take(std::uint32_t{d.index} * protocol::kBootDataClassicBytes, d.data, protocol::kBootDataClassicBytes);
       return false;
     }
     protocol::BootCommandMsg c;
@@ -198,7 +208,15 @@ class Updater {
   void command(const protocol::BootCommandMsg& c) {
     using protocol::BootOp;
     using protocol::BootPhase;
+    // The same command again (op, value and counter: a sender repeats one whose answer it lost)
+    // is answered with where the board stands and not done again: a repeated begin would
+    // interrupt the erase it started, a repeated end would find the image verified already.
+    const bool repeat = have_last_ && c.op == last_op_ && c.value == last_value_ && c.counter == last_counter_;
+    have_last_ = true;
+    last_op_ = c.op;
+    last_value_ = c.value;
     last_counter_ = c.counter;
+    if (repeat) return;
     switch (c.op) {
       case BootOp::kStatus: return;
       case BootOp::kAbort:  // the slot keeps no header: nothing of it can start
@@ -215,6 +233,7 @@ class Updater {
         target_ = 1 - record().active;  // never the slot that runs (or would run)
         size_ = c.value;
         received_ = erased_ = 0;
+        pending_ = ~std::uint64_t{0};
         crc_ = protocol::Crc32P4{};
         for (std::uint8_t& b : header_) b = 0xFF;
         detail_ = 0;
@@ -238,29 +257,34 @@ class Updater {
     }
   }
 
-  void take(const protocol::BootDataMsg& d) {
+  // The frame's bytes at offset, if it is the next the board expects. The header's 64 bytes are
+  // kept in RAM; the body's go into a double word that is programmed when it is whole (or at the
+  // image's end), so that frames of any size (56 bytes on FD, 5 on classic) fill the flash in order.
+  void take(std::uint32_t offset, const std::uint8_t* data, std::uint32_t frame_bytes) {
     if (phase_ != protocol::BootPhase::kReceiving) return;
-    if (d.offset != received_ || d.offset >= size_ || d.offset % protocol::kBootDataBytes != 0) {
+    if (offset != received_ || offset >= size_) {
       ++skipped_;  // another board's retransmission, or one this board missed a frame before
       return;
     }
-    const std::uint32_t n = size_ - d.offset < static_cast<std::uint32_t>(protocol::kBootDataBytes) ? size_ - d.offset
-                                                                                                     : protocol::kBootDataBytes;
-    for (std::uint32_t i = 0; i < n && d.offset + i < boot::kImageHeaderBytes; ++i) header_[d.offset + i] = d.data[i];
-    // The body's part, a double word at a time (all ones: the erased word holds it).
-    for (std::uint32_t i = 0; i < n; i += hal::kFlashDoubleWordBytes) {
-      const std::uint32_t o = d.offset + i;
-      if (o < boot::kImageHeaderBytes) continue;  // header bytes (the header is a whole number of double words)
-      std::uint64_t w = ~std::uint64_t{0};
-      for (std::uint32_t b = 0; b < hal::kFlashDoubleWordBytes && i + b < n; ++b) {
-        w &= ~(std::uint64_t{0xFF} << (8 * b));
-        w |= std::uint64_t{d.data[i + b]} << (8 * b);
+    const std::uint32_t n = size_ - offset < frame_bytes ? size_ - offset : frame_bytes;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const std::uint32_t o = offset + i;
+      if (o < boot::kImageHeaderBytes) {
+        header_[o] = data[i];
+        continue;
       }
-      if (w == ~std::uint64_t{0}) continue;
-      const hal::FlashStatus s = flash_.program(target_offset() + layout_.body_offset + (o - boot::kImageHeaderBytes), w);
+      const std::uint32_t body = o - static_cast<std::uint32_t>(boot::kImageHeaderBytes);
+      const std::uint32_t at = body % hal::kFlashDoubleWordBytes;
+      pending_ &= ~(std::uint64_t{0xFF} << (8 * at));
+      pending_ |= std::uint64_t{data[i]} << (8 * at);
+      if (at + 1 < hal::kFlashDoubleWordBytes && o + 1 < size_) continue;
+      const std::uint64_t w = pending_;
+      pending_ = ~std::uint64_t{0};
+      if (w == ~std::uint64_t{0}) continue;  // all ones: the erased word holds it
+      const hal::FlashStatus s = flash_.program(target_offset() + layout_.body_offset + (body - at), w);
       if (s != hal::FlashStatus::kOk) return fail(static_cast<std::uint8_t>(s));
     }
-    crc_.add(d.data, n);
+    crc_.add(data, n);
     received_ += n;
   }
 
@@ -304,9 +328,13 @@ class Updater {
   ConfigStore<F> records_;
   protocol::BootPhase phase_ = protocol::BootPhase::kIdle;
   std::uint8_t detail_ = 0, last_counter_ = 0;
+  protocol::BootOp last_op_ = protocol::BootOp::kStatus;
+  std::uint32_t last_value_ = 0;
+  bool have_last_ = false;
   int target_ = 1;
   std::uint32_t size_ = 0, received_ = 0, erased_ = 0, rejected_ = 0, skipped_ = 0;
   protocol::Crc32P4 crc_{};
+  std::uint64_t pending_ = ~std::uint64_t{0};  // the body's double word being filled
   std::uint8_t header_[boot::kImageHeaderBytes] = {};
   bool start_requested_ = false;
 };

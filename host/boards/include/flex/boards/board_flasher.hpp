@@ -16,9 +16,15 @@
 namespace flex::boards {
 
 struct FlashOptions {
+  // The boot data frames: 64-byte FD (56 image bytes each), or 8-byte classic (5 each).
+  bool classic = false;
   // Between two boot data frames: the board programs a frame's 7 double words in that time
   // (90.8 us each at most, DS12288), so that its receive ring never overflows.
   double frame_interval_s = 7 * 90.8e-6;
+  // Classic: a frame programs one double word at most, so the bus sets the pace: an 8-byte
+  // frame is at most 135 bits with stuffing (ISO 11898-1), 135 us at 1 Mbit/s, and 150 us
+  // leaves the node's own frames room.
+  double classic_frame_interval_s = 150e-6;
   double answer_timeout_s = 0.2;
   double erase_timeout_s = 5.0;  // a slot's erase: 16 pages of 24.5 ms at most for 32 KiB
   double status_poll_s = 0.01;   // while the boards erase, or reset into their bootloader
@@ -28,7 +34,7 @@ struct FlashOptions {
   int max_passes = 64;
   bool start = true;             // start the verified image (kStart)
   // During a data pass, the receiving boards asked where they stand every this many frames (not
-  // waited for: the progress), and 0: only at the pass's end.
+  // waited for: the progress; classic: 8 times as many), and 0: only at the pass's end.
   int status_every_frames = 64;
   // Called with each board's bytes received after every status (a progress bar per board).
   std::function<void(int joint, std::uint32_t received, std::uint32_t size)> progress;
