@@ -48,6 +48,9 @@ TARGETS = {
     "firmware/src/scope_recorder.cpp": ["ScopeRecorder::arm", "ScopeRecorder::abort"],
     "firmware/src/joint_app.cpp": ["JointApp::create", "JointApp::receive", "JointApp::tick"],
     "firmware/src/motor_residual.cpp": ["design_motor_residual"],
+    # The bootloader's update: what it starts, what it writes, which commands it takes.
+    "firmware/include/flex/firmware/updater.hpp": ["Updater::decide_boot", "Updater::confirm", "Updater::record", "Updater::receive",
+                                                   "Updater::step", "Updater::command", "Updater::take", "Updater::end"],
     "common/src/protocol/codec.cpp": ["AliveCounter::check", "JointInbox::JointInbox", "JointInbox::reset_counters",
                                       "JointInbox::receive", "NodeInbox::receive", "NodeInbox::reset_counters"],
     "common/src/protocol/layout.cpp": ["decode_raw", "compute_crc", "crc_over"],
@@ -62,15 +65,29 @@ TEST_TIMEOUT_S = 120
 
 def function_bodies(lines, names):
     """(first, last) line indices of each named function's body: from its signature at column 0
-    to the next '}' at column 0."""
+    to the next '}' at column 0; or, for a member defined inside its class (a class template's,
+    "Class::method" with the class's declaration in the file), from the method's signature at the
+    class's member indentation (two spaces) to the next '}' at that indentation."""
     spans = []
+    classes = {n.split("::")[0] for n in names if "::" in n}
+    declared = {c for c in classes if any(re.match(r"(class|struct) " + re.escape(c) + r"\b", l) for l in lines)}
     for i, line in enumerate(lines):
-        if not line or line[0].isspace() or line.startswith("//"):
+        if not line or line.startswith("//"):
+            continue
+        member = line.startswith("  ") and not line.startswith("   ")
+        if line[0].isspace() and not member:
             continue
         for n in names:
-            if re.search(r"(^|[\s*&:])" + re.escape(n) + r"\(", line) and not line.rstrip().endswith(";"):
+            if member:
+                cls, _, method = n.partition("::")
+                if cls not in declared or not method:
+                    continue
+                pattern, end = r"^  [\w:<>&*\s]*\b" + re.escape(method) + r"\(", "  }"
+            else:
+                pattern, end = r"(^|[\s*&:])" + re.escape(n) + r"\(", "}"
+            if re.search(pattern, line) and not line.rstrip().endswith(";"):
                 j = i
-                while j < len(lines) and lines[j].rstrip() != "}":
+                while j < len(lines) and lines[j].rstrip() != end:
                     j += 1
                 spans.append((i + 1, j))
                 break
