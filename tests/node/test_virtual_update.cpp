@@ -56,14 +56,14 @@ struct Dir {
 // the robot's ticks (boards, then their bootloaders) until a frame comes back.
 class VirtualRobot final : public boards::BoardLink {
  public:
-  explicit VirtualRobot(const std::string& dir)
-      : flash(dir, kKey), params(robot::impedance_params(lwr7())), loop(lwr7(), params, options(flash)) {}
+  explicit VirtualRobot(const std::string& dir, bool fd = true)
+      : flash(dir, kKey), params(robot::impedance_params(lwr7())), loop(lwr7(), params, options(flash, fd)) {}
 
-  static closedloop::ClosedLoopOptions options(closedloop::VirtualBoardFlash& f) {
+  static closedloop::ClosedLoopOptions options(closedloop::VirtualBoardFlash& f, bool fd) {
     closedloop::ClosedLoopOptions o;
     o.can_bus = true;
     o.external_node = true;
-    o.bus.fd = true;
+    o.bus.fd = fd;
     o.board_storage = [&f](int joint, TorqueLoopParams& p) { return f.storage(joint, p); };
     o.board_identity = [&f](int joint) { return f.identity(joint); };
     return o;
@@ -113,8 +113,12 @@ class VirtualRobot final : public boards::BoardLink {
   std::uint8_t safe_stop_counter = 0;
 };
 
-boards::UpdateReport update(VirtualRobot& robot, const std::vector<std::uint8_t>& img, std::vector<int> joints = kAll) {
-  return boards::update_boards(robot, std::move(joints), img, {});
+boards::UpdateReport update(VirtualRobot& robot, const std::vector<std::uint8_t>& img, std::vector<int> joints = kAll,
+                            bool fd = true) {
+  boards::UpdateOptions o;
+  o.client.fd = fd;
+  o.flash.classic = !fd;
+  return boards::update_boards(robot, std::move(joints), img, o);
 }
 
 std::uint32_t version_of(VirtualRobot& r, int joint) { return r.loop.board(joint).identity().firmware_version; }
@@ -123,14 +127,16 @@ std::uint32_t version_of(VirtualRobot& r, int joint) { return r.loop.board(joint
 
 TEST_CASE("virtual robot update: all 7 flashed, the new version runs and is kept across a power-up with the configuration",
           "[flash]") {
+  for (const bool fd : {true, false}) {
+  INFO((fd ? "CAN FD" : "classic CAN"));
   Dir dir;
   const std::uint32_t v2 = boot::image_version(2, 3, 4);
   std::uint32_t crc3 = 0;
   {
-    VirtualRobot r(dir.path.string());
+    VirtualRobot r(dir.path.string(), fd);
     for (const int j : kAll) CHECK(version_of(r, j) == kProjectVersion);  // no image in a slot: the board's own
     crc3 = r.loop.board(3).config_crc();
-    const boards::UpdateReport u = update(r, image(v2));
+    const boards::UpdateReport u = update(r, image(v2), kAll, fd);
     for (const auto& b : u.boards) INFO(b.message);
     REQUIRE(u.all_ok());
     CHECK(u.boards.size() == 7);
@@ -147,9 +153,10 @@ TEST_CASE("virtual robot update: all 7 flashed, the new version runs and is kept
     for (const int j : kAll) CHECK_FALSE(r.flash.in_bootloader(j));
     r.run_for(1.2);  // the new image confirms itself after 1 s without a fault
   }
-  VirtualRobot again(dir.path.string());  // power-up on the same flash
+  VirtualRobot again(dir.path.string(), fd);  // power-up on the same flash
   for (const int j : kAll) CHECK(version_of(again, j) == v2);
   CHECK(again.loop.board(3).config_crc() == crc3);
+  }
 }
 
 TEST_CASE("virtual robot update: bad images refused by name, the boards keep their firmware, a refusing board is flashed again",
