@@ -21,7 +21,8 @@ endif()
 # joint-board image with its .bin and .hex, in the m4 cross build.
 if(CMAKE_CROSSCOMPILING)
   add_library(flex_hal_mps2 STATIC mps2_an386/src/startup.cpp mps2_an386/src/semihosting.cpp mps2_an386/src/board.cpp
-              mps2_an386/src/fault_record.cpp mps2_an386/src/runtime.cpp mps2_an386/src/replay.cpp)
+              mps2_an386/src/fault_record.cpp mps2_an386/src/runtime.cpp mps2_an386/src/replay.cpp
+              mps2_an386/src/application_boot.cpp)
   target_include_directories(flex_hal_mps2 PUBLIC mps2_an386/include)
   target_link_libraries(flex_hal_mps2 PUBLIC flex_firmware flex_hal)
   flex_embedded(flex_hal_mps2)
@@ -36,10 +37,11 @@ if(CMAKE_CROSSCOMPILING)
   endfunction()
   flex_mps2_linker_script(mps2_an386 0x00000000 4M)            # the standalone images: the whole code memory
   flex_mps2_linker_script(mps2_an386_boot 0x00000000 64K)      # the bootloader (flash_map.hpp)
-  flex_mps2_linker_script(mps2_an386_slot1 0x00020100 0xFF00)  # an application in slot 1, after its header's 256 bytes
+  flex_mps2_linker_script(mps2_an386_slot0 0x00010100 0xFF00)  # an application in slot 0, after its header's 256 bytes
+  flex_mps2_linker_script(mps2_an386_slot1 0x00020100 0xFF00)  # and in slot 1
   set(FLEX_MPS2_LD ${CMAKE_CURRENT_BINARY_DIR}/mps2_an386.ld CACHE INTERNAL "the MPS2 AN386 linker script")
   # The product image (the board's runtime), the test image (the same firmware with the budget
-  # and fault-test modes), the bootloader, and the product linked into slot 1 (what a firmware
+  # and fault-test modes), the bootloader, and the product linked into each slot (what a firmware
   # update carries, signed: flexctl image sign), each with its .bin and .hex.
   function(flex_mps2_image image source script)
     add_executable(${image}.elf ${source})
@@ -60,6 +62,7 @@ if(CMAKE_CROSSCOMPILING)
   flex_mps2_image(joint-board-mps2 mps2_an386/src/joint_board_main.cpp mps2_an386)
   flex_mps2_image(joint-board-mps2-test mps2_an386/src/joint_board_test_main.cpp mps2_an386)
   flex_mps2_image(joint-boot-mps2 mps2_an386/src/joint_boot_main.cpp mps2_an386_boot)
+  flex_mps2_image(joint-board-mps2-slot0 mps2_an386/src/joint_board_main.cpp mps2_an386_slot0)
   flex_mps2_image(joint-board-mps2-slot1 mps2_an386/src/joint_board_main.cpp mps2_an386_slot1)
 
   # Boot the test image in QEMU (its default mode: the instruction and stack budget, a JSON line).

@@ -150,7 +150,8 @@ target_link_libraries(boot_vector PRIVATE flex_firmware flex_hal_sim)
 flex_warnings(boot_vector)
 add_test(NAME "firmware: the bootloader under QEMU takes a signed image over CAN, starts it in its slot, refuses a flipped bit"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/bootloader_qemu.py --boot ${FLEX_M4_IMAGE_DIR}/joint-boot-mps2.elf
-                 --app-bin ${FLEX_M4_IMAGE_DIR}/joint-board-mps2-slot1.bin --flexctl $<TARGET_FILE:flexctl>
+                 --app-bin ${FLEX_M4_IMAGE_DIR}/joint-board-mps2-slot1.bin --app-bin0 ${FLEX_M4_IMAGE_DIR}/joint-board-mps2-slot0.bin
+                 --flexctl $<TARGET_FILE:flexctl>
                  --boot-vector $<TARGET_FILE:boot_vector>)
 set_tests_properties("firmware: the bootloader under QEMU takes a signed image over CAN, starts it in its slot, refuses a flipped bit"
                      PROPERTIES LABELS firmware)

@@ -10,7 +10,11 @@ one signed with another robot's key, and any image on a board without a key are 
 name and nothing starts; a board with no image stays in its bootloader.
 
   bootloader_qemu.py --boot joint-boot-mps2.elf --app-bin joint-board-mps2-slot1.bin \\
-                     --flexctl FLEXCTL --boot-vector BOOT_VECTOR"""
+                     --app-bin0 joint-board-mps2-slot0.bin --flexctl FLEXCTL --boot-vector BOOT_VECTOR
+
+Then a session of two updates: the second begun while the first image runs, the application
+resetting into its bootloader for it, the image linked for slot 0 started from there, each image
+confirming itself."""
 import argparse
 import json
 import os
@@ -31,7 +35,8 @@ BAD_CRC, BAD_TAG = 5, 7  # boot::ImageCheck
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--boot", required=True)
-    ap.add_argument("--app-bin", required=True)
+    ap.add_argument("--app-bin", required=True, help="the application linked for slot 1")
+    ap.add_argument("--app-bin0", required=True, help="the application linked for slot 0")
     ap.add_argument("--flexctl", required=True)
     ap.add_argument("--boot-vector", required=True)
     a = ap.parse_args()
@@ -53,9 +58,9 @@ def main():
             f.write(struct.pack("<I", len(key)) + key)
         config_crc = int(run(a.boot_vector, "config", "7777.5", path("config.pages")).stdout.strip(), 16)
 
-        def sign(name, key_file):
-            run(a.flexctl, "image", "sign", "--image", a.app_bin, "--key", key_file, "--hardware", "mps2-an386",
-                "--version", version_text, "--build-id", "0x1234", "--out", path(name))
+        def sign(name, key_file, body=a.app_bin, version=version_text):
+            run(a.flexctl, "image", "sign", "--image", body, "--key", key_file, "--hardware", "mps2-an386",
+                "--version", version, "--build-id", "0x1234", "--out", path(name))
             return path(name)
         good = sign("good.img", path("robot.key"))
         other = sign("other.img", path("other.key"))
@@ -64,10 +69,12 @@ def main():
         data[64 + len(data) // 2] ^= 0x04  # one bit of the body
         open(flipped, "wb").write(data)
 
-        def boot(image, provision_key=True, name="run"):
+        def boot(image, provision_key=True, name="run", second=None):
             frames = path(name + ".frames")
             if image is None:
                 open(frames, "wb").close()
+            elif second is not None:
+                run(a.boot_vector, "session", image, second, frames, "1")
             else:
                 run(a.boot_vector, "frames", image, frames, "1")
             loaders = ["-device", f"loader,file={path('config.pages')},addr={CONFIG_ADDRESS:#x}"]
@@ -79,7 +86,11 @@ def main():
                                capture_output=True, text=True, timeout=300)
             lines = [json.loads(l) for l in (p.stdout + "\n" + p.stderr).splitlines() if l.startswith("{")]
             print(f"{name}: exit {p.returncode}", *[json.dumps(l) for l in lines], sep="\n  ")
-            by_mode = {l.get("mode"): l for l in lines}
+            if second is not None:
+                return p.returncode, lines
+            by_mode = {}
+            for l in lines:
+                by_mode.setdefault(l.get("mode"), l)  # the first of each
             return p.returncode, by_mode.get("bootloader", {}), by_mode.get("application")
 
         rc, bl, app = boot(good, name="good")
@@ -100,6 +111,28 @@ def main():
             rc, bl, app = boot(image, provision, name)
             c.check(rc == 1 and bl.get("phase") == "refused" and bl.get("detail") == detail and app is None,
                     f"{text}: refused (detail {detail}), nothing started: exit {rc}, {bl}")
+        # A second update begun while the first image runs: the application takes the begin (motor
+        # off, brake on), resets into its bootloader, which stays for the update, writes the image
+        # linked for slot 0 (the slot that does not run), and starts it; each image confirms
+        # itself after 100 ms without a fault.
+        second = sign("second.img", path("robot.key"), a.app_bin0, f"{major}.{minor + 1}.0")
+        rc, lines = boot(good, name="session", second=second)
+        what = [(l.get("mode"), l.get("what")) for l in lines]
+        expected = [("bootloader", "started the verified image"), ("application", None), ("application", "confirmed"),
+                    ("application", "begin: to the bootloader"), ("bootloader", "started the verified image"),
+                    ("application", None), ("application", "confirmed"), ("application", "bus ended")]
+        c.check(rc == 0 and what == expected, f"the session, in order: exit {rc}, {what}")
+        apps = [l for l in lines if l.get("mode") == "application" and "firmware_version" in l]
+        boots = [l for l in lines if l.get("mode") == "bootloader"]
+        c.check(len(apps) == 2 and apps[0].get("vectors") == SLOT1_VECTORS and apps[1].get("vectors") == SLOT1_VECTORS - 0x10000,
+                f"the first image ran from slot 1, the second from slot 0: {[l.get('vectors') for l in apps]}")
+        c.check(len(apps) == 2 and apps[1].get("firmware_version") == version_number + (1 << 16),
+                f"the second reports its own version ({major}.{minor + 1}.0, from its header): {[l.get('firmware_version') for l in apps]}")
+        c.check(len(boots) == 2 and boots[1].get("stay") == 1 and boots[1].get("reverted") == 0,
+                f"the bootloader stayed for the update the application handed it: {boots[1:]}")
+        c.check(len(apps) == 2 and apps[0].get("config_crc") == apps[1].get("config_crc") == config_crc,
+                "the configuration is the same before and after the second update")
+
         rc, bl, app = boot(None, name="empty")
         c.check(rc == 1 and bl.get("what") == "no image to start: staying in control" and app is None,
                 f"a board with no image stays in its bootloader: {bl}")

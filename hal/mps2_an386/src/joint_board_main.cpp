@@ -2,9 +2,8 @@
 // contexts (runtime.hpp) over a recorded vector (replay.hpp), from the semihosting command line
 // (QEMU -append):
 //   replay IN OUT [SEED]   -> OUTmotor.bin, OUTcan_tx.bin; a JSON line with the run's figures
-//   boot ...               started by the bootloader (joint-boot-mps2.elf, whose command line
-//                          this is): a JSON line with what runs (version, vector table) and the
-//                          configuration its flash keeps (config_flash.hpp), then exit 0
+//   boot FRAMES STATUS [J] started by the bootloader (joint-boot-mps2.elf, whose command line
+//                          this is): application_boot.hpp
 // Run it under -icount (a fixed virtual time per instruction, so the frames' arrival points inside
 // the ticks are reproducible). A reset after a fault (the watchdog's NMI, a HardFault) comes back
 // here with the fault record: the line reports it and the image exits 1 (a board would boot
@@ -12,10 +11,8 @@
 // (joint_board_test_main.cpp). Exit code: 0 done, 1 a failed run, 2 usage.
 #include <cstdint>
 
-#include "flex/common/joint_params_record.hpp"
-#include "flex/firmware/params_storage.hpp"
 #include "flex/hal/mps2_an386/board.hpp"
-#include "flex/hal/mps2_an386/config_flash.hpp"
+#include "flex/hal/mps2_an386/application_boot.hpp"
 #include "flex/hal/mps2_an386/console.hpp"
 #include "flex/hal/mps2_an386/fault_record.hpp"
 #include "flex/hal/mps2_an386/replay.hpp"
@@ -55,20 +52,8 @@ int main() {
     t.flush();
     return 1;
   }
-  if (count >= 2 && equal(words[1], "boot")) {
-    // The persistent configuration (a parameter record, as a board saves it) and what runs.
-    hal::mps2::ConfigFlash flash;
-    const fw::FlashParamsStorage<hal::mps2::ConfigFlash> storage(flash, 0);
-    TorqueLoopParams saved;
-    const auto loaded = storage.load(saved);
-    t << "{\"mode\":\"application\"";
-    t.field("firmware_version", board_identity(1).firmware_version);
-    t.field("vectors", *reinterpret_cast<const volatile std::uint32_t*>(0xE000ED08u));  // SCB->VTOR
-    t.field("config_found", loaded.found && loaded.check.ok() ? 1 : 0);
-    t.field("config_crc", loaded.found && loaded.check.ok() ? params_record_crc(saved) : 0u);
-    t << "}\n";
-    t.flush();
-    return 0;
+  if (count >= 4 && count <= 5 && equal(words[1], "boot")) {
+    return run_started_by_bootloader(words[2], count == 5 ? static_cast<int>(parse(words[4])) : 1, g_app);
   }
   if (count < 4 || count > 5 || !equal(words[1], "replay")) {
     semihost_write0("usage: joint-board-mps2.elf replay IN_DIR OUT_PREFIX [SEED]\n");

@@ -352,7 +352,7 @@ bool enable_and_run(std::uint32_t ticks) {
     if (seen % 3 == 0) {
       g_node_frames[0] = next_command();
       g_delays[0] = kTickReload / 4;
-      hal::mps2::runtime_schedule(g_node_frames, g_delays, 1);
+      hal::mps2::runtime_schedule(g_node_frames, g_delays, 1, g_app.joint());
     }
   }
   return g_app.state() == protocol::JointState::kEnabled;
@@ -411,7 +411,7 @@ int rx_overflow() {
     g_delays[i] = 40 + 60 * static_cast<std::uint32_t>(i);
   }
   const std::uint32_t at = hal::mps2::runtime_ticks();
-  hal::mps2::runtime_schedule(g_node_frames, g_delays, hal::mps2::kMailboxFrames);
+  hal::mps2::runtime_schedule(g_node_frames, g_delays, hal::mps2::kMailboxFrames, g_app.joint());
   while (!hal::mps2::runtime_all_delivered()) {
   }
   const std::uint32_t overflows = g_app.channels().rx.overflows();
@@ -523,7 +523,7 @@ bool load_params(const fw::ConfigStore<hal::mps2::ConfigFlash>& store, TorqueLoo
 }
 
 int config_mode() {
-  hal::mps2::ConfigFlash flash;
+  hal::mps2::SsramFlash flash = hal::mps2::config_flash();
   fw::ConfigStore<hal::mps2::ConfigFlash> store(flash, 0);
   ConfigTest& s = g_config_test;
   if (s.magic != kConfigTestMagic) s = {kConfigTestMagic, 0, 0, 0, 0};

@@ -3,7 +3,8 @@
 // return), then listens for a firmware update over the board's CAN port for a window of
 // kWindowTicks: a begin addressed to its joint keeps it in control until the update ends; an
 // image verified and started is started as after a reset (the decision taken again). With no
-// valid image it stays in control. It never writes below the end of its own 64 KiB, and the
+// valid image it stays in control, and so it does when the application reset into it to take an
+// update (flash_map.hpp's handover). It never writes below the end of its own 64 KiB, and the
 // configuration's pages are outside the update's slots: an update keeps them.
 //
 // In QEMU the CAN port is a pair of semihosting files (board_io.hpp's can_rx and can_tx records,
@@ -34,7 +35,7 @@ constexpr std::uint32_t kBootloaderVersion = boot::image_version(1, 0, 0);
 char g_cmdline[512];
 Text g_text;
 SemihostingFile g_rx, g_tx;
-UpdateFlash g_flash;
+SsramFlash g_flash = update_flash();
 
 std::uint32_t parse(const char* s) {
   std::uint32_t v = 0;
@@ -50,7 +51,11 @@ std::uint32_t provisioned_key(const std::uint8_t*& key) {
 }
 
 // Starts the image whose body (vector table first) is at vectors: VTOR there, its stack, its reset.
+// The application learns where the recorded bus stands (the handover).
 [[noreturn]] void start_application(std::uint32_t vectors) {
+  handover() = {kHandoverMagic, 0, g_rx.position()};
+  g_rx.close();
+  g_tx.close();
   const auto* v = reinterpret_cast<const volatile std::uint32_t*>(vectors);
   const std::uint32_t stack = v[0], reset = v[1];
   __asm__ volatile("cpsid i" ::: "memory");
@@ -85,18 +90,25 @@ int main() {
   const int joint = count == 5 ? static_cast<int>(parse(words[4])) : 1;
   const std::uint8_t* key = nullptr;
   const std::uint32_t key_bytes = provisioned_key(key);
-  static fw::Updater<UpdateFlash> updater(g_flash, update_layout(), boot::HardwareType::kMps2An386, key, key_bytes, joint);
-  fw::Updater<UpdateFlash>::Boot b = updater.decide_boot();
+  static fw::Updater<SsramFlash> updater(g_flash, update_layout(), boot::HardwareType::kMps2An386, key, key_bytes, joint);
+  fw::Updater<SsramFlash>::Boot b = updater.decide_boot();
+  // Asked by the application to stay (it took an update's begin and reset): no window, and the
+  // recorded bus goes on where the application left it.
+  const Handover h = handover();
+  const bool stay = h.magic == kHandoverMagic && h.request == kStayInBootloader;
+  handover().request = 0;
   Text& t = g_text;
   const auto report = [&](const char* what) {
     t << "{\"mode\":\"bootloader\",\"what\":\"" << what << "\",\"phase\":\"" << phase_text(updater.phase()) << "\"";
     t.field("detail", updater.detail()).field("received", updater.received()).field("rejected", updater.rejected());
     t.field("key_bytes", key_bytes).field("bootloader_version", kBootloaderVersion).field("reverted", b.reverted ? 1 : 0);
-    if (b.start) t.field("slot", b.slot).field("version", b.info.version).field("vectors", kSlotAddress[b.slot] + update_layout().body_offset);
+    if (b.start) t.field("slot", b.slot).field("version", b.info.version).field("vectors", kBodyAddress[b.slot]);
+    t.field("stay", stay ? 1 : 0);
     t << "}\n";
     t.flush();
   };
-  if (!g_rx.open(words[2], OpenMode::kReadBinary) || !g_tx.open(words[3], OpenMode::kWriteBinary)) {
+  if (!g_rx.open(words[2], OpenMode::kReadBinary) || !g_tx.open(words[3], OpenMode::kWriteBinary) ||
+      (h.magic == kHandoverMagic && !g_rx.seek(h.frames_offset))) {
     report("the frame files cannot be opened");
     return 2;
   }
@@ -115,26 +127,22 @@ int main() {
     if (!fw::board_io::write_frames(g_tx, answers, n)) break;
     updating = updating || updater.phase() != protocol::BootPhase::kIdle;
     if (updater.start_requested()) {  // as after a reset: the decision again, on the new record
-      g_rx.close();
-      g_tx.close();
       b = updater.decide_boot();
       report("started the verified image");
-      if (b.start) start_application(kSlotAddress[b.slot] + update_layout().body_offset);
+      if (b.start) start_application(kBodyAddress[b.slot]);
       return 1;
     }
-    if (!updating && tick >= kWindowTicks && b.start) {
-      g_rx.close();
-      g_tx.close();
+    if (!updating && !stay && tick >= kWindowTicks && b.start) {
       report("no update within the window after power-up");
-      start_application(kSlotAddress[b.slot] + update_layout().body_offset);
+      start_application(kBodyAddress[b.slot]);
     }
+  }
+  if (!updating && !stay && b.start) {
+    report("no update: the bus ended");
+    start_application(kBodyAddress[b.slot]);
   }
   g_rx.close();
   g_tx.close();
-  if (!updating && b.start) {
-    report("no update: the bus ended");
-    start_application(kSlotAddress[b.slot] + update_layout().body_offset);
-  }
   report(updating ? "the update did not complete: staying in control" : "no image to start: staying in control");
   return 1;
 }

@@ -28,7 +28,7 @@ std::uint32_t next_random(std::uint32_t& state) {
 
 // The next tick's sample for the control interrupt and its frames for the receive interrupt, at
 // sorted random delays within the first fifth of the tick. 1: loaded; 0: the vector ended; <0: error.
-int load_next(std::uint32_t tick_reload, std::uint32_t& random) {
+int load_next(std::uint32_t tick_reload, std::uint32_t& random, int joint) {
   std::uint8_t s[fw::board_io::kSensorBytes];
   const int got = g_sensors.read(s, fw::board_io::kSensorBytes);
   if (got == 0) return 0;
@@ -53,7 +53,7 @@ int load_next(std::uint32_t tick_reload, std::uint32_t& random) {
   for (int i = 1; i < count; ++i) {
     if (g_delays[i] <= g_delays[i - 1]) g_delays[i] = g_delays[i - 1] + 1;
   }
-  runtime_schedule(g_frames, g_delays, count);
+  runtime_schedule(g_frames, g_delays, count, joint);
   return 1;
 }
 
@@ -76,7 +76,7 @@ ReplayResult replay_vector(const char* in, const char* out, std::uint32_t tick_r
     r.status = RunStatus::kRefusedConfig;
   }
   std::uint32_t random = seed;
-  const int first = r.status == RunStatus::kOk ? load_next(tick_reload, random) : 0;
+  const int first = r.status == RunStatus::kOk ? load_next(tick_reload, random, app.joint()) : 0;
   if (first < 0) r.status = g_port.status() != RunStatus::kOk ? g_port.status() : RunStatus::kBadFrame;
   if (first > 0) {
     // Three ticks of watchdog: a background pass takes a fraction of one.
@@ -105,7 +105,7 @@ ReplayResult replay_vector(const char* in, const char* out, std::uint32_t tick_r
         break;
       }
       ++r.ticks;
-      const int next = load_next(tick_reload, random);
+      const int next = load_next(tick_reload, random, app.joint());
       if (next <= 0) {
         if (next < 0) r.status = g_port.status() != RunStatus::kOk ? g_port.status() : RunStatus::kBadFrame;
         break;

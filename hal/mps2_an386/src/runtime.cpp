@@ -73,16 +73,31 @@ void runtime_set_sensors(const fw::JointInputs& in) {
 // The controller's acceptance filter (a CAN controller's standard-id filters): the frames from the
 // node to this joint (every command part on classic CAN); the rest never raise the interrupt.
 // The layouts by name, not the table of all of them (which would link every layout's text).
+namespace {
+
+// The layouts from the node to a joint, counted at compile time (kAllLayouts itself, with its
+// signal names, would not fit the image's flash).
+constexpr int node_to_joint_layouts() {
+  int n = 0;
+  for (const protocol::Layout* l : protocol::kAllLayouts) n += l->direction == protocol::Direction::kNodeToJoint ? 1 : 0;
+  return n;
+}
+
+}  // namespace
+
 bool runtime_accepts(const protocol::CanFrame& f, int joint) {
   using namespace protocol;
   static_assert(kCommandPartLayout.per_joint, "command parts are numbered by group (1 ... 3)");
+  // Eight of them here; the boot data (two) only a bootloader takes. A new one fails this.
+  static_assert(node_to_joint_layouts() == 8 + 2, "a layout from the node to the joints is not in the acceptance filter");
   return f.id == frame_id(kCommandLayout, joint) || f.id == frame_id(kControlLayout, joint) ||
          f.id == frame_id(kParamWriteLayout, joint) || f.id == frame_id(kNodeHeartbeatLayout, joint) ||
-         f.id == frame_id(kScopeRequestLayout, joint) ||
+         f.id == frame_id(kScopeRequestLayout, joint) || f.id == frame_id(kBoardQueryLayout, joint) ||
+         f.id == frame_id(kBootCommandLayout, joint) ||
          (f.id >= frame_id(kCommandPartLayout, 1) && f.id <= frame_id(kCommandPartLayout, 3));
 }
 
-void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count) {
+void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count, int joint) {
   // The mailbox is rewritten with the receive interrupt masked, its timer stopped and a request it
   // had already raised withdrawn: no interrupt can deliver a half-written frame.
   mask_receive();
@@ -97,7 +112,7 @@ void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* del
   int accepted = 0;
   std::uint32_t previous = 0;
   for (int i = 0; i < count; ++i) {
-    if (!runtime_accepts(frames[i], g_app->joint())) {
+    if (!runtime_accepts(frames[i], joint)) {
       ++g_stats.frames_filtered;
       continue;
     }

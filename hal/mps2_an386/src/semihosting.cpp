@@ -5,7 +5,7 @@ namespace flex::hal::mps2 {
 namespace {
 
 enum : std::uint32_t {
-  kSysOpen = 0x01, kSysClose = 0x02, kSysWrite0 = 0x04, kSysWrite = 0x05, kSysRead = 0x06,
+  kSysOpen = 0x01, kSysClose = 0x02, kSysWrite0 = 0x04, kSysWrite = 0x05, kSysRead = 0x06, kSysSeek = 0x0A,
   kSysGetCmdline = 0x15, kSysExitExtended = 0x20,
 };
 constexpr std::uint32_t kApplicationExit = 0x20026;  // ADP_Stopped_ApplicationExit
@@ -17,7 +17,8 @@ std::uint32_t call(std::uint32_t op, const void* arg) {
   return r0;
 }
 
-std::uint32_t length(const char* s) {
+// Not recognized as strlen (the library's is 220 bytes of flash for a path's length).
+__attribute__((optimize("no-tree-loop-distribute-patterns"))) std::uint32_t length(const char* s) {
   std::uint32_t n = 0;
   while (s[n] != '\0') ++n;
   return n;
@@ -41,6 +42,11 @@ int semihost_read(int handle, std::uint8_t* out, int n) {
   const std::uint32_t args[3] = {static_cast<std::uint32_t>(handle), word(out), static_cast<std::uint32_t>(n)};
   const std::uint32_t not_read = call(kSysRead, args);
   return not_read > static_cast<std::uint32_t>(n) ? 0 : n - static_cast<int>(not_read);
+}
+
+bool semihost_seek(int handle, std::uint32_t position) {
+  const std::uint32_t args[2] = {static_cast<std::uint32_t>(handle), position};
+  return call(kSysSeek, args) == 0;
 }
 
 bool semihost_write(int handle, const std::uint8_t* in, int n) {

@@ -18,15 +18,16 @@
 
 namespace flex::hal::mps2 {
 
-template <std::uint32_t Base, std::uint32_t Bytes>
+// One region of SSRAM1 as flash: base and size in whole pages (one class for every region, so
+// that the code over it, the config store's, is there once).
 class SsramFlash {
  public:
-  static constexpr std::uint32_t kBase = Base;
   static constexpr std::uint32_t kPageBytes = 2048;
-  static_assert(Base % kPageBytes == 0 && Bytes % kPageBytes == 0 && Base + Bytes <= 0x00400000u, "a region of whole pages in SSRAM1");
+  constexpr SsramFlash(std::uint32_t base, std::uint32_t bytes) : base_(base), bytes_(bytes) {}
 
+  std::uint32_t base() const { return base_; }
   std::uint32_t page_bytes() const { return kPageBytes; }
-  std::uint32_t size_bytes() const { return Bytes; }
+  std::uint32_t size_bytes() const { return bytes_; }
 
   FlashStatus erase_page(std::uint32_t offset) {
     if (offset >= size_bytes()) return FlashStatus::kOutOfRange;
@@ -47,17 +48,21 @@ class SsramFlash {
 
   FlashStatus read(std::uint32_t offset, std::uint8_t* out, std::size_t bytes) const {
     if (offset > size_bytes() || bytes > size_bytes() - offset) return FlashStatus::kOutOfRange;
-    const auto* from = reinterpret_cast<const volatile std::uint8_t*>(Base + offset);
+    const auto* from = reinterpret_cast<const volatile std::uint8_t*>(base_ + offset);
     for (std::size_t i = 0; i < bytes; ++i) out[i] = from[i];
     return FlashStatus::kOk;
   }
 
  private:
-  static volatile std::uint32_t& word(std::uint32_t offset) { return *reinterpret_cast<volatile std::uint32_t*>(Base + offset); }
+  volatile std::uint32_t& word(std::uint32_t offset) const { return *reinterpret_cast<volatile std::uint32_t*>(base_ + offset); }
+  std::uint32_t base_, bytes_;
 };
 
+static_assert(Flash<SsramFlash>);
+
 // The persistent configuration's two pages: the last 4 KiB of SSRAM1, far past any image.
-using ConfigFlash = SsramFlash<0x003FF000u, 2 * 2048>;
-static_assert(Flash<ConfigFlash>);
+inline constexpr std::uint32_t kConfigAddress = 0x003FF000u, kConfigBytes = 2 * SsramFlash::kPageBytes;
+constexpr SsramFlash config_flash() { return SsramFlash(kConfigAddress, kConfigBytes); }
+using ConfigFlash = SsramFlash;
 
 }  // namespace flex::hal::mps2

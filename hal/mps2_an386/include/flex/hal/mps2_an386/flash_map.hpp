@@ -3,8 +3,9 @@
 // (fw::SlotLayout: the image header at a slot's start, the body, vector table first, at +256),
 // the robot's key (one page, provisioned at commissioning: a debugger or QEMU's loader puts it
 // there; no frame reads it), the boot record's two pages and the configuration's two (ConfigFlash).
-// The application is linked for slot 1, the first update's target (mps2_an386_slot.ld); an image
-// for slot 0 would be a second link (its header does not say where it runs yet).
+// The application is linked for a slot (joint-board-mps2-slot0.elf, -slot1.elf): an update's
+// target is the slot that does not run, so the flasher sends the image linked for it (its header
+// does not say where it runs yet: a wrong one is not refused).
 #pragma once
 
 #include <cstdint>
@@ -16,8 +17,7 @@ namespace flex::hal::mps2 {
 
 inline constexpr std::uint32_t kBootloaderBytes = 0x10000;
 // The update's region: from the end of the bootloader to the configuration.
-using UpdateFlash = SsramFlash<kBootloaderBytes, ConfigFlash::kBase - kBootloaderBytes>;
-static_assert(Flash<UpdateFlash>);
+constexpr SsramFlash update_flash() { return SsramFlash(kBootloaderBytes, kConfigAddress - kBootloaderBytes); }
 
 inline constexpr std::uint32_t kSlotBytes = 0x10000;
 inline constexpr std::uint32_t kKeyAddress = 0x003FD800u;         // one page: the key's length (u32), then the key
@@ -34,6 +34,20 @@ constexpr fw::SlotLayout update_layout() {
   return l;
 }
 inline constexpr std::uint32_t kSlotAddress[2] = {kBootloaderBytes, kBootloaderBytes + kSlotBytes};
+inline constexpr std::uint32_t kBodyAddress[2] = {kSlotAddress[0] + update_layout().body_offset, kSlotAddress[1] + update_layout().body_offset};
+
+// What the bootloader and the application tell each other across a start or a reset: a word
+// pair at the top of RAM, which neither image places anything in and a reset leaves as it was.
+// In QEMU it also carries where on the recorded bus the other left off (their CAN port is one
+// file: the frames one of them took are not the other's).
+struct Handover {
+  std::uint32_t magic;
+  std::uint32_t request;         // kStayInBootloader: the application took an update's begin
+  std::uint32_t frames_offset;   // the recorded bus's next byte
+};
+inline constexpr std::uint32_t kHandoverMagic = 0x48414E44u;  // "HAND"
+inline constexpr std::uint32_t kStayInBootloader = 1;
+inline Handover& handover() { return *reinterpret_cast<Handover*>(0x203FFF00u); }  // below the top of SSRAM2/3 (4 MiB)
 static_assert(kSlotAddress[1] + kSlotBytes <= kKeyAddress && kKeyAddress + 2048 <= kBootRecordAddress);
 
 }  // namespace flex::hal::mps2

@@ -35,8 +35,8 @@ void runtime_set_sensors(const fw::JointInputs& in);
 // The controller's acceptance filter: the frames from the node to this joint.
 bool runtime_accepts(const protocol::CanFrame& f, int joint);
 // Frames to arrive after the given delays (timer counts from now, increasing, each > 0); those the
-// acceptance filter refuses never arrive (counted in frames_filtered).
-void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count);
+// acceptance filter refuses (for `joint`) never arrive (counted in frames_filtered).
+void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count, int joint);
 bool runtime_all_delivered();
 std::uint32_t runtime_ticks();
 fw::MotorOutputs runtime_outputs();  // the latest control interrupt's

@@ -13,6 +13,7 @@ enum class OpenMode : std::uint32_t { kReadBinary = 1, kWriteBinary = 5 };
 int semihost_open(const char* path, OpenMode mode);  // -1 on failure
 void semihost_close(int handle);
 int semihost_read(int handle, std::uint8_t* out, int n);          // bytes read (0 at the end)
+bool semihost_seek(int handle, std::uint32_t position);           // to a byte from the file's start
 bool semihost_write(int handle, const std::uint8_t* in, int n);   // all written
 void semihost_write0(const char* text);                           // console
 int semihost_cmdline(char* out, int size);                        // the -append text; its length or -1
@@ -25,6 +26,7 @@ class SemihostingFile {
   SemihostingFile() = default;
   bool open(const char* path, OpenMode mode) {
     close();
+    position_ = 0;
     handle_ = semihost_open(path, mode);
     return ok();
   }
@@ -35,11 +37,21 @@ class SemihostingFile {
   SemihostingFile(const SemihostingFile&) = delete;
   SemihostingFile& operator=(const SemihostingFile&) = delete;
   bool ok() const { return handle_ >= 0; }
-  int read(std::uint8_t* out, int n) { return semihost_read(handle_, out, n); }
+  int read(std::uint8_t* out, int n) {
+    const int got = semihost_read(handle_, out, n);
+    position_ += static_cast<std::uint32_t>(got);
+    return got;
+  }
+  bool seek(std::uint32_t position) {
+    position_ = position;
+    return semihost_seek(handle_, position);
+  }
+  std::uint32_t position() const { return position_; }  // bytes from the start, as read
   bool write(const std::uint8_t* in, int n) { return semihost_write(handle_, in, n); }
 
  private:
   int handle_ = -1;
+  std::uint32_t position_ = 0;
 };
 
 }  // namespace flex::hal::mps2
