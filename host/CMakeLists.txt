@@ -62,7 +62,7 @@ flex_warnings(flex_boards)
 add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/params_update.cpp
                             closedloop/src/virtual_board_flash.cpp)
 target_include_directories(flex_closedloop PUBLIC closedloop/include)
-target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim)
+target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim PRIVATE flex_boards)
 flex_warnings(flex_closedloop)
 
 find_package(nlohmann_json 3 REQUIRED)

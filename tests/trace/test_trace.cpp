@@ -6,6 +6,7 @@
 #include <bit>
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -20,6 +21,7 @@
 #include "flex/trace/candump_log.hpp"
 #include "flex/trace/decode.hpp"
 #include "flex/trace/joint_replay.hpp"
+#include "flex/trace/node_inputs.hpp"
 #include "flex/trace/node_replay.hpp"
 #include "flex/trace/scope.hpp"
 #include "flex/trace/sim_log_time.hpp"
@@ -382,6 +384,58 @@ TEST_CASE("scope: a capture armed for the safe stop starts there, a bad file is 
   const std::string path = (std::filesystem::temp_directory_path() / "flex_test_scope_bad.json").string();
   std::ofstream(path) << "{\"format\": \"flexjoint-scope-1\", \"joint\": 2, \"estimator\": {}, \"records\": []}";
   CHECK_THROWS_WITH(trace::read_scope_file(path), Catch::Contains(path) && Catch::Contains("previous_tau_raw"));
+}
+
+TEST_CASE("the simulator's node configures its boards at start-up: each set written and confirmed, and replayed from the node inputs", "[trace]") {
+  for (const bool torque_feedback : {true, false}) {
+    INFO(std::string(torque_feedback ? "with torque feedback (the robot's sets)" : "without (B_theta = B: the node inputs carry the sets)"));
+    std::vector<trace::TraceFrame> log;
+    trace::NodeInputs inputs;
+    closedloop::ClosedLoopOptions o;
+    o.can_bus = true;
+    o.torque_feedback = torque_feedback;
+    o.bus_monitor = [&](const protocol::CanFrame& f, double t_s) {
+      log.push_back(trace::from_frame(f, std::llround(t_s * 1e9), trace::kSimInterface));
+    };
+    o.node_params_monitor = [&](std::uint64_t cycle, const control::ImpedanceParams& p) { inputs.record(cycle, p); };
+    o.node_boards_monitor = [&](const node::BoardConfigOptions& b) { inputs.boards.assign(b.params, b.params + b.joints); };
+    closedloop::ClosedLoop loop(lwr7(), closedloop::node_params(lwr7()), o);
+    for (int k = 0; k < 50; ++k) loop.cycle();
+    REQUIRE(inputs.boards.size() == 7);
+    // Every field of every joint staged, each set committed, before anything runs (t = 0).
+    int writes = 0, applied = 0;
+    for (const auto& f : log) {
+      int joint = 0;
+      const protocol::Layout* l = protocol::layout_for_id(f.id, joint);
+      if (f.t_ns == 0 && l == &protocol::kParamWriteLayout) ++writes;
+      protocol::ParamAckMsg a;
+      if (f.t_ns == 0 && l == &protocol::kParamAckLayout && protocol::decode_param_ack(f.frame, joint, a) == protocol::DecodeStatus::kOk &&
+          a.status == static_cast<std::uint8_t>(protocol::AckStatus::kApplied)) {
+        ++applied;
+      }
+    }
+    CHECK(writes == 7 * (kTorqueLoopFieldCount + 1));
+    CHECK(applied == 7);
+    CHECK(loop.node_stats().starting_cycles > 2);
+    for (int j = 1; j <= 7; ++j) {
+      const TorqueLoopParams& board = loop.board(j).params();
+      CHECK(board.desired_motor_inertia_kgm2 == static_cast<double>(static_cast<float>(inputs.boards[static_cast<std::size_t>(j - 1)].desired_motor_inertia_kgm2)));
+    }
+    const auto node = trace::replay_into_node(lwr7(), log, true, &inputs);
+    INFO(node.first_mismatch);
+    CHECK(node.bit_exact);
+    CHECK(trace::replay_into_joint(lwr7(), log, true, 3).bit_exact);
+    // The node inputs as flexctl sim writes them, read back.
+    const trace::NodeInputs back = trace::node_inputs_from_json(trace::to_json(inputs), closedloop::node_params(lwr7()), "node_inputs.json");
+    REQUIRE(back.boards.size() == 7);
+    CHECK(std::memcmp(&back.boards[4], &inputs.boards[4], sizeof(TorqueLoopParams)) == 0);
+    if (!torque_feedback) {
+      // Without the sets the replay writes the robot's: it differs at the first of B_theta's writes.
+      trace::NodeInputs without = inputs;
+      without.boards.clear();
+      CHECK_FALSE(trace::replay_into_node(lwr7(), log, true, &without).bit_exact);
+    }
+  }
 }
 
 TEST_CASE("a trace of the simulator (interface sim0) replays into the node and every board bit for bit", "[trace]") {

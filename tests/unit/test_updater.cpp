@@ -362,3 +362,68 @@ TEST_CASE("updater: a command repeated with its counter (its answer lost) is ans
   CHECK(again.phase == BootPhase::kFailed);
   CHECK(again.detail == Updater::kOutOfOrderDetail);
 }
+
+TEST_CASE("updater: an abort returns to idle with no reason, takes no more data, and a begin starts over", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  Updater u = board(flash);
+  u.decide_boot();
+  const auto v2 = make_image(2, 3000);
+  CHECK(transfer(u, v2, crc_of(v2) ^ 1) == BootPhase::kRefused);  // a refusal: its reason is kept ...
+  CHECK(u.detail() == Updater::kTransferCrcDetail);
+  const protocol::BootStatusMsg aborted = command(u, protocol::BootOp::kAbort);
+  CHECK(aborted.phase == BootPhase::kIdle);  // ... until an abort
+  CHECK(aborted.detail == 0);
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));
+  CanFrame out;
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  for (std::uint32_t o = 0; o < 5 * 56; o += 56) u.receive(data_frame(v2, o), out);
+  CHECK(command(u, protocol::BootOp::kAbort).phase == BootPhase::kIdle);  // in the middle of a transfer
+  u.receive(data_frame(v2, 5 * 56), out);
+  CHECK(u.received() == 5 * 56);  // nothing more taken
+  CHECK(command(u, protocol::BootOp::kStart).phase == BootPhase::kFailed);
+  CHECK(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);
+  CHECK(u.detail() == 0);
+}
+
+TEST_CASE("updater: the begin's size: from a bare header up to a whole slot, shorter or longer refused as truncated", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  Updater u = board(flash);
+  u.decide_boot();
+  const auto begin = [&](std::uint32_t bytes) {
+    const protocol::BootStatusMsg s = command(u, protocol::BootOp::kBegin, bytes);
+    command(u, protocol::BootOp::kAbort);
+    return s;
+  };
+  const std::uint32_t header = static_cast<std::uint32_t>(boot::kImageHeaderBytes);
+  CHECK(begin(header).phase == BootPhase::kErasing);
+  CHECK(begin(u.capacity_bytes()).phase == BootPhase::kErasing);
+  for (const std::uint32_t bytes : {std::uint32_t{0}, header - 1, u.capacity_bytes() + 1}) {
+    INFO(bytes << " bytes");
+    const protocol::BootStatusMsg s = begin(bytes);
+    CHECK(s.phase == BootPhase::kRefused);
+    CHECK(s.detail == static_cast<std::uint8_t>(boot::ImageCheck::kTruncated));
+  }
+}
+
+TEST_CASE("updater: updates in a row alternate the slots, each into the one that does not run", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 2000));
+  for (std::uint32_t version = 2; version <= 4; ++version) {
+    INFO("update to version " << version);
+    const auto image = make_image(version, 2000 + version);
+    {
+      Updater u = board(flash);
+      const int running = u.decide_boot().slot;
+      REQUIRE(transfer(u, image, crc_of(image)) == BootPhase::kVerified);
+      CHECK(u.target_slot() == 1 - running);
+      command(u, protocol::BootOp::kStart);
+    }
+    Updater u = board(flash);
+    const auto b = u.decide_boot();
+    CHECK(b.info.version == version);
+    CHECK(b.slot == static_cast<int>(1 - version % 2));  // version 2 in slot 1, 3 in slot 0, 4 in slot 1
+    REQUIRE(u.confirm());
+  }
+}

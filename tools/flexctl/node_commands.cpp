@@ -5,7 +5,6 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <cstdio>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -14,6 +13,7 @@
 
 #include "command.hpp"
 #include "flex/boards/board_client.hpp"
+#include "flex/boards/param_text.hpp"
 #include "flex/closedloop/params_update.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
 #include "flex/hal/socketcan/socketcan_port.hpp"
@@ -120,22 +120,8 @@ nlohmann::json realtime_json(const node::RealtimeResult& r) {
   return {{"sched_fifo", r.sched_fifo}, {"mlockall", r.memory_locked}};
 }
 
-// A failed configuration of the boards, by joint and reason (the board's rule for a refusal).
-std::string configuration_text(const node::ConfigResult& c) {
-  std::string t = "joint " + std::to_string(c.joint) + ": " + node::describe(c.failure);
-  if (c.failure == node::ConfigFailure::kRefused) {
-    const char* key = key_name(static_cast<TorqueLoopField>(c.param));
-    t += std::string(": ") + (c.param != 0 && key[0] != '\0' ? std::string(key) + ": " : "") + boards::ack_text(c.status);
-  } else if (c.failure == node::ConfigFailure::kCrcMismatch) {
-    char text[80];
-    std::snprintf(text, sizeof text, " (reports 0x%08x, the robot's set is 0x%08x)", c.reported_crc, c.expected_crc);
-    t += text;
-  }
-  return t;
-}
-
 nlohmann::json configuration_json(const node::ConfigResult& c) {
-  return {{"failure", node::describe(c.failure)}, {"joint", c.joint}, {"status", c.status}, {"message", configuration_text(c)}};
+  return {{"failure", node::describe(c.failure)}, {"joint", c.joint}, {"status", c.status}, {"message", boards::configuration_text(c)}};
 }
 
 int run_node_command(const RunOptions& o) {
@@ -194,7 +180,7 @@ int run_node_command(const RunOptions& o) {
   if (s.config.failure != node::ConfigFailure::kNone) j["configuration"] = configuration_json(s.config);
   std::cout << j.dump() << std::endl;
   if (s.config.failure != node::ConfigFailure::kNone) {
-    std::cerr << "flexctl node: error: " << configuration_text(s.config) << ": nothing was enabled\n";
+    std::cerr << "flexctl node: error: " << boards::configuration_text(s.config) << ": nothing was enabled\n";
     return 1;
   }
   if (!s.started) {

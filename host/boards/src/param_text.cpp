@@ -1,6 +1,7 @@
 #include "flex/boards/param_text.hpp"
 
 #include <charconv>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -56,6 +57,19 @@ ParamValues all_fields(const TorqueLoopParams& p) {
   ParamValues v;
   for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) v.push_back({f.field, p.*(f.member)});
   return v;
+}
+
+std::string configuration_text(const node::ConfigResult& c) {
+  std::string t = "joint " + std::to_string(c.joint) + ": " + node::describe(c.failure);
+  if (c.failure == node::ConfigFailure::kRefused) {
+    const char* key = key_name(static_cast<TorqueLoopField>(c.param));
+    t += std::string(": ") + (c.param != 0 && key[0] != '\0' ? std::string(key) + ": " : "") + ack_text(c.status);
+  } else if (c.failure == node::ConfigFailure::kCrcMismatch) {
+    char text[80];
+    std::snprintf(text, sizeof text, " (reports 0x%08x, the robot's set is 0x%08x)", c.reported_crc, c.expected_crc);
+    t += text;
+  }
+  return t;
 }
 
 }  // namespace flex::boards

@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "flex/boards/param_text.hpp"
 #include "flex/boot/image_header.hpp"
 #include "flex/common/version.hpp"
 #include "flex/model/algorithms.hpp"
@@ -204,7 +205,11 @@ void ClosedLoop::start_boards() {
   bus_ = std::make_unique<hal::sim::SimBus>(options_.bus, n + 1);
   apps_.assign(static_cast<std::size_t>(n), fw::JointApp{});
   for (int j = 1; j <= n; ++j) power_up_board(j);
-  node_ = std::make_unique<node::NodeCore>(node::NodeCoreOptions{n, options_.bus.fd});
+  node::NodeCoreOptions node_options{n, options_.bus.fd};
+  node_options.configure_boards = !options_.external_node;
+  node_options.board_params.joints = n;
+  for (int j = 0; j < n; ++j) node_options.board_params.params[j] = board_config(robot_, j, params_, options_).params;
+  node_ = std::make_unique<node::NodeCore>(node_options);
   joint_silent_.assign(static_cast<std::size_t>(n), false);
   bus_off_from_s_.assign(static_cast<std::size_t>(n), 0.0);
   bus_off_until_s_.assign(static_cast<std::size_t>(n), 0.0);
@@ -220,11 +225,14 @@ void ClosedLoop::start_boards() {
     }
     return;
   }
-  // Start-up, outside the clock, as on a real bus (the node's starting phase): the node's
-  // heartbeat and an idle command take the boards from boot to ready; in three ticks their first
-  // states fall due; the node computes u = gbar(theta) from them and sends it with enable; the
-  // boards enable on it (bumpless: the springs carry gravity). The plant does not move meanwhile.
+  // Start-up, outside the clock, as on a real bus (the node's configuring and starting phases):
+  // the node writes every board's set and reads its CRC back, one request per joint and cycle;
+  // then its heartbeat and an idle command take the boards from boot to ready; in three ticks
+  // their first states fall due; the node computes u = gbar(theta) from them and sends it with
+  // enable; the boards enable on it (bumpless: the springs carry gravity). The plant does not move
+  // meanwhile. Each node cycle is followed by one node cycle's ticks of the boards.
   if (options_.bus_power_up) options_.bus_power_up();
+  if (options_.node_boards_monitor) options_.node_boards_monitor(node_options.board_params);
   bus_->set_monitor(options_.bus_monitor);
   const auto log = [&](const protocol::CanFrame* frames, int count) {
     if (options_.bus_monitor) {
@@ -245,16 +253,28 @@ void ClosedLoop::start_boards() {
     }
   };
   controller_ = control::ControllerData(robot_.model);
-  node::NodeCore::Output hello, start;
   node_cycles_ = 0;
-  node_cycle(nullptr, 0, hello);
-  log(hello.frames, hello.count);
+  // Ample for the configuration's requests (one per joint and cycle, node_core.hpp) and the two
+  // starting cycles: a board answers within a tick.
+  constexpr std::uint64_t kMaxStartCycles = 4 * (kTorqueLoopFieldCount + 8);
+  node::NodeCore::Output start;
   std::vector<protocol::CanFrame> states;
-  tick_boards(hello.frames, hello.count, &states);
-  for (int k = 1; k < ticks_per_cycle_; ++k) tick_boards(nullptr, 0, &states);
-  node_cycle(states.data(), static_cast<int>(states.size()), start);
-  if (node_->phase() != node::NodePhase::kRunning) throw std::runtime_error("closed loop over CAN: the node did not start");
-  log(start.frames, start.count);
+  while (true) {
+    start.count = 0;
+    node_cycle(states.data(), static_cast<int>(states.size()), start);
+    log(start.frames, start.count);
+    if (node_->phase() == node::NodePhase::kRunning) break;
+    if (node_->phase() != node::NodePhase::kConfiguring && node_->phase() != node::NodePhase::kStarting) {
+      const node::NodeStats& s = node_->stats();
+      throw std::runtime_error(std::string("closed loop over CAN: the node did not start: ") +
+                               (s.stop_reason == node::StopReason::kConfiguration ? boards::configuration_text(s.config)
+                                                                                   : node::describe(s.stop_reason)));
+    }
+    if (node_cycles_ >= kMaxStartCycles) throw std::runtime_error("closed loop over CAN: the node did not start (its start-up did not end)");
+    states.clear();
+    tick_boards(start.frames, start.count, &states);
+    for (int k = 1; k < ticks_per_cycle_; ++k) tick_boards(nullptr, 0, &states);
+  }
   std::vector<protocol::CanFrame> after;
   tick_boards(start.frames, start.count, &after);
   for (const auto& f : after) bus_->send(1, f, 0.0);  // anything the boards sent at enable goes on the bus

@@ -29,10 +29,14 @@ Run& ScenarioResult::start_run(const std::string& name, const closedloop::Closed
   run.options.node_params_monitor = [inputs](std::uint64_t cycle, const control::ImpedanceParams& params) {
     inputs->record(cycle, params);
   };
+  run.options.node_boards_monitor = [inputs](const node::BoardConfigOptions& boards) {
+    inputs->boards.assign(boards.params, boards.params + boards.joints);
+  };
   // The boards powered up again (a reset_at_rest): the log is theirs from here.
   run.options.bus_power_up = [log, inputs] {
     log->clear();
     inputs->changes.clear();
+    inputs->boards.clear();
   };
   return run;
 }

@@ -9,6 +9,7 @@
 #include "flex/closedloop/closed_loop.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
 #include "flex/protocol/messages.hpp"
+#include "flex/trace/node_replay.hpp"
 #include "flex/robot/controller_setup.hpp"
 #include "flex/trace/node_replay.hpp"
 
@@ -165,8 +166,8 @@ bool replay_lockstep(const robot::Robot& robot, const std::vector<TraceFrame>& f
   return true;
 }
 
-// The simulator (flexctl sim, interface sim0): the start-up outside the clock at t = 0 (the
-// node's first frames, then ticks_per_cycle ticks, then its frames up to enable, one tick), then
+// The simulator (flexctl sim, interface sim0): the start-up outside the clock at t = 0 (each of the
+// node's cycles, then ticks_per_cycle ticks; after its last, up to enable, one tick), then
 // one tick every 1 / joint_rate s from t = 0 on, each with the frames delivered by then.
 bool replay_simulated(const robot::Robot& robot, const std::vector<TraceFrame>& frames, int ticks, BoardReplay& board,
                       JointReplayResult& r) {
@@ -176,14 +177,27 @@ bool replay_simulated(const robot::Robot& robot, const std::vector<TraceFrame>& 
   const auto node_group = [&](std::vector<protocol::CanFrame>& out) {  // the next run of t = 0 frames to the joints
     out.clear();
     while (i < n && frames[i].t_ns == 0 && !(usable(frames[i]) && to_joints(frames[i].id))) ++i;
-    while (i < n && frames[i].t_ns == 0 && usable(frames[i]) && to_joints(frames[i].id)) out.push_back(frames[i++].frame);
+    for (const std::size_t end = sim_startup_cycle_end(frames, i); i < end; ++i) {
+      if (usable(frames[i])) out.push_back(frames[i].frame);
+    }
   };
+  const auto group_ahead = [&] {
+    for (std::size_t j = i; j < n && frames[j].t_ns == 0; ++j) {
+      if (usable(frames[j]) && to_joints(frames[j].id)) return true;
+    }
+    return false;
+  };
+  // Each start-up cycle of the node (its configuration of the boards, heartbeat and an idle
+  // command) is followed by a node cycle's ticks; its last (heartbeat, the first command, enable)
+  // by one.
   std::vector<protocol::CanFrame> group;
-  node_group(group);  // heartbeat and an idle command
-  for (int t = 0; t < ticks; ++t) {
-    if (!board.tick(t == 0 ? group : none, r)) return false;
+  node_group(group);
+  while (group_ahead()) {
+    for (int t = 0; t < ticks; ++t) {
+      if (!board.tick(t == 0 ? group : none, r)) return false;
+    }
+    node_group(group);
   }
-  node_group(group);  // heartbeat, the first command, enable
   if (!board.tick(group, r)) return false;
   while (i < n && frames[i].t_ns == 0) ++i;
   const double tick_s = 1.0 / robot.config.joint_rate_hz;

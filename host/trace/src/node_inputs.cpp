@@ -131,7 +131,17 @@ nlohmann::json to_json(const NodeInputs& inputs) {
     control::for_each_param(Writer{params}, c.params);
     changes.push_back({{"cycle", c.cycle}, {"params", params}});
   }
-  return {{"format", kFormat}, {"changes", changes}};
+  nlohmann::json out = {{"format", kFormat}, {"changes", changes}};
+  if (!inputs.boards.empty()) {
+    nlohmann::json boards = nlohmann::json::array();
+    for (const TorqueLoopParams& p : inputs.boards) {
+      nlohmann::json b = nlohmann::json::object();
+      for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) b[f.key] = p.*f.member;
+      boards.push_back(b);
+    }
+    out["boards"] = boards;
+  }
+  return out;
 }
 
 NodeInputs node_inputs_from_json(const nlohmann::json& j, const control::ImpedanceParams& shape, const std::string& source) {
@@ -150,6 +160,18 @@ NodeInputs node_inputs_from_json(const nlohmann::json& j, const control::Impedan
     if (!inputs.changes.empty() && change.cycle <= inputs.changes.back().cycle) throw io::InputError(where + ": cycles must ascend");
     control::for_each_param(Reader{c["params"], where}, change.params);
     inputs.changes.push_back(std::move(change));
+  }
+  if (j.contains("boards")) {
+    if (!j["boards"].is_array()) throw io::InputError(source + ": \"boards\" must be a list (one set per joint)");
+    for (std::size_t k = 0; k < j["boards"].size(); ++k) {
+      const std::string where = source + ": boards[" + std::to_string(k) + "]";
+      const nlohmann::json& b = j["boards"][k];
+      if (!b.is_object()) throw io::InputError(where + ": must be an object of torque-loop parameters");
+      const Reader read{b, where};
+      TorqueLoopParams p;
+      for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) p.*f.member = read.number(read.field(f.key), f.key);
+      inputs.boards.push_back(p);
+    }
   }
   return inputs;
 }

@@ -51,6 +51,29 @@ std::string first_signal_difference(const protocol::CanFrame& recorded, const pr
   return "the CRC or padding bytes";
 }
 
+std::size_t sim_startup_cycle_end(const std::vector<TraceFrame>& frames, std::size_t first) {
+  enum class Seen { kBeforeCommand, kCommand, kControlAfter } seen = Seen::kBeforeCommand;
+  std::size_t i = first;
+  for (; i < frames.size() && frames[i].t_ns == 0; ++i) {
+    const TraceFrame& f = frames[i];
+    if (f.remote || f.error || f.extended) continue;
+    if (!is_node_frame(f.id)) break;
+    int joint = 0;
+    const protocol::Layout* l = protocol::layout_for_id(f.id, joint);
+    const bool command = l == &protocol::kCommandLayout || l == &protocol::kCommandPartLayout;
+    const bool control = l == &protocol::kControlLayout;
+    if (seen == Seen::kBeforeCommand) {
+      if (command) seen = Seen::kCommand;
+    } else if (seen == Seen::kCommand && !command) {
+      if (!control) break;
+      seen = Seen::kControlAfter;
+    } else if (seen == Seen::kControlAfter && !control) {
+      break;
+    }
+  }
+  return i;
+}
+
 namespace {
 
 bool usable_frame(const TraceFrame& f) { return !f.remote && !f.error && !f.extended; }
@@ -103,8 +126,20 @@ bool compare_cycle(const node::NodeCore::Output& out, const std::vector<std::siz
   return true;
 }
 
-// A trace of flexctl sim: the start-up at t = 0 (outside the clock: the node's first frames, the
-// boards' first states, the node's first command and enable), then a node cycle at every
+// A log of the simulator whose node configured its boards (a parameter write in its start-up at
+// t = 0; older logs have none).
+bool configures_boards(const std::vector<TraceFrame>& frames) {
+  for (const TraceFrame& f : frames) {
+    if (f.t_ns != 0) break;
+    int joint = 0;
+    if (usable_frame(f) && protocol::layout_for_id(f.id, joint) == &protocol::kParamWriteLayout) return true;
+  }
+  return false;
+}
+
+// A trace of flexctl sim: the start-up at t = 0 (outside the clock: the node's configuration of
+// the boards where it has one, its first frames, the boards' first states, the node's first
+// command and enable), then a node cycle at every
 // t = k / node_rate on the frames delivered by then; its frames are those the trace logged after
 // t and by the next cycle, in arbitration order.
 NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<TraceFrame>& frames, const control::ImpedanceParams& params,
@@ -120,15 +155,24 @@ NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<T
   std::size_t i = 0;
   std::vector<protocol::CanFrame> rx;
   std::vector<std::size_t> logged;
-  // The start-up: two node cycles at t = 0, split by the boards' states.
-  for (int startup = 0; startup < 2; ++startup) {
+  // The start-up: the node cycles at t = 0 (its configuration of the boards, then the two of its
+  // starting phase), each with the boards' frames since the one before.
+  const auto startup_cycle_ahead = [&] {
+    for (std::size_t j = i; j < n && frames[j].t_ns == 0; ++j) {
+      if (usable_frame(frames[j]) && is_node_frame(frames[j].id)) return true;
+    }
+    return false;
+  };
+  while (startup_cycle_ahead()) {
     rx.clear();
     logged.clear();
     while (i < n && frames[i].t_ns == 0 && !(usable_frame(frames[i]) && is_node_frame(frames[i].id))) {
       if (usable_frame(frames[i])) rx.push_back(frames[i].frame);
       ++i;
     }
-    while (i < n && frames[i].t_ns == 0 && usable_frame(frames[i]) && is_node_frame(frames[i].id)) logged.push_back(i++);
+    for (const std::size_t end = sim_startup_cycle_end(frames, i); i < end; ++i) {
+      if (usable_frame(frames[i])) logged.push_back(i);
+    }
     node::NodeCore::Output out;
     core.cycle(robot.model, params_now(), controller, rx.data(), static_cast<int>(rx.size()), out);
     ++r.cycles;
@@ -167,9 +211,20 @@ NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<T
   const control::ImpedanceParams params = closedloop::node_params(robot);
   control::ControllerData controller(robot.model);
   // flexctl node configures the boards and paces a lockstep robot while stopped; the simulator's
-  // node does neither (its traces are logged on the interface sim0).
+  // node (its traces are logged on the interface sim0) configures them too, with the sets its
+  // node inputs give (the robot's where they give none), and does not pace.
   const bool simulated = !frames.empty() && frames.front().iface == kSimInterface;
-  node::NodeCoreOptions options = closedloop::node_core_options(robot, fd, !simulated);
+  node::NodeCoreOptions options = closedloop::node_core_options(robot, fd, !simulated || configures_boards(frames));
+  if (simulated && inputs != nullptr && !inputs->boards.empty()) {
+    if (inputs->boards.size() != static_cast<std::size_t>(options.joints)) {
+      r.first_mismatch = "the node inputs give " + std::to_string(inputs->boards.size()) + " boards' sets; the robot has " +
+                         std::to_string(options.joints) + " joints";
+      return r;
+    }
+    for (int j = 0; j < options.joints && static_cast<std::size_t>(j) < inputs->boards.size(); ++j) {
+      options.board_params.params[j] = inputs->boards[static_cast<std::size_t>(j)];
+    }
+  }
   options.pace_when_stopped = !simulated;
   node::NodeCore core(options);
   if (simulated) return replay_simulated(robot, frames, params, inputs, core);

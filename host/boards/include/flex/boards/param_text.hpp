@@ -8,6 +8,7 @@
 
 #include "flex/boards/board_client.hpp"
 #include "flex/common/joint_params.hpp"
+#include "flex/node/board_configurator.hpp"
 
 namespace flex::boards {
 
@@ -30,5 +31,9 @@ double binary32_decimal(double v);
 
 // Every field of p, for a write that leaves nothing of the board's old set.
 ParamValues all_fields(const TorqueLoopParams& p);
+
+// A failed configuration of the boards at a node's start-up, by joint and reason (the key and the
+// board's rule for a refusal, both CRCs for a mismatch).
+std::string configuration_text(const node::ConfigResult& c);
 
 }  // namespace flex::boards

@@ -24,6 +24,11 @@
 // From theta sampled to u applied this is again ~1.5 node cycles on average (1 ms + hold).
 // The node's side is flex/node/node_core.hpp, the same code `flexctl node` runs on SocketCAN.
 //
+// At its start-up the simulated node configures its boards as flexctl node does (every board's
+// torque-loop set written, its configuration CRC confirmed, node_core.hpp's configuring phase),
+// outside the clock: the boards power up with the robot's set as their flash would keep it, and
+// the node's write leaves it as the wire carries it (binary32).
+//
 // With external_node (and can_bus), the node is outside: the boards start in boot and wait for a
 // real node's heartbeat and enable, and frames come and go through external_tick() (one joint
 // tick: the frames delivered to every board, the frames the boards send). `flexctl
@@ -71,9 +76,12 @@ struct ClosedLoopOptions {
   // what the bus carried before belongs to boards that no longer exist.
   std::function<void()> bus_power_up;
   // can_bus mode: the node's parameters of each of its cycles (k from 0 at the power-up: the
-  // start-up's two cycles, then one per cycle()), before it runs: what a replay into the node
+  // start-up's cycles, then one per cycle()), before it runs: what a replay into the node
   // needs beside the bus (flex/trace/node_inputs.hpp).
   std::function<void(std::uint64_t cycle, const control::ImpedanceParams& params)> node_params_monitor;
+  // can_bus mode: the torque-loop sets the simulated node writes to its boards at every start-up
+  // (board_config's: the robot's, or B_theta = B without torque feedback), before it runs.
+  std::function<void(const node::BoardConfigOptions& boards)> node_boards_monitor;
   // can_bus mode: each board's persistent configuration (joint 1-based), asked for when the boards
   // power up: its storage for saves (outliving the loop), and params replaced by the set it
   // saved, if any. Empty: the boards keep nothing (a save is refused).

@@ -5,8 +5,14 @@
 // recomputed from exactly what the simulated node had. Cycle k: the k-th node cycle of the log,
 // counted from 0 (the start-up's two cycles are 0 and 1).
 //
-// node_inputs.json: {"format": "flexjoint node inputs 1", "changes": [{"cycle": K, "params": {..}}]},
-// the params keys of control::for_each_param, doubles printed to read back to the same bits.
+// The torque-loop set the simulated node wrote to each board at its start-up (boards, by joint
+// from 1; the robot's own unless a run changed it, as one without torque feedback does): the
+// configuration frames of the log are recomputed from it.
+//
+// node_inputs.json: {"format": "flexjoint node inputs 1", "changes": [{"cycle": K, "params": {..}}],
+// "boards": [{KEY: VALUE, ..}, ..]}, the params keys of control::for_each_param, the boards' keys
+// of kTorqueLoopFields (JOINT.yaml's); doubles printed to read back to the same bits; "boards"
+// optional (absent in a log whose node configured no boards).
 #pragma once
 
 #include <cstdint>
@@ -14,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "flex/common/joint_params.hpp"
 #include "flex/control/impedance_controller.hpp"
 
 namespace flex::trace {
@@ -25,6 +32,7 @@ struct NodeInputChange {
 
 struct NodeInputs {
   std::vector<NodeInputChange> changes;  // by cycle, ascending
+  std::vector<TorqueLoopParams> boards;  // joint j + 1's set at [j]; empty: no boards configured
   // Appends params as of `cycle` if they differ from the last change (or there is none).
   void record(std::uint64_t cycle, const control::ImpedanceParams& params);
   // The params in effect at `cycle` (changes[...] up to it), or nullptr before the first change.

@@ -35,6 +35,12 @@ struct NodeReplayResult {
 // requests, which a tool sends).
 bool is_node_frame(std::uint32_t id);
 
+// The simulator's start-up is logged at t = 0 (outside its clock), so its node cycles are told
+// apart by their frames: each ends with its command (a frame, or classic CAN's parts) and the
+// control frames right after it (the last one's enable). The end (one past) of the start-up cycle
+// whose node frames begin at frames[first].
+std::size_t sim_startup_cycle_end(const std::vector<TraceFrame>& frames, std::size_t first);
+
 // inputs: the node's parameters as the simulated node had them (a simulator log's node_inputs.json);
 // nullptr: the config's (closedloop::node_params).
 NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd,
