@@ -3,6 +3,12 @@ add_library(flex_hal INTERFACE)
 target_include_directories(flex_hal INTERFACE include)
 target_link_libraries(flex_hal INTERFACE flex_common)
 
+# The STM32G474 (NUCLEO-G474RE) board support: the parts written from RM0440 that also build for
+# the host (against register models in the tests).
+add_library(flex_hal_stm32g474 INTERFACE)
+target_include_directories(flex_hal_stm32g474 INTERFACE stm32g474/include)
+target_link_libraries(flex_hal_stm32g474 INTERFACE flex_hal)
+
 if(FLEX_BUILD_HOST)
   add_library(flex_hal_sim STATIC sim/src/sim_bus.cpp sim/src/sim_flash.cpp sim/src/file_flash.cpp)
   target_include_directories(flex_hal_sim PUBLIC sim/include)
