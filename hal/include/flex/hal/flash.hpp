@@ -22,6 +22,7 @@ enum class FlashStatus : std::uint8_t {
   kNotErased,    // PROGERR: the double word was programmed since its page's erase
   kEccError,     // ECCD on read: the double word's program or erase was cut
   kPowerLost,    // the supply failed during or before this operation: nothing more happens
+  kDeviceError,  // the flash controller refused or did not finish: locked, WRPERR, PGSERR, SIZERR, busy past its time
 };
 
 inline constexpr std::uint32_t kFlashDoubleWordBytes = 8;
