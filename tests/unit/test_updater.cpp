@@ -397,8 +397,14 @@ TEST_CASE("updater: the begin's size: from a bare header up to a whole slot, sho
     return s;
   };
   const std::uint32_t header = static_cast<std::uint32_t>(boot::kImageHeaderBytes);
-  CHECK(begin(header).phase == BootPhase::kErasing);
-  CHECK(begin(u.capacity_bytes()).phase == BootPhase::kErasing);
+  for (const std::uint32_t bytes : {header, u.capacity_bytes()}) {
+    INFO(bytes << " bytes");
+    command(u, protocol::BootOp::kBegin, u.capacity_bytes() + 1);  // a refusal first: its reason ...
+    const protocol::BootStatusMsg s = command(u, protocol::BootOp::kBegin, bytes);
+    CHECK(s.phase == BootPhase::kErasing);
+    CHECK(s.detail == 0);  // ... is gone with the begin that is taken
+    command(u, protocol::BootOp::kAbort);
+  }
   for (const std::uint32_t bytes : {std::uint32_t{0}, header - 1, u.capacity_bytes() + 1}) {
     INFO(bytes << " bytes");
     const protocol::BootStatusMsg s = begin(bytes);
@@ -426,4 +432,36 @@ TEST_CASE("updater: updates in a row alternate the slots, each into the one that
     CHECK(b.slot == static_cast<int>(1 - version % 2));  // version 2 in slot 1, 3 in slot 0, 4 in slot 1
     REQUIRE(u.confirm());
   }
+}
+
+TEST_CASE("updater: a transfer aborted inside a double word leaves nothing of it in the next image's last double word", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  Updater u = board(flash);
+  u.decide_boot();
+  const auto frame = [](const std::vector<std::uint8_t>& image, std::uint32_t index) {
+    protocol::BootDataClassicMsg d;
+    d.index = static_cast<std::uint16_t>(index);
+    for (int i = 0; i < protocol::kBootDataClassicBytes; ++i) {
+      const std::size_t o = std::size_t{index} * protocol::kBootDataClassicBytes + static_cast<std::size_t>(i);
+      d.data[i] = o < image.size() ? image[o] : 0xFF;
+    }
+    return protocol::encode_boot_data_classic(d);
+  };
+  CanFrame out;
+  const auto v2 = make_image(2, 3000);
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  for (std::uint32_t k = 0; k < 15; ++k) u.receive(frame(v2, k), out);  // 75 bytes: 3 of the body's second double word taken
+  REQUIRE(u.received() == 75u);
+  command(u, protocol::BootOp::kAbort);
+  const auto v3 = make_image(3, 1);  // a body of one byte: its only double word is partial
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v3.size()));
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  for (std::uint32_t k = 0; k * protocol::kBootDataClassicBytes < v3.size(); ++k) u.receive(frame(v3, k), out);
+  REQUIRE(command(u, protocol::BootOp::kEnd, crc_of(v3)).phase == BootPhase::kVerified);
+  std::uint8_t word[8];
+  REQUIRE(flash.read(kLayout.slot_offset[u.target_slot()] + kLayout.body_offset, word, 8) == hal::FlashStatus::kOk);
+  CHECK(word[0] == v3[boot::kImageHeaderBytes]);
+  for (int b = 1; b < 8; ++b) CHECK(word[b] == 0xFF);  // erased, not the aborted transfer's bytes
 }

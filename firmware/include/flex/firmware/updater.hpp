@@ -312,7 +312,7 @@ class Updater {
       if (s != hal::FlashStatus::kOk) return fail(static_cast<std::uint8_t>(s));
     }
     phase_ = BootPhase::kVerified;
-    detail_ = 0;
+    detail_ = 0;  // verified: no reason to give
   }
 
   protocol::CanFrame status(std::uint8_t counter) const {
