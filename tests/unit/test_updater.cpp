@@ -84,6 +84,16 @@ CanFrame data_frame(const std::vector<std::uint8_t>& image, std::uint32_t offset
   return protocol::encode_boot_data(d);
 }
 
+CanFrame classic_frame(const std::vector<std::uint8_t>& image, std::uint32_t index) {
+  protocol::BootDataClassicMsg d;
+  d.index = static_cast<std::uint16_t>(index);
+  for (int i = 0; i < protocol::kBootDataClassicBytes; ++i) {
+    const std::size_t o = std::size_t{index} * protocol::kBootDataClassicBytes + static_cast<std::size_t>(i);
+    d.data[i] = o < image.size() ? image[o] : 0xFF;
+  }
+  return protocol::encode_boot_data_classic(d);
+}
+
 // begin, the erase stepped, every data frame, end: the board's phase after it (stops early when
 // the flash refuses).
 BootPhase transfer(Updater& u, const std::vector<std::uint8_t>& image, std::uint32_t end_crc) {
@@ -150,15 +160,7 @@ TEST_CASE("updater: classic boot data, 5 bytes a frame, fills the double words i
   command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));
   CanFrame out;
   while (u.phase() == BootPhase::kErasing) u.step(out);
-  const auto frame = [&](std::uint32_t index) {
-    protocol::BootDataClassicMsg d;
-    d.index = static_cast<std::uint16_t>(index);
-    for (int i = 0; i < protocol::kBootDataClassicBytes; ++i) {
-      const std::size_t o = std::size_t{index} * protocol::kBootDataClassicBytes + static_cast<std::size_t>(i);
-      d.data[i] = o < v2.size() ? v2[o] : 0xFF;
-    }
-    return protocol::encode_boot_data_classic(d);
-  };
+  const auto frame = [&](std::uint32_t index) { return classic_frame(v2, index); };
   const auto frames = static_cast<std::uint32_t>((v2.size() + 4) / 5);
   for (std::uint32_t k = 0; k < frames; ++k) {
     if (k == 100) u.receive(frame(101), out);  // one ahead: skipped, the board waits for 100
@@ -439,26 +441,17 @@ TEST_CASE("updater: a transfer aborted inside a double word leaves nothing of it
   factory_program(flash, make_image(1, 3000));
   Updater u = board(flash);
   u.decide_boot();
-  const auto frame = [](const std::vector<std::uint8_t>& image, std::uint32_t index) {
-    protocol::BootDataClassicMsg d;
-    d.index = static_cast<std::uint16_t>(index);
-    for (int i = 0; i < protocol::kBootDataClassicBytes; ++i) {
-      const std::size_t o = std::size_t{index} * protocol::kBootDataClassicBytes + static_cast<std::size_t>(i);
-      d.data[i] = o < image.size() ? image[o] : 0xFF;
-    }
-    return protocol::encode_boot_data_classic(d);
-  };
   CanFrame out;
   const auto v2 = make_image(2, 3000);
   command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));
   while (u.phase() == BootPhase::kErasing) u.step(out);
-  for (std::uint32_t k = 0; k < 15; ++k) u.receive(frame(v2, k), out);  // 75 bytes: 3 of the body's second double word taken
+  for (std::uint32_t k = 0; k < 15; ++k) u.receive(classic_frame(v2, k), out);  // 75 bytes: 3 of the body's second double word taken
   REQUIRE(u.received() == 75u);
   command(u, protocol::BootOp::kAbort);
   const auto v3 = make_image(3, 1);  // a body of one byte: its only double word is partial
   command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v3.size()));
   while (u.phase() == BootPhase::kErasing) u.step(out);
-  for (std::uint32_t k = 0; k * protocol::kBootDataClassicBytes < v3.size(); ++k) u.receive(frame(v3, k), out);
+  for (std::uint32_t k = 0; k * protocol::kBootDataClassicBytes < v3.size(); ++k) u.receive(classic_frame(v3, k), out);
   REQUIRE(command(u, protocol::BootOp::kEnd, crc_of(v3)).phase == BootPhase::kVerified);
   std::uint8_t word[8];
   REQUIRE(flash.read(kLayout.slot_offset[u.target_slot()] + kLayout.body_offset, word, 8) == hal::FlashStatus::kOk);
