@@ -458,3 +458,33 @@ TEST_CASE("updater: a transfer aborted inside a double word leaves nothing of it
   CHECK(word[0] == v3[boot::kImageHeaderBytes]);
   for (int b = 1; b < 8; ++b) CHECK(word[b] == 0xFF);  // erased, not the aborted transfer's bytes
 }
+
+TEST_CASE("updater: the body's double words: an all-ones one is left to the erase, the last partial one padded with 0xFF", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  Updater u = board(flash);
+  u.decide_boot();
+  // A body of 8 x 5 + 1 bytes whose third double word is all ones (the erased value), signed anew.
+  auto image = make_image(2, 41);
+  for (std::size_t b = 16; b < 24; ++b) image[boot::kImageHeaderBytes + b] = 0xFF;
+  boot::ImageInfo info{boot::HardwareType::kStm32G474, 2, 0x1234, 41, 0};
+  std::uint8_t header[boot::kImageHeaderBytes];
+  boot::write_image_header(info, image.data() + boot::kImageHeaderBytes, kKey.data(), kKey.size(), header);
+  std::copy(header, header + boot::kImageHeaderBytes, image.begin());
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(image.size()));
+  CanFrame out;
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  const std::uint64_t before = flash.operations();
+  for (std::uint32_t o = 0; o < image.size(); o += protocol::kBootDataBytes) u.receive(data_frame(image, o), out);
+  CHECK(flash.operations() - before == 6 - 1);  // six double words, the all-ones one not programmed
+  // A frame past the image's end is skipped, not taken.
+  const std::uint32_t skipped = u.skipped();
+  u.receive(data_frame(image, static_cast<std::uint32_t>(image.size())), out);
+  CHECK(u.skipped() == skipped + 1);
+  CHECK(u.received() == image.size());
+  REQUIRE(command(u, protocol::BootOp::kEnd, crc_of(image)).phase == BootPhase::kVerified);
+  std::uint8_t last[8];
+  REQUIRE(flash.read(kLayout.slot_offset[u.target_slot()] + kLayout.body_offset + 40, last, 8) == hal::FlashStatus::kOk);
+  CHECK(last[0] == image[boot::kImageHeaderBytes + 40]);
+  for (int b = 1; b < 8; ++b) CHECK(last[b] == 0xFF);  // not the previous double word's bytes
+}
