@@ -40,7 +40,7 @@ TEST_CASE("g474 clock tree: 170 MHz from HSI16 or a 24 MHz HSE, inside the PLL's
   CHECK(compute_pll(kHsi16_hz, 160'000'000, 160'000'000).ok);
 }
 
-TEST_CASE("g474 clock tree: refused above 170 MHz or without an exact divider; RM0440 Table 9's wait states", "[g474]") {
+TEST_CASE("g474 clock tree: refused above 170 MHz or without an exact divider, and RM0440 Table 9's wait states", "[g474]") {
   CHECK_FALSE(compute_pll(kHsi16_hz, 171'000'000).ok);
   CHECK_FALSE(compute_pll(kHsi16_hz, 180'000'000).ok);
   CHECK_FALSE(compute_pll(0, 170'000'000).ok);

@@ -133,7 +133,7 @@ TEST_CASE("g474 fdcan: frames in one per call, FD and classic lengths intact, a 
   CHECK(can.lost_events() == 1u);
 }
 
-TEST_CASE("g474 fdcan: the joint board's runtime through the controller: a query in, its answer out; a full Tx FIFO keeps the rest", "[g474]") {
+TEST_CASE("g474 fdcan: the joint board's runtime through the controller: a query in, its answer out, and a full Tx FIFO keeps the rest", "[g474]") {
   test::G474FdcanModel m;
   Fdcan can(m);
   const auto ids = joint_ids();
@@ -183,7 +183,7 @@ TEST_CASE("g474 fdcan: the joint board's runtime through the controller: a query
   CHECK(can.transmit(s));
 }
 
-TEST_CASE("g474 fdcan: bus-off stops the controller; recovery after INIT is cleared and 129 idle sequences", "[g474]") {
+TEST_CASE("g474 fdcan: bus-off stops the controller, recovery after INIT is cleared and 129 idle sequences", "[g474]") {
   test::G474FdcanModel m;
   Fdcan can(m);
   const auto ids = joint_ids();

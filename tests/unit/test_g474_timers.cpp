@@ -76,7 +76,7 @@ TEST_CASE("g474 iwdg: the timeouts the board needs on the 32 kHz LSI, rounded up
   CHECK_FALSE(compute_iwdg(0).ok);
 }
 
-TEST_CASE("g474 iwdg: started by RM0440's sequence, fed only when the tick moved; a stopped tick ends in a reset", "[g474]") {
+TEST_CASE("g474 iwdg: started by RM0440's sequence, fed only when the tick moved, and a stopped tick ends in a reset", "[g474]") {
   IwdgModel m;
   G474Watchdog<IwdgModel> dog(m);
   const IwdgConfig c = compute_iwdg(3'000);
