@@ -169,12 +169,14 @@ add_test(NAME "cli: flexctl output files: umask modes, --out and --force, output
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_output_files_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"
                      PROPERTIES LABELS sim)
-add_test(NAME "cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board"
-         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_replay_cli.py $<TARGET_FILE:flexctl>)
-# The longest entry (minutes under ASan): COST makes `ctest -j` start it first, so that the
-# others run beside it rather than after it.
-set_tests_properties("cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board"
-                     PROPERTIES LABELS sim COST 1000)
+# The longest entry (minutes under ASan), in two shards of the scenarios that run side by side;
+# COST makes `ctest -j` start them first, so that the others run beside them rather than after.
+foreach(shard 0 1)
+  add_test(NAME "cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board (scenarios ${shard} mod 2)"
+           COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_replay_cli.py $<TARGET_FILE:flexctl> --shard ${shard}/2)
+  set_tests_properties("cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board (scenarios ${shard} mod 2)"
+                       PROPERTIES LABELS sim COST 1000)
+endforeach()
 
 add_test(NAME "cli: config checks: real lines, joints from 1, --set forms, URDF limits, bus load"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_checks_cli.py $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR})

@@ -4,8 +4,10 @@ node and into every joint board: every scenario (`flexctl sim --list`), every ru
 injects a fault (its figures' fault_injected_at_s) replays bit-exactly up to the fault: either the
 whole log, or the first mismatch the replay names lies at or after the injection.
 
-Usage: test_sim_replay_cli.py FLEXCTL [SCENARIO ...] [--table FILE.md]
-(default: every scenario; --table writes the replay table of the issue's closing note)."""
+Usage: test_sim_replay_cli.py FLEXCTL [SCENARIO ...] [--shard K/N] [--table FILE.md]
+(default: every scenario; --shard K/N: those of `flexctl sim --list` whose index is K modulo N, so
+that N ctest entries share them across cores; --table writes the replay table of the issue's
+closing note)."""
 import json
 import os
 import re
@@ -21,6 +23,11 @@ table_path = None
 if "--table" in args:
     k = args.index("--table")
     table_path = args[k + 1]
+    del args[k:k + 2]
+shard = None
+if "--shard" in args:
+    k = args.index("--shard")
+    shard = tuple(int(x) for x in args[k + 1].split("/"))
     del args[k:k + 2]
 flexctl, wanted = args[0], args[1:]
 c = Checks()
@@ -54,6 +61,9 @@ def runs_of(out, summary):
 scenarios = [line.split(":")[0] for line in run([flexctl, "sim", "--list"]).stdout.splitlines()]
 c.check(len(scenarios) >= 8, f"flexctl sim --list names the scenarios: {scenarios}")
 rows = []
+if shard is not None:
+    scenarios = [name for i, name in enumerate(scenarios) if i % shard[1] == shard[0]]
+    c.check(len(scenarios) >= 1, f"shard {shard[0]}/{shard[1]} has scenarios: {scenarios}")
 for scenario in wanted or scenarios:
     out = os.path.join(tempfile.mkdtemp(), scenario)
     r = run([flexctl, "sim", "--scenario", scenario, "--out", out, "--no-plots"])
