@@ -68,6 +68,14 @@ Updater board(hal::sim::SimFlash& flash) {
   return Updater(flash, kLayout, boot::HardwareType::kStm32G474, kKey.data(), kKey.size(), kJoint);
 }
 
+// A board whose slot 0 holds version 1 (a 3,000-byte body), after its bootloader's power-up.
+Updater running_board(hal::sim::SimFlash& flash) {
+  factory_program(flash, make_image(1, 3000));
+  Updater u = board(flash);
+  u.decide_boot();
+  return u;
+}
+
 protocol::BootStatusMsg command(Updater& u, protocol::BootOp op, std::uint32_t value = 0) {
   static std::uint8_t counter = 0;
   CanFrame out;
@@ -314,9 +322,7 @@ TEST_CASE("updater: a power cut at every flash operation of an update: the old i
 
 TEST_CASE("updater: commands out of order fail by name and start nothing, a begin after a failure starts over", "[updater]") {
   hal::sim::SimFlash flash(kPages);
-  factory_program(flash, make_image(1, 3000));
-  Updater u = board(flash);
-  u.decide_boot();
+  Updater u = running_board(flash);
   const auto out_of_order = [&](protocol::BootOp op, std::uint32_t value) {
     const protocol::BootStatusMsg s = command(u, op, value);
     CHECK(s.phase == BootPhase::kFailed);
@@ -335,9 +341,7 @@ TEST_CASE("updater: commands out of order fail by name and start nothing, a begi
 
 TEST_CASE("updater: a command repeated with its counter (its answer lost) is answered, not done again", "[updater]") {
   hal::sim::SimFlash flash(kPages);
-  factory_program(flash, make_image(1, 3000));
-  Updater u = board(flash);
-  u.decide_boot();
+  Updater u = running_board(flash);
   const auto v2 = make_image(2, 3000);
   const auto send = [&](protocol::BootOp op, std::uint32_t value, std::uint8_t counter) {
     CanFrame out;
@@ -367,9 +371,7 @@ TEST_CASE("updater: a command repeated with its counter (its answer lost) is ans
 
 TEST_CASE("updater: an abort returns to idle with no reason, takes no more data, and a begin starts over", "[updater]") {
   hal::sim::SimFlash flash(kPages);
-  factory_program(flash, make_image(1, 3000));
-  Updater u = board(flash);
-  u.decide_boot();
+  Updater u = running_board(flash);
   const auto v2 = make_image(2, 3000);
   CHECK(transfer(u, v2, crc_of(v2) ^ 1) == BootPhase::kRefused);  // a refusal: its reason is kept ...
   CHECK(u.detail() == Updater::kTransferCrcDetail);
@@ -390,9 +392,7 @@ TEST_CASE("updater: an abort returns to idle with no reason, takes no more data,
 
 TEST_CASE("updater: the begin's size: from a bare header up to a whole slot, shorter or longer refused as truncated", "[updater]") {
   hal::sim::SimFlash flash(kPages);
-  factory_program(flash, make_image(1, 3000));
-  Updater u = board(flash);
-  u.decide_boot();
+  Updater u = running_board(flash);
   const auto begin = [&](std::uint32_t bytes) {
     const protocol::BootStatusMsg s = command(u, protocol::BootOp::kBegin, bytes);
     command(u, protocol::BootOp::kAbort);
@@ -438,9 +438,7 @@ TEST_CASE("updater: updates in a row alternate the slots, each into the one that
 
 TEST_CASE("updater: a transfer aborted inside a double word leaves nothing of it in the next image's last double word", "[updater]") {
   hal::sim::SimFlash flash(kPages);
-  factory_program(flash, make_image(1, 3000));
-  Updater u = board(flash);
-  u.decide_boot();
+  Updater u = running_board(flash);
   CanFrame out;
   const auto v2 = make_image(2, 3000);
   command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v2.size()));
@@ -461,9 +459,7 @@ TEST_CASE("updater: a transfer aborted inside a double word leaves nothing of it
 
 TEST_CASE("updater: the body's double words: an all-ones one is left to the erase, the last partial one padded with 0xFF", "[updater]") {
   hal::sim::SimFlash flash(kPages);
-  factory_program(flash, make_image(1, 3000));
-  Updater u = board(flash);
-  u.decide_boot();
+  Updater u = running_board(flash);
   // A body of 8 x 5 + 1 bytes whose third double word is all ones (the erased value), signed anew.
   auto image = make_image(2, 41);
   for (std::size_t b = 16; b < 24; ++b) image[boot::kImageHeaderBytes + b] = 0xFF;

@@ -181,18 +181,12 @@ bool replay_simulated(const robot::Robot& robot, const std::vector<TraceFrame>& 
       if (usable(frames[i])) out.push_back(frames[i].frame);
     }
   };
-  const auto group_ahead = [&] {
-    for (std::size_t j = i; j < n && frames[j].t_ns == 0; ++j) {
-      if (usable(frames[j]) && to_joints(frames[j].id)) return true;
-    }
-    return false;
-  };
   // Each start-up cycle of the node (its configuration of the boards, heartbeat and an idle
   // command) is followed by a node cycle's ticks; its last (heartbeat, the first command, enable)
   // by one.
   std::vector<protocol::CanFrame> group;
   node_group(group);
-  while (group_ahead()) {
+  while (sim_startup_cycle_ahead(frames, i)) {
     for (int t = 0; t < ticks; ++t) {
       if (!board.tick(t == 0 ? group : none, r)) return false;
     }

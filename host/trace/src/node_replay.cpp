@@ -51,12 +51,16 @@ std::string first_signal_difference(const protocol::CanFrame& recorded, const pr
   return "the CRC or padding bytes";
 }
 
+namespace {
+bool usable_frame(const TraceFrame& f) { return !f.remote && !f.error && !f.extended; }
+}  // namespace
+
 std::size_t sim_startup_cycle_end(const std::vector<TraceFrame>& frames, std::size_t first) {
   enum class Seen { kBeforeCommand, kCommand, kControlAfter } seen = Seen::kBeforeCommand;
   std::size_t i = first;
   for (; i < frames.size() && frames[i].t_ns == 0; ++i) {
     const TraceFrame& f = frames[i];
-    if (f.remote || f.error || f.extended) continue;
+    if (!usable_frame(f)) continue;
     if (!is_node_frame(f.id)) break;
     int joint = 0;
     const protocol::Layout* l = protocol::layout_for_id(f.id, joint);
@@ -74,9 +78,14 @@ std::size_t sim_startup_cycle_end(const std::vector<TraceFrame>& frames, std::si
   return i;
 }
 
-namespace {
+bool sim_startup_cycle_ahead(const std::vector<TraceFrame>& frames, std::size_t from) {
+  for (std::size_t j = from; j < frames.size() && frames[j].t_ns == 0; ++j) {
+    if (usable_frame(frames[j]) && is_node_frame(frames[j].id)) return true;
+  }
+  return false;
+}
 
-bool usable_frame(const TraceFrame& f) { return !f.remote && !f.error && !f.extended; }
+namespace {
 
 // One recorded node frame (trace index) against the computed one: skipped if the bus changed it,
 // else counted and compared; false (and the mismatch named) if they differ.
@@ -157,13 +166,7 @@ NodeReplayResult replay_simulated(const robot::Robot& robot, const std::vector<T
   std::vector<std::size_t> logged;
   // The start-up: the node cycles at t = 0 (its configuration of the boards, then the two of its
   // starting phase), each with the boards' frames since the one before.
-  const auto startup_cycle_ahead = [&] {
-    for (std::size_t j = i; j < n && frames[j].t_ns == 0; ++j) {
-      if (usable_frame(frames[j]) && is_node_frame(frames[j].id)) return true;
-    }
-    return false;
-  };
-  while (startup_cycle_ahead()) {
+  while (sim_startup_cycle_ahead(frames, i)) {
     rx.clear();
     logged.clear();
     while (i < n && frames[i].t_ns == 0 && !(usable_frame(frames[i]) && is_node_frame(frames[i].id))) {

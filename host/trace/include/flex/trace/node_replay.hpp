@@ -40,6 +40,8 @@ bool is_node_frame(std::uint32_t id);
 // control frames right after it (the last one's enable). The end (one past) of the start-up cycle
 // whose node frames begin at frames[first].
 std::size_t sim_startup_cycle_end(const std::vector<TraceFrame>& frames, std::size_t first);
+// Whether another of those cycles follows: a node frame at t = 0 from frames[from] on.
+bool sim_startup_cycle_ahead(const std::vector<TraceFrame>& frames, std::size_t from);
 
 // inputs: the node's parameters as the simulated node had them (a simulator log's node_inputs.json);
 // nullptr: the config's (closedloop::node_params).

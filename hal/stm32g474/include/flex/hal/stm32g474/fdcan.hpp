@@ -2,7 +2,7 @@
 // the bit timing of fdcan_bit_timing.hpp, standard-identifier filters that accept only the
 // board's own frames into Rx FIFO 0 (everything else, extended and remote frames rejected by the
 // controller), the 3-buffer Tx FIFO, the receive interrupt on line 0 and the error states on
-// line 1. `Bus` reads and writes 32-bit words at absolute addresses (flash.hpp's RegisterBus): the
+// line 1. `Bus` reads and writes 32-bit words at absolute addresses (register_bus.hpp): the
 // registers on the board, a register-level model in the tests.
 //
 // The interrupt side takes one frame per call (receive(): no loop over frames in an interrupt;
@@ -18,7 +18,7 @@
 
 #include "flex/hal/stm32g474/fdcan_bit_timing.hpp"
 #include "flex/hal/stm32g474/fdcan_registers.hpp"
-#include "flex/hal/stm32g474/flash.hpp"  // RegisterBus
+#include "flex/hal/stm32g474/register_bus.hpp"
 #include "flex/protocol/can_frame.hpp"
 
 namespace flex::hal::stm32g474 {

@@ -2,8 +2,8 @@
 // memory (page aligned, within one bank or across both), erased by page and programmed by double
 // word with RM0440's sequences (3.3.5 unlock, 3.3.6 page erase, 3.3.7 standard programming),
 // FLASH_CR locked again after every operation, so that a runaway write between operations finds it
-// locked. `Bus` reads and writes 32-bit words at absolute addresses: the memory-mapped registers
-// on the board (mmio.hpp), a register-level model of the flash interface in the tests.
+// locked. `Bus` (register_bus.hpp) is the memory-mapped registers on the board, a register-level
+// model of the flash interface in the tests.
 //
 // Every wait for BSY is bounded (max_polls reads of FLASH_SR: the board sets it from its clock and
 // the datasheet's worst erase time); past it the operation is a device error. The wait blocks: on
@@ -16,14 +16,9 @@
 
 #include "flex/hal/flash.hpp"
 #include "flex/hal/stm32g474/flash_registers.hpp"
+#include "flex/hal/stm32g474/register_bus.hpp"
 
 namespace flex::hal::stm32g474 {
-
-template <typename B>
-concept RegisterBus = requires(B& bus, std::uint32_t address, std::uint32_t value) {
-  { bus.read32(address) } -> std::same_as<std::uint32_t>;
-  bus.write32(address, value);
-};
 
 template <RegisterBus Bus>
 class G474Flash {

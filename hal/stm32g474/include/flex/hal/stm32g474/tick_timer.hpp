@@ -7,7 +7,7 @@
 
 #include <cstdint>
 
-#include "flex/hal/stm32g474/flash.hpp"  // RegisterBus
+#include "flex/hal/stm32g474/register_bus.hpp"
 
 namespace flex::hal::stm32g474 {
 
