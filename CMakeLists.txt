@@ -25,7 +25,7 @@ add_subdirectory(common)
 add_subdirectory(firmware)
 add_subdirectory(hal)
 
-if(CMAKE_CROSSCOMPILING AND FLEX_BUILD_TESTS)
+if(CMAKE_CROSSCOMPILING AND FLEX_BUILD_TESTS AND FLEX_FIRMWARE_BOARD STREQUAL "mps2_an386")
   enable_testing()
   add_subdirectory(tests/target)  # common/ checks on the M4 under QEMU
 endif()

@@ -23,41 +23,30 @@ if(FLEX_BUILD_HOST)
   endif()
 endif()
 
-# The MPS2 AN386 board (Cortex-M4F; QEMU -M mps2-an386): start-up, semihosting, SysTick, and the
-# joint-board image with its .bin and .hex, in the m4 cross build.
+# The cross build's board (the m4 preset: the MPS2 AN386 under QEMU; the g474 preset: the
+# STM32G474), its start-up, linker scripts and images.
+set(FLEX_FIRMWARE_BOARD "mps2_an386" CACHE STRING "the board the cross build makes images for: mps2_an386 or stm32g474")
+set_property(CACHE FLEX_FIRMWARE_BOARD PROPERTY STRINGS mps2_an386 stm32g474)
 if(CMAKE_CROSSCOMPILING)
-  add_library(flex_hal_mps2 STATIC mps2_an386/src/startup.cpp mps2_an386/src/semihosting.cpp mps2_an386/src/board.cpp
-              mps2_an386/src/fault_record.cpp mps2_an386/src/runtime.cpp mps2_an386/src/replay.cpp
-              mps2_an386/src/application_boot.cpp)
-  target_include_directories(flex_hal_mps2 PUBLIC mps2_an386/include)
-  target_link_libraries(flex_hal_mps2 PUBLIC flex_firmware flex_hal)
-  flex_embedded(flex_hal_mps2)
-  # The interrupt handlers are the control and receive contexts: for speed, as the firmware's control path.
-  set_source_files_properties(mps2_an386/src/runtime.cpp PROPERTIES COMPILE_OPTIONS "-O2")
-
-  # The linker script for a code region (ORIGIN, LENGTH), generated into the build tree.
-  function(flex_mps2_linker_script name origin length)
+  # The linker script for an image (cortex_m4.ld.in): its code region and RAM, into the build tree.
+  function(flex_linker_script name origin length ram_origin ram_length)
     set(FLEX_CODE_ORIGIN ${origin})
     set(FLEX_CODE_LENGTH ${length})
-    configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld.in ${CMAKE_CURRENT_BINARY_DIR}/${name}.ld @ONLY)
+    set(FLEX_RAM_ORIGIN ${ram_origin})
+    set(FLEX_RAM_LENGTH ${ram_length})
+    configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cortex_m4.ld.in ${CMAKE_CURRENT_BINARY_DIR}/${name}.ld @ONLY)
   endfunction()
-  flex_mps2_linker_script(mps2_an386 0x00000000 4M)            # the standalone images: the whole code memory
-  flex_mps2_linker_script(mps2_an386_boot 0x00000000 64K)      # the bootloader (flash_map.hpp)
-  flex_mps2_linker_script(mps2_an386_slot0 0x00010100 0xFF00)  # an application in slot 0, after its header's 256 bytes
-  flex_mps2_linker_script(mps2_an386_slot1 0x00020100 0xFF00)  # and in slot 1
-  set(FLEX_MPS2_LD ${CMAKE_CURRENT_BINARY_DIR}/mps2_an386.ld CACHE INTERNAL "the MPS2 AN386 linker script")
-  # The product image (the board's runtime), the test image (the same firmware with the budget
-  # and fault-test modes), the bootloader, and the product linked into each slot (what a firmware
-  # update carries, signed: flexctl image sign), each with its .bin and .hex.
-  function(flex_mps2_image image source script)
+  # An image: the ELF from its main source and the board's library, linked by a script, with its
+  # map, .bin and .hex; -fstack-usage and -fcallgraph-info (per-function frames and the call
+  # graph, for the stack's static worst case: tools/firmware/stack_static.py).
+  function(flex_firmware_image image source script board_lib)
     add_executable(${image}.elf ${source})
-    target_link_libraries(${image}.elf PRIVATE flex_firmware flex_hal_mps2)
+    target_link_libraries(${image}.elf PRIVATE flex_firmware ${board_lib})
     flex_embedded(${image}.elf)
-    # -fstack-usage: per-function stack frames, for the budget's static estimate beside the painted stack.
-    target_compile_options(${image}.elf PRIVATE -fstack-usage)
+    target_compile_options(${image}.elf PRIVATE -fstack-usage -fcallgraph-info=su)
     target_link_options(${image}.elf PRIVATE -T${CMAKE_CURRENT_BINARY_DIR}/${script}.ld -nostartfiles --specs=nano.specs
                         -Wl,--gc-sections -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${image}.map)
-    set_target_properties(${image}.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/mps2_an386.ld.in)
+    set_target_properties(${image}.elf PROPERTIES LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cortex_m4.ld.in)
     add_custom_command(TARGET ${image}.elf POST_BUILD
       COMMAND ${CMAKE_OBJCOPY} -O binary $<TARGET_FILE:${image}.elf> ${CMAKE_CURRENT_BINARY_DIR}/${image}.bin
       COMMAND ${CMAKE_OBJCOPY} -O ihex $<TARGET_FILE:${image}.elf> ${CMAKE_CURRENT_BINARY_DIR}/${image}.hex
@@ -65,20 +54,11 @@ if(CMAKE_CROSSCOMPILING)
       BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/${image}.bin ${CMAKE_CURRENT_BINARY_DIR}/${image}.hex
       VERBATIM)
   endfunction()
-  flex_mps2_image(joint-board-mps2 mps2_an386/src/joint_board_main.cpp mps2_an386)
-  flex_mps2_image(joint-board-mps2-test mps2_an386/src/joint_board_test_main.cpp mps2_an386)
-  flex_mps2_image(joint-boot-mps2 mps2_an386/src/joint_boot_main.cpp mps2_an386_boot)
-  flex_mps2_image(joint-board-mps2-slot0 mps2_an386/src/joint_board_main.cpp mps2_an386_slot0)
-  flex_mps2_image(joint-board-mps2-slot1 mps2_an386/src/joint_board_main.cpp mps2_an386_slot1)
-
-  # Boot the test image in QEMU (its default mode: the instruction and stack budget, a JSON line).
-  add_custom_target(run-qemu
-    COMMAND qemu-system-arm -M mps2-an386 -nographic -monitor none -serial none
-            -semihosting-config enable=on,target=native -icount shift=5 -kernel $<TARGET_FILE:joint-board-mps2-test.elf>
-    DEPENDS joint-board-mps2-test.elf USES_TERMINAL VERBATIM)
-  # Load the image onto a real board through OpenOCD (CMSIS-DAP over SWD; see mps2_an386/openocd.cfg).
-  add_custom_target(flash
-    COMMAND openocd -f ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386/openocd.cfg
-            -c "flex_load $<TARGET_FILE:joint-board-mps2.elf>"
-    DEPENDS joint-board-mps2.elf USES_TERMINAL VERBATIM)
+  if(FLEX_FIRMWARE_BOARD STREQUAL "mps2_an386")
+    include(mps2_an386/images.cmake)
+  elseif(FLEX_FIRMWARE_BOARD STREQUAL "stm32g474")
+    include(stm32g474/images.cmake)
+  else()
+    message(FATAL_ERROR "FLEX_FIRMWARE_BOARD: '${FLEX_FIRMWARE_BOARD}' is neither mps2_an386 nor stm32g474")
+  endif()
 endif()

@@ -127,10 +127,10 @@ c.check(r.returncode == 0, f"tools/run test: rc {r.returncode}: {r.stderr}")
 got = installs(lines)
 c.check(NOT_FOR_DEMO | DEMO_NEEDS <= got, f"test installs everything: missing {sorted((NOT_FOR_DEMO | DEMO_NEEDS) - got)}")
 configures = [ln for ln in lines if ln.startswith("cmake --preset")]
-c.check(configures == ["cmake --preset host", "cmake --preset m4", "cmake --preset asan"],
-        f"test configures host with its tests again, m4 and asan: {configures}")
-c.check([ln.split("--preset ")[1].split()[0] for ln in lines if ln.startswith("cmake --build")] == ["host", "m4", "asan"],
-        "test builds host, m4 and asan")
+c.check(configures == ["cmake --preset host", "cmake --preset m4", "cmake --preset g474", "cmake --preset asan"],
+        f"test configures host with its tests again, m4, g474 and asan: {configures}")
+c.check([ln.split("--preset ")[1].split()[0] for ln in lines if ln.startswith("cmake --build")] == ["host", "m4", "g474", "asan"],
+        "test builds host, m4, g474 and asan")
 c.check(not any("--target" in ln for ln in lines if ln.startswith("cmake --build")), "test builds every target")
 tiers = [ln for ln in lines if ln.startswith("ctest")]
 c.check(len(tiers) == 3 and all("^(unit|sim|firmware|socketcan)$" in ln for ln in tiers), f"test runs every tier: {tiers}")

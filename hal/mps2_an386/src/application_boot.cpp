@@ -4,6 +4,7 @@
 #include "flex/firmware/board_io.hpp"
 #include "flex/firmware/params_storage.hpp"
 #include "flex/firmware/updater.hpp"
+#include "flex/hal/armv7m.hpp"
 #include "flex/hal/mps2_an386/board.hpp"
 #include "flex/hal/mps2_an386/console.hpp"
 #include "flex/hal/mps2_an386/fault_record.hpp"
@@ -14,7 +15,7 @@ namespace flex::hal::mps2 {
 
 namespace {
 
-std::uint32_t vector_table() { return *reinterpret_cast<const volatile std::uint32_t*>(0xE000ED08u); }  // SCB->VTOR
+std::uint32_t vector_table() { return *reinterpret_cast<const volatile std::uint32_t*>(armv7m::scb::kVtor); }
 
 bool started_by_bootloader() { return vector_table() == kBodyAddress[0] || vector_table() == kBodyAddress[1]; }
 

@@ -2,15 +2,15 @@
 
 #include "flex/boot/image_header.hpp"
 #include "flex/common/version.hpp"
+#include "flex/hal/armv7m.hpp"
 
 namespace flex::hal::mps2 {
 
 namespace {
 
-// SysTick registers (ARMv7-M Architecture Reference Manual, B3.3).
 volatile std::uint32_t& reg(std::uint32_t address) { return *reinterpret_cast<volatile std::uint32_t*>(address); }
-constexpr std::uint32_t kSystCsr = 0xE000E010, kSystRvr = 0xE000E014, kSystCvr = 0xE000E018;
-constexpr std::uint32_t kEnable = 1u << 0, kTickInt = 1u << 1, kCoreClock = 1u << 2;
+constexpr std::uint32_t kSystCsr = armv7m::systick::kCsr, kSystRvr = armv7m::systick::kRvr, kSystCvr = armv7m::systick::kCvr;
+using armv7m::systick::kEnable, armv7m::systick::kTickInt, armv7m::systick::kCoreClock;
 
 volatile std::uint32_t g_ticks = 0;
 volatile std::uint32_t g_seen = 0;

@@ -18,7 +18,9 @@
 #include <cstdint>
 
 #include "flex/firmware/board_io.hpp"
+#include "flex/firmware/boot_session.hpp"
 #include "flex/firmware/updater.hpp"
+#include "flex/hal/armv7m.hpp"
 #include "flex/hal/mps2_an386/console.hpp"
 #include "flex/hal/mps2_an386/flash_map.hpp"
 #include "flex/hal/mps2_an386/semihosting.hpp"
@@ -59,10 +61,18 @@ std::uint32_t provisioned_key(const std::uint8_t*& key) {
   const auto* v = reinterpret_cast<const volatile std::uint32_t*>(vectors);
   const std::uint32_t stack = v[0], reset = v[1];
   __asm__ volatile("cpsid i" ::: "memory");
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000ED08u) = vectors;  // SCB->VTOR (ARMv7-M ARM, B3.2.5)
+  *reinterpret_cast<volatile std::uint32_t*>(hal::armv7m::scb::kVtor) = vectors;
   __asm__ volatile("dsb\n isb\n msr msp, %0\n cpsie i\n bx %1" ::"r"(stack), "r"(reset) : "memory");
   __builtin_unreachable();
 }
+
+// The recorded bus as the boot session's port: a tick's frames in, the answers out.
+struct RecordedPort {
+  fw::board_io::FileCanPort<SemihostingFile, SemihostingFile> in{g_rx, g_tx};
+  template <typename Deliver>
+  int receive(Deliver&& d) { return in.receive(d); }
+  bool send(const protocol::CanFrame* frames, int n) { return fw::board_io::write_frames(g_tx, frames, n); }
+};
 
 const char* phase_text(protocol::BootPhase p) {
   switch (p) {
@@ -112,37 +122,20 @@ int main() {
     report("the frame files cannot be opened");
     return 2;
   }
-  fw::board_io::FileCanPort<SemihostingFile, SemihostingFile> port(g_rx, g_tx);
-  protocol::CanFrame answers[fw::board_io::kMaxFramesPerTick + 1];
-  bool updating = false;
-  for (std::uint32_t tick = 0;; ++tick) {
-    int n = 0;
-    const int got = port.receive([&](const protocol::CanFrame& f) {
-      protocol::CanFrame out;
-      if (updater.receive(f, out) && n < fw::board_io::kMaxFramesPerTick) answers[n++] = out;
-    });
-    if (got < 0) break;  // the end of the recorded bus
-    protocol::CanFrame out;
-    if (updater.step(out)) answers[n++] = out;
-    if (!fw::board_io::write_frames(g_tx, answers, n)) break;
-    updating = updating || updater.phase() != protocol::BootPhase::kIdle;
-    if (updater.start_requested()) {  // as after a reset: the decision again, on the new record
-      b = updater.decide_boot();
-      report("started the verified image");
-      if (b.start) start_application(kBodyAddress[b.slot]);
-      return 1;
-    }
-    if (!updating && !stay && tick >= kWindowTicks && b.start) {
-      report("no update within the window after power-up");
-      start_application(kBodyAddress[b.slot]);
-    }
+  RecordedPort port;
+  const fw::BootSessionResult<SsramFlash> r = fw::run_boot_session(updater, b, port, stay, kWindowTicks);
+  b = r.start;
+  switch (r.end) {
+    case fw::BootEnd::kStartVerified: report("started the verified image"); break;
+    case fw::BootEnd::kWindowElapsed: report("no update within the window after power-up"); break;
+    case fw::BootEnd::kBusEnded: report("no update: the bus ended"); break;
+    case fw::BootEnd::kStayInControl: break;
   }
-  if (!updating && !stay && b.start) {
-    report("no update: the bus ended");
-    start_application(kBodyAddress[b.slot]);
-  }
+  if (r.end != fw::BootEnd::kStayInControl && b.start) start_application(kBodyAddress[b.slot]);
   g_rx.close();
   g_tx.close();
-  report(updating ? "the update did not complete: staying in control" : "no image to start: staying in control");
+  if (r.end == fw::BootEnd::kStayInControl) {
+    report(r.updating ? "the update did not complete: staying in control" : "no image to start: staying in control");
+  }
   return 1;
 }

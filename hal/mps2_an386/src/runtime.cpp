@@ -1,5 +1,7 @@
 #include "flex/hal/mps2_an386/runtime.hpp"
 
+#include "flex/firmware/accept_ids.hpp"
+
 #include "flex/hal/mps2_an386/board.hpp"
 #include "flex/hal/mps2_an386/cmsdk.hpp"
 #include "flex/hal/mps2_an386/fault_record.hpp"
@@ -71,31 +73,33 @@ void runtime_set_sensors(const fw::JointInputs& in) {
 }
 
 // The controller's acceptance filter (a CAN controller's standard-id filters): the frames from the
-// node to this joint (every command part on classic CAN); the rest never raise the interrupt.
-// The layouts by name, not the table of all of them (which would link every layout's text).
+// node to this joint (fw::accepts); the rest never raise the interrupt. Written out as compares:
+// fw::accepts' loop over its list costs 128 bytes more of this image's flash, which it has not;
+// the compiler checks the two agree on every identifier and joint.
 namespace {
 
-// The layouts from the node to a joint, counted at compile time (kAllLayouts itself, with its
-// signal names, would not fit the image's flash).
-constexpr int node_to_joint_layouts() {
-  int n = 0;
-  for (const protocol::Layout* l : protocol::kAllLayouts) n += l->direction == protocol::Direction::kNodeToJoint ? 1 : 0;
-  return n;
+constexpr bool accepts_frame(std::uint32_t id, int joint) {
+  using namespace protocol;
+  return id == frame_id(kCommandLayout, joint) || id == frame_id(kControlLayout, joint) ||
+         id == frame_id(kParamWriteLayout, joint) || id == frame_id(kNodeHeartbeatLayout, joint) ||
+         id == frame_id(kScopeRequestLayout, joint) || id == frame_id(kBoardQueryLayout, joint) ||
+         id == frame_id(kBootCommandLayout, joint) ||
+         (id >= frame_id(kCommandPartLayout, 1) && id <= frame_id(kCommandPartLayout, 3));
 }
+
+constexpr bool agrees_with_accept_list() {
+  for (int joint = 1; joint <= protocol::kMaxJoints; ++joint) {
+    for (std::uint32_t id = 0; id <= 0x7FF; ++id) {
+      if (accepts_frame(id, joint) != fw::accepts(id, joint, false)) return false;
+    }
+  }
+  return true;
+}
+static_assert(agrees_with_accept_list(), "the acceptance filter is not fw::kAcceptList's (a layout from the node added or changed)");
 
 }  // namespace
 
-bool runtime_accepts(const protocol::CanFrame& f, int joint) {
-  using namespace protocol;
-  static_assert(kCommandPartLayout.per_joint, "command parts are numbered by group (1 ... 3)");
-  // Eight of them here; the boot data (two) only a bootloader takes. A new one fails this.
-  static_assert(node_to_joint_layouts() == 8 + 2, "a layout from the node to the joints is not in the acceptance filter");
-  return f.id == frame_id(kCommandLayout, joint) || f.id == frame_id(kControlLayout, joint) ||
-         f.id == frame_id(kParamWriteLayout, joint) || f.id == frame_id(kNodeHeartbeatLayout, joint) ||
-         f.id == frame_id(kScopeRequestLayout, joint) || f.id == frame_id(kBoardQueryLayout, joint) ||
-         f.id == frame_id(kBootCommandLayout, joint) ||
-         (f.id >= frame_id(kCommandPartLayout, 1) && f.id <= frame_id(kCommandPartLayout, 3));
-}
+bool runtime_accepts(const protocol::CanFrame& f, int joint) { return accepts_frame(f.id, joint); }
 
 void runtime_schedule(const protocol::CanFrame* frames, const std::uint32_t* delays, int count, int joint) {
   // The mailbox is rewritten with the receive interrupt masked, its timer stopped and a request it

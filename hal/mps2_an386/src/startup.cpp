@@ -4,6 +4,7 @@
 // constructors, call main. No heap: _sbrk traps, so nothing that allocates can work unnoticed.
 #include <cstdint>
 
+#include "flex/hal/armv7m.hpp"
 #include "flex/hal/mps2_an386/semihosting.hpp"
 
 extern "C" {
@@ -35,8 +36,8 @@ void* _sbrk(int) { fault_stop("joint-board: heap use (_sbrk)\n"); }
   for (std::uint32_t* p = __stack_bottom; p < sp - 16; ++p) *p = 0x5AA5C33Cu;
   for (std::uint32_t *src = __data_load, *dst = __data_start; dst < __data_end;) *dst++ = *src++;
   for (std::uint32_t* p = __bss_start; p < __bss_end;) *p++ = 0;
-  // CPACR (0xE000ED88): CP10 and CP11 full access, then synchronize before any FPU instruction.
-  *reinterpret_cast<volatile std::uint32_t*>(0xE000ED88u) |= 0xFu << 20;
+  // CPACR: CP10 and CP11 full access, then synchronize before any FPU instruction.
+  *reinterpret_cast<volatile std::uint32_t*>(flex::hal::armv7m::scb::kCpacr) |= 0xFu << 20;
   __asm__ volatile("dsb\n isb" ::: "memory");
   for (void (**f)() = __init_array_start; f < __init_array_end; ++f) (*f)();
   flex::hal::mps2::semihost_exit(main());

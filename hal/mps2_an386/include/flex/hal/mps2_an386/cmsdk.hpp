@@ -1,11 +1,12 @@
 // The AN386's peripherals the joint board uses, as facts: the CMSDK APB timers and watchdog
 // (Arm Cortex-M System Design Kit TRM, DDI 0479C: 4.4 timer, 4.6 watchdog; AN386 memory map and
 // interrupts, ARM DAI 0386C section 3: timer 0 at 0x40000000 on IRQ 8, timer 1 at 0x40001000 on
-// IRQ 9, the watchdog at 0x40008000 on NMI), and the Cortex-M4's NVIC and SCB (ARMv7-M ARM,
-// B3.4 and B3.2).
+// IRQ 9, the watchdog at 0x40008000 on NMI); the core's NVIC and SCB are armv7m.hpp's.
 #pragma once
 
 #include <cstdint>
+
+#include "flex/hal/armv7m.hpp"
 
 namespace flex::hal::mps2 {
 
@@ -26,14 +27,7 @@ inline constexpr std::uint32_t kInterruptEnable = 1u << 0, kResetEnable = 1u << 
 inline constexpr std::uint32_t kUnlockKey = 0x1ACCE551;  // any other value locks
 }  // namespace watchdog
 
-namespace nvic {
-inline constexpr std::uint32_t kIser0 = 0xE000E100, kIcer0 = 0xE000E180, kIcpr0 = 0xE000E280;  // set / clear enable, clear pending
-inline constexpr std::uint32_t kIpr = 0xE000E400;  // a priority byte per interrupt
-}  // namespace nvic
-
-namespace scb {
-inline constexpr std::uint32_t kAircr = 0xE000ED0C;
-inline constexpr std::uint32_t kAircrKey = 0x05FAu << 16, kSysResetReq = 1u << 2;
-}  // namespace scb
+namespace nvic = armv7m::nvic;
+namespace scb = armv7m::scb;
 
 }  // namespace flex::hal::mps2

@@ -41,7 +41,7 @@ class G474Fdcan {
  public:
   static constexpr int kMaxAcceptIds = 2 * static_cast<int>(fdcan::kStdFilterCount);
 
-  G474Fdcan(Bus& bus, std::uint32_t registers = fdcan::kFdcan1Base, std::uint32_t message_ram = fdcan::kMessageRamBase)
+  constexpr G474Fdcan(Bus& bus, std::uint32_t registers = fdcan::kFdcan1Base, std::uint32_t message_ram = fdcan::kMessageRamBase)
       : bus_(bus), reg_(registers), ram_(message_ram) {}
 
   // Initialization mode, the configuration, normal mode again. False: a timing that is not ok,

@@ -25,7 +25,7 @@ class G474Flash {
  public:
   // region_address: the region's first byte (page aligned, inside the main memory); region_bytes:
   // whole pages. A region that does not fit the main memory has size 0 (every access out of range).
-  G474Flash(Bus& bus, std::uint32_t region_address, std::uint32_t region_bytes, std::uint32_t max_polls)
+  constexpr G474Flash(Bus& bus, std::uint32_t region_address, std::uint32_t region_bytes, std::uint32_t max_polls)
       : bus_(bus), base_(region_address), bytes_(fits(region_address, region_bytes) ? region_bytes : 0), max_polls_(max_polls) {}
 
   std::uint32_t page_bytes() const { return flash::kPageBytes; }

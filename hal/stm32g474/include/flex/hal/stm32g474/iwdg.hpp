@@ -44,7 +44,7 @@ constexpr IwdgConfig compute_iwdg(std::uint32_t timeout_us, std::uint32_t lsi_hz
 template <RegisterBus Bus>
 class G474Watchdog {
  public:
-  explicit G474Watchdog(Bus& bus) : bus_(bus) {}
+  explicit constexpr G474Watchdog(Bus& bus) : bus_(bus) {}
 
   // Started (it cannot be stopped again but by a reset), configured, refreshed. False: the
   // update of PR or RL did not end within max_polls reads of SR (the watchdog runs regardless).

@@ -6,7 +6,9 @@
 #pragma once
 
 #include <cstdint>
+#include <initializer_list>
 
+#include "flex/hal/stm32g474/interrupts.hpp"
 #include "flex/hal/stm32g474/register_bus.hpp"
 
 namespace flex::hal::stm32g474 {
@@ -15,7 +17,7 @@ namespace tim6 {
 inline constexpr std::uint32_t kBase = 0x4000'1000;  // RM0440 2.2.2 Table 3
 inline constexpr std::uint32_t kCr1 = 0x00, kDier = 0x0C, kSr = 0x10, kEgr = 0x14, kPsc = 0x28, kArr = 0x2C;  // 32.4
 inline constexpr std::uint32_t kCen = 1u << 0, kUrs = 1u << 2, kArpe = 1u << 7, kUie = 1u << 0, kUif = 1u << 0, kUg = 1u << 0;
-inline constexpr int kIrq = 54;  // TIM6_DACUNDER
+inline constexpr int kIrq = irq::kTim6Dacunder;
 }  // namespace tim6
 
 struct TickTimerConfig {
