@@ -54,6 +54,10 @@ if(CMAKE_CROSSCOMPILING)
       BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/${image}.bin ${CMAKE_CURRENT_BINARY_DIR}/${image}.hex
       VERBATIM)
   endfunction()
+  # The libraries an image links, with their frames and call graph too.
+  foreach(lib flex_common flex_firmware)
+    target_compile_options(${lib} PRIVATE -fstack-usage -fcallgraph-info=su)
+  endforeach()
   if(FLEX_FIRMWARE_BOARD STREQUAL "mps2_an386")
     include(mps2_an386/images.cmake)
   elseif(FLEX_FIRMWARE_BOARD STREQUAL "stm32g474")

@@ -10,6 +10,7 @@ add_library(flex_hal_g474 STATIC stm32g474/src/startup.cpp)
 target_link_libraries(flex_hal_g474 PUBLIC flex_firmware flex_hal_stm32g474)
 target_compile_definitions(flex_hal_g474 PUBLIC "FLEX_G474_BOARD_FILE=\"${FLEX_G474_BOARD_FILE}\"")
 flex_embedded(flex_hal_g474)
+target_compile_options(flex_hal_g474 PRIVATE -fstack-usage -fcallgraph-info=su)
 # The interrupt contexts for speed, the rest for size (as the firmware's control path).
 set_source_files_properties(stm32g474/src/application_contexts.cpp PROPERTIES COMPILE_OPTIONS "-O2")
 

@@ -172,6 +172,19 @@ class G474FdcanModel {
   }
   void stick_init(bool stuck) { init_stuck_ = stuck; }  // INIT never follows a write (a controller without its clock)
 
+  // The interrupt lines (44.3.3): a flag raises its line when enabled in IE, its group assigned to
+  // the line by ILS (the Rx FIFO 0 group: RF0N, RF0F, RF0L; the protocol-error group: EP, EW,
+  // BO; the rest here on line 0), and the line enabled in ILE.
+  bool line_pending(int line) const {
+    namespace c = hal::stm32g474::fdcan;
+    const std::uint32_t active = ir_ & ie_;
+    const std::uint32_t rx = c::ir::kRf0n | c::ir::kRf0f | c::ir::kRf0l, protocol = c::ir::kEp | c::ir::kEw | c::ir::kBo;
+    const int rx_line = (ils_ & c::ils::kRxFifo0) != 0 ? 1 : 0, protocol_line = (ils_ & c::ils::kPerr) != 0 ? 1 : 0;
+    const bool raised = ((active & rx) != 0 && rx_line == line) || ((active & protocol) != 0 && protocol_line == line) ||
+                        ((active & ~(rx | protocol)) != 0 && line == 0);
+    return raised && (ile_ & (line == 0 ? c::ile::kEint0 : c::ile::kEint1)) != 0;
+  }
+
   std::uint32_t lost() const { return lost_; }
   std::uint32_t fifo1_frames() const { return fifo1_frames_; }
   std::uint32_t ram_word(std::uint32_t offset) const { return ram_[offset / 4]; }

@@ -207,6 +207,7 @@ TEST_CASE("g474 fdcan: bus-off stops the controller, recovery after INIT is clea
   m.bus_idle(200);  // INIT still set: the recovery has not begun
   CHECK(can.errors().bus_off);
   REQUIRE(can.recover());
+  CHECK_FALSE(can.recover());  // begun already: INIT clear, BO until the 129 sequences
   m.bus_idle(128);
   CHECK(can.errors().bus_off);
   m.bus_idle(1);

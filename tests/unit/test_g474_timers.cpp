@@ -8,52 +8,10 @@
 
 #include "flex/hal/stm32g474/iwdg.hpp"
 #include "flex/hal/stm32g474/tick_timer.hpp"
+#include "g474_iwdg_model.hpp"
 
 using namespace flex::hal::stm32g474;
-
-namespace {
-
-// The IWDG as RM0440 35.3 describes it: KR keys (0xCCCC starts, 0x5555 opens PR and RL, 0xAAAA
-// reloads and closes them, any other key closes them), PR and RL ignored while closed, SR's PVU
-// and RVU set for a while after a write, the down-counter reset at 0.
-struct IwdgModel {
-  bool running = false, open = false, reset_happened = false;
-  std::uint32_t pr = 0, rl = 0xFFF, counter = 0xFFF, busy_reads = 0, sr = 0;
-  std::uint32_t prescaled = 0;  // LSI cycles into the current count
-  std::uint32_t read32(std::uint32_t a) {
-    if (a != iwdg::kBase + iwdg::kSr) return 0;
-    if (busy_reads > 0 && --busy_reads == 0) sr = 0;
-    return sr;
-  }
-  void write32(std::uint32_t a, std::uint32_t v) {
-    if (a == iwdg::kBase + iwdg::kKr) {
-      if (v == iwdg::kStart) running = true;
-      open = v == iwdg::kUnlock;
-      if (v == iwdg::kReload) counter = rl;
-    } else if (open && a == iwdg::kBase + iwdg::kPr) {
-      pr = v & 7u;
-      sr |= 1u;
-      busy_reads = 5;
-    } else if (open && a == iwdg::kBase + iwdg::kRlr) {
-      rl = v & 0xFFFu;
-      sr |= 2u;
-      busy_reads = 5;
-    }
-  }
-  void lsi_cycles(std::uint32_t n) {  // time passes
-    for (std::uint32_t k = 0; k < n && running; ++k) {
-      if (++prescaled < (4u << (pr > 6 ? 6 : pr))) continue;
-      prescaled = 0;
-      if (counter == 0) {
-        reset_happened = true;
-        return;
-      }
-      --counter;
-    }
-  }
-};
-
-}  // namespace
+using flex::test::IwdgModel;
 
 TEST_CASE("g474 iwdg: the timeouts the board needs on the 32 kHz LSI, rounded up, and the limits", "[g474]") {
   // Three node cycles at 1 kHz (the QEMU image's watchdog): 3 ms = 24 counts of /4 (125 us each).

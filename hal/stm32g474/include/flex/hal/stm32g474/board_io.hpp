@@ -178,6 +178,8 @@ class G474BoardIo {
     for (std::uint32_t k = 0; k < max_polls; ++k) (void)bus_.read32(a + adc::kIsr);
     bus_.write32(a + adc::kCr, adc::kAdvregen | adc::kAdcal);  // single-ended calibration (ADCALDIF 0)
     if (!wait(a + adc::kCr, adc::kAdcal, 0, max_polls)) return false;
+    // 21.4.8: four ADC clocks (16 HCLK at /4) from the calibration's end to ADEN: reads of ISR.
+    for (int k = 0; k < 16; ++k) (void)bus_.read32(a + adc::kIsr);
     const std::uint32_t ch = c_.torque_adc_channel;
     const std::uint32_t smpr = ch < 10 ? adc::kSmpr1 : adc::kSmpr1 + 4;
     bus_.write32(a + smpr, adc::kSmp47_5 << 3 * (ch % 10));

@@ -128,11 +128,12 @@ class G474Fdcan {
     return {e & ecr::kTecMask, (e & ecr::kRecMask) >> ecr::kRecShift, (p & psr::kEw) != 0, (p & psr::kEp) != 0, (p & psr::kBo) != 0};
   }
   // Bus-off recovery begins (INIT cleared: 129 x 11 recessive bits, then error active); false if
-  // the controller is not in bus-off.
+  // the controller is not in bus-off, or its recovery has begun already (INIT clear, BO still set).
   bool recover() {
     using namespace fdcan;
-    if ((read(kPsr) & psr::kBo) == 0) return false;
-    write(kCccr, read(kCccr) & ~(cccr::kInit | cccr::kCce));
+    const std::uint32_t control = read(kCccr);
+    if ((read(kPsr) & psr::kBo) == 0 || (control & cccr::kInit) == 0) return false;
+    write(kCccr, control & ~(cccr::kInit | cccr::kCce));
     return true;
   }
   std::uint32_t lost_events() const { return lost_events_; }
