@@ -52,9 +52,9 @@ set_tests_properties("unit: SHA-256 and HMAC-SHA256 equal to OpenSSL on random i
 add_test(NAME "cli: flexctl flash --simulate: 7 boards within 2 s, bad images refused by name"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_flash_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl flash --simulate: 7 boards within 2 s, bad images refused by name" PROPERTIES LABELS sim)
-add_test(NAME "cli: flexctl image keygen, sign and check: the tag OpenSSL's, every bad image refused by name"
+add_test(NAME "cli: flexctl image keygen, key-page, sign and check: the tag OpenSSL's, every bad image refused by name"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_image_cli.py $<TARGET_FILE:flexctl>)
-set_tests_properties("cli: flexctl image keygen, sign and check: the tag OpenSSL's, every bad image refused by name" PROPERTIES LABELS unit)
+set_tests_properties("cli: flexctl image keygen, key-page, sign and check: the tag OpenSSL's, every bad image refused by name" PROPERTIES LABELS unit)
 add_test(NAME "cli: flexctl torque-loop"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_torque_loop_cli.py
                  $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR})
@@ -164,6 +164,14 @@ add_test(NAME "firmware: OpenOCD accepts the MPS2 AN386 board configuration"
          COMMAND openocd -f ${PROJECT_SOURCE_DIR}/hal/mps2_an386/openocd.cfg -c "echo flex-config-parsed; shutdown")
 set_tests_properties("firmware: OpenOCD accepts the MPS2 AN386 board configuration" PROPERTIES LABELS firmware
                      PASS_REGULAR_EXPRESSION "flex-config-parsed")
+# The STM32G474 images (the g474 preset; tools/run builds it before the tests): OpenOCD parses the
+# NUCLEO-G474RE's configuration and runs the build's flash target with the probe's commands stubbed.
+set(FLEX_G474_BUILD_DIR "${PROJECT_SOURCE_DIR}/build/g474" CACHE PATH "the g474 preset's build folder, for its image checks")
+add_test(NAME "firmware: OpenOCD accepts the NUCLEO-G474RE configuration and the flash-g474 target, without a probe"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/openocd_g474.py --cfg ${PROJECT_SOURCE_DIR}/hal/stm32g474/openocd.cfg
+                 --memory-map ${PROJECT_SOURCE_DIR}/hal/stm32g474/include/flex/hal/stm32g474/memory_map.hpp --build ${FLEX_G474_BUILD_DIR})
+set_tests_properties("firmware: OpenOCD accepts the NUCLEO-G474RE configuration and the flash-g474 target, without a probe"
+                     PROPERTIES LABELS firmware)
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
 flex_test(test_node_inputs unit SOURCES trace/test_node_inputs.cpp LIBS flex_trace flex_closedloop)
 flex_test(test_atomic_file unit SOURCES unit/test_atomic_file.cpp LIBS flex_io)

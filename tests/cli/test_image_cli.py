@@ -39,6 +39,15 @@ with tempfile.TemporaryDirectory() as d:
     c.check(flexctl("keygen", "--out", other).returncode == 0, "keygen (another robot)")
     c.check(stat.S_IMODE(os.stat(key).st_mode) == 0o600, f"the key is readable by its owner only: {oct(os.stat(key).st_mode)}")
     c.check(len(key_bytes(key)) == 32 and key_bytes(key) != key_bytes(other), "32 random bytes per key")
+    # The key page a debugger programs at commissioning: length (u32 LE), key, the rest erased.
+    page = os.path.join(d, "key-page.bin")
+    r = flexctl("key-page", "--key", key, "--out", page)
+    data = open(page, "rb").read() if r.returncode == 0 else b""
+    c.check(len(data) == 2048 and struct.unpack_from("<I", data)[0] == 32 and data[4:36] == key_bytes(key) and set(data[36:]) == {0xFF},
+            f"key-page: the length, the key, 0xFF after it: {r.stderr}")
+    c.check(r.returncode == 0 and stat.S_IMODE(os.stat(page).st_mode) == 0o600, "the key page is readable by its owner only")
+    r = flexctl("key-page", "--key", key, "--out", key)
+    c.check(r.returncode != 0 and "is the same file as --key" in r.stderr and key_bytes(key), f"key-page over its key refused: {r.stderr}")
     r = flexctl("sign", "--image", body, "--key", key, "--hardware", "mps2-an386", "--version", "1.4.7", "--build-id", "0x1234abcd",
                 "--out", signed)
     c.check(r.returncode == 0 and "version 1.4.7, build 1234abcd, body 5000 bytes" in r.stdout, f"sign: {r.stdout} {r.stderr}")

@@ -1,10 +1,14 @@
 // flexctl image: the robot's key and signed joint-board firmware images (flex/io/image_file.hpp).
+#include <sys/stat.h>
+
 #include <iostream>
 #include <string>
 #include <vector>
 
 #include "command.hpp"
+#include "flex/io/atomic_file.hpp"
 #include "flex/io/image_file.hpp"
+#include "flex/io/input_error.hpp"
 
 namespace flex::cli {
 
@@ -28,6 +32,26 @@ void add_image_command(CLI::App& app, Action& action) {
     action = [key_out] {
       io::make_key_file(*key_out);
       std::cerr << "flexctl image keygen: a new robot key -> " << *key_out << " (mode 0600)\n";
+      return 0;
+    };
+  });
+
+  struct KeyPageOptions {
+    std::string key, out;
+  };
+  auto page = std::make_shared<KeyPageOptions>();
+  auto* page_cmd = image->add_subcommand("key-page", "Make the key page a board's bootloader reads (for a debugger to program at commissioning)");
+  page_cmd->add_option("--key", page->key, "the robot's KEY file")->required();
+  page_cmd->add_option("--out", page->out, "the page to write (2048 bytes)")->required();
+  page_cmd->callback([page, &action] {
+    action = [page] {
+      refuse_output_over_input("--out", page->out, {{"--key", page->key}});
+      const std::vector<std::uint8_t> bytes = io::key_page(io::read_key_file(page->key));
+      io::AtomicFile out(page->out);
+      out.stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+      out.commit();
+      if (::chmod(page->out.c_str(), S_IRUSR | S_IWUSR) != 0) throw io::InputError(page->out + ": cannot be made readable by its owner only");
+      std::cerr << "flexctl image key-page: " << page->key << " -> " << page->out << " (" << bytes.size() << " bytes, mode 0600)\n";
       return 0;
     };
   });

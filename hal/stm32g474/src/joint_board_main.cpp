@@ -80,6 +80,7 @@ int main() {
   cs.hse_hz = kBoard.hse_hz;
   cs.hse_bypass = kBoard.hse_bypass;
   cs.sysclk_hz = kSysclk_hz;
+  if (!flash_map_holds(g_bus)) stay_safe();  // single bank or dual-bank boot: memory_map.hpp does not hold
   if (clocks.start(cs) != ClockStatus::kOk) stay_safe();
   clocks.enable(rcc::kApb1enr1, rcc::enr::kFdcan | rcc::enr::kTim6);
   (void)g_board.init(100'000);  // an ADC that is not ready reads zero torque: the sensor checks stop an enabled joint

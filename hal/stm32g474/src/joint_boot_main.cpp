@@ -101,6 +101,7 @@ int main() {
   ClockSettings cs;
   cs.hse_hz = kBoard.hse_hz;
   cs.hse_bypass = kBoard.hse_bypass;
+  if (!flash_map_holds(g_bus)) stay_safe();  // single bank or dual-bank boot: memory_map.hpp does not hold
   if (clocks.start(cs) != ClockStatus::kOk) stay_safe();
   clocks.enable(rcc::kApb1enr1, rcc::enr::kFdcan);
   for (const Pin& p : {kBoard.can_rx, kBoard.can_tx}) configure_pin(g_bus, p);

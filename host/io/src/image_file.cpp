@@ -2,6 +2,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 #include <cstdio>
@@ -74,6 +75,15 @@ void make_key_file(const std::string& path) {
   out.stream() << text.str();
   out.commit();
   if (::chmod(path.c_str(), S_IRUSR | S_IWUSR) != 0) throw InputError(path + ": cannot be made readable by its owner only");
+}
+
+std::vector<std::uint8_t> key_page(const std::vector<std::uint8_t>& key) {
+  if (key.empty() || key.size() > kKeyPageBytes - 4) throw std::invalid_argument("a key of " + std::to_string(key.size()) + " bytes has no key page");
+  std::vector<std::uint8_t> page(kKeyPageBytes, 0xFF);
+  const auto n = static_cast<std::uint32_t>(key.size());
+  for (int b = 0; b < 4; ++b) page[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(n >> (8 * b));
+  std::copy(key.begin(), key.end(), page.begin() + 4);
+  return page;
 }
 
 boot::HardwareType parse_hardware(const std::string& name) {

@@ -3,6 +3,7 @@
 // Errors are InputError with the file's name.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -15,6 +16,12 @@ namespace flex::io {
 // allowed). make_key_file writes 32 random bytes (/dev/urandom), readable by its owner only.
 std::vector<std::uint8_t> read_key_file(const std::string& path);
 void make_key_file(const std::string& path);
+
+// The key page a board's bootloader reads its key from (hal/stm32g474/memory_map.hpp's kKeyAddress,
+// hal/mps2_an386/flash_map.hpp's): the key's length as a little-endian u32, the key, the rest of
+// the 2 KiB page erased (0xFF), as a debugger programs it at commissioning.
+inline constexpr std::size_t kKeyPageBytes = 2048;
+std::vector<std::uint8_t> key_page(const std::vector<std::uint8_t>& key);
 
 // "mps2-an386" / "stm32g474" (the names flexctl takes) and back.
 boot::HardwareType parse_hardware(const std::string& name);  // throws std::invalid_argument naming the choices

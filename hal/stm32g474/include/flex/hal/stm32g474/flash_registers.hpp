@@ -22,6 +22,11 @@ inline constexpr std::uint32_t kKeyr = 0x08;  // 3.7.3 key
 inline constexpr std::uint32_t kSr = 0x10;    // 3.7.5 status
 inline constexpr std::uint32_t kCr = 0x14;    // 3.7.6 control
 inline constexpr std::uint32_t kOptr = 0x20;  // 3.7.8 option (DBANK)
+// FLASH_OPTR (3.7.8; 3.4.1: ST's production value 0xFFEF F8AA has DBANK set, BFB2 clear).
+namespace optr {
+inline constexpr std::uint32_t kDbank = 1u << 22;  // 1: dual bank, 2 KiB pages
+inline constexpr std::uint32_t kBfb2 = 1u << 20;   // 1: boot from bank 2 when it holds a valid table
+}  // namespace optr
 
 // 3.3.5 "Unlocking the flash memory": KEY1 then KEY2 into FLASH_KEYR; any other sequence locks
 // FLASH_CR until the next reset (and raises a bus error: a HardFault).

@@ -24,6 +24,7 @@
 
 #include "flex/firmware/updater.hpp"
 #include "flex/hal/stm32g474/flash_registers.hpp"
+#include "flex/hal/stm32g474/register_bus.hpp"
 
 namespace flex::hal::stm32g474 {
 
@@ -65,6 +66,14 @@ struct Handover {
 };
 inline constexpr std::uint32_t kHandoverMagic = 0x48414E44u;  // "HAND"
 inline constexpr std::uint32_t kStayInBootloader = 1;
+
+// The map holds only in dual-bank mode without dual-bank boot (FLASH_OPTR: DBANK 1, BFB2 0, the
+// production values); both images check it at start and otherwise keep the outputs safe.
+template <RegisterBus Bus>
+bool flash_map_holds(Bus& bus) {
+  const std::uint32_t o = bus.read32(flash::kRegistersBase + flash::kOptr);
+  return (o & flash::optr::kDbank) != 0 && (o & flash::optr::kBfb2) == 0;
+}
 
 static_assert(kSlotAddress[0] + kSlotBytes <= kFlashBase + flash::kBankBytes, "slot 0 in bank 1");
 static_assert(kSlotAddress[1] + kSlotBytes <= kKeyAddress && kKeyAddress + flash::kPageBytes <= kBootRecordAddress);
