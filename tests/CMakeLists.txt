@@ -172,6 +172,13 @@ add_test(NAME "firmware: OpenOCD accepts the NUCLEO-G474RE configuration and the
                  --memory-map ${PROJECT_SOURCE_DIR}/hal/stm32g474/include/flex/hal/stm32g474/memory_map.hpp --build ${FLEX_G474_BUILD_DIR})
 set_tests_properties("firmware: OpenOCD accepts the NUCLEO-G474RE configuration and the flash-g474 target, without a probe"
                      PROPERTIES LABELS firmware)
+# The g474 images against their budgets and RM0440's memory map: flash, static RAM, the stack's
+# static worst case over GCC's call graph (bounded), no heap or exceptions, the vector tables, the
+# sections inside their regions.
+add_test(NAME "firmware: g474 images within their budgets and the memory map, the stack bounded, no heap or exceptions linked"
+         COMMAND ${FLEX_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/firmware/g474_image_check.py --dir ${FLEX_G474_BUILD_DIR}/hal --check)
+set_tests_properties("firmware: g474 images within their budgets and the memory map, the stack bounded, no heap or exceptions linked"
+                     PROPERTIES LABELS firmware)
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
 flex_test(test_node_inputs unit SOURCES trace/test_node_inputs.cpp LIBS flex_trace flex_closedloop)
 flex_test(test_atomic_file unit SOURCES unit/test_atomic_file.cpp LIBS flex_io)

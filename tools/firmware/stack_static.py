@@ -1,28 +1,25 @@
 #!/usr/bin/env python3
 """The stack's static worst case of a Cortex-M image over its call graph, as JSON.
 
-Frames come from GCC's call graph (-fcallgraph-info=su: a .ci file per object, VCG nodes with
-"N bytes (static|dynamic|dynamic,bounded)", merged by title, the largest frame kept) and, for
-what no object describes (newlib, libgcc), from the image's disassembly: every push, stmdb sp!,
-vpush, sub sp and store to [sp, #-N]! in the body, summed (an over-estimate where code pushes on
-separate paths). The calls: the .ci edges and the disassembly's direct bl/b into another function
-(a naked handler's tail branch is in the code only; hand-written code may also run on into the
-next function). Functions are keyed by address, so aliases merge (a weak handler and
-Default_Handler, C1 and C2). The objects: those the image's .map links (else every .ci found).
+Frames: GCC's call graph (-fcallgraph-info=su: "N bytes (static|dynamic|dynamic,bounded)" per
+node, merged by title, the largest kept) of the objects the image's .map links; for the rest
+(newlib, libgcc) the disassembly's push, stmdb sp!, vpush, sub sp, [sp, #-N]! summed over the body.
+Calls: the .ci edges and the code's bl/b into another function (a naked handler's tail branch is
+in the code only; hand-written code may run on into the next). Keyed by address: aliases merge.
+Unbounded, listed by name: recursion, a "dynamic" frame, a callee without a frame, and an indirect
+call (__indirect_call, blx/bx rN) that INDIRECT does not resolve: the firmware's few calls through
+a pointer, each reviewed, reach only the virtual functions (in the image's vtables) that its entry
+names; Reset_Handler's: the .init_array entries.
 
-Unbounded, listed, never ignored: recursion, a "dynamic" (unbounded) frame, an indirect call
-(GCC's __indirect_call edge; blx/bx rN), a callee with no frame. Reset_Handler's indirect calls are
-the constructors of __init_array_start..end, read from the image. Beside an unbounded worst:
-the figure over the known edges, and "if_indirect_calls_are_virtual" (an indirect call reaching
-only the functions of the image's vtables: an assumption, not a proof).
+The total: the thread (Reset_Handler: start-up, constructors, main), then per preemption level its
+worst handler + an exception frame of 104 bytes (the background uses the FPU: lazy stacking
+reserves the extended frame) + 4 of alignment (CCR.STKALIGN). Application: CAN (FDCAN1_IT0 | IT1,
+priority 1, not nesting), control (TIM6_DAC, 0), a fault at the deepest point (HardFault | NMI);
+the bootloader: SysTick, a fault.
 
-The total: the thread (Reset_Handler: start-up, constructors, main), then per preemption level the
-worst of its handlers + an exception frame. Application: CAN (FDCAN1_IT0 | IT1, priority 1, not
-nesting), control (TIM6_DAC, 0), a fault at the deepest point (HardFault_Handler | NMI_Handler).
-Bootloader: SysTick, a fault. The frame: 104 bytes (the background uses the FPU: lazy stacking
-reserves the extended frame) + 4 of alignment padding (CCR.STKALIGN) per level.
-
-  stack_static.py --elf IMAGE.elf --objects DIR [--objects DIR ...] [--root NAME ...] [--json]"""
+  stack_static.py --elf IMAGE.elf --objects DIR [--objects DIR ...] [--root NAME ...] [--json]
+A line per root and the total (--json: everything); exit 1 if no .ci file was found. As a library:
+worst_stack(ci_dirs_or_files, elf_path, roots=None) returns the dict."""
 import argparse
 import bisect
 import glob
@@ -37,6 +34,13 @@ ALIGN_PAD = 4          # the frame starts 8-byte aligned: up to one word of padd
 APP_LEVELS = [["FDCAN1_IT0_IRQHandler", "FDCAN1_IT1_IRQHandler"], ["TIM6_DAC_IRQHandler"], ["HardFault_Handler", "NMI_Handler"]]
 BOOT_LEVELS = [["SysTick_Handler"], ["HardFault_Handler", "NMI_Handler"]]
 THREAD = "Reset_Handler"
+# The indirect calls the firmware makes, reviewed: a caller (its demangled name's start) -> what it
+# may call through a pointer (patterns over the demangled names of the image's virtual functions).
+INDIRECT = {
+    "flex::fw::JointBackground::after_tick(": [r"ParamsStorage.*::step\(\)$"],         # storage_->step()
+    "flex::fw::JointBackground::start_save(": [r"ParamsStorage.*::begin_save\("],       # storage_->begin_save()
+    "flex::boot::check_image(": [r"::read\(unsigned int, unsigned char\*, unsigned int\) const$"],  # ImageSource::read
+}
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 CONDITIONS = "eq|ne|cs|hs|cc|lo|mi|pl|vs|vc|hi|ls|ge|lt|gt|le|al"
 CALL_OR_BRANCH = re.compile(rf"^bl?({CONDITIONS})?$")  # bl, bleq, b, bne ... (bls, ble: branches)
@@ -130,24 +134,14 @@ def code_frame(insns):
     """The bytes the body pushes; None if it moves sp by a register (not bounded)."""
     total = 0
     for _, op, args in insns:
-        pre = re.search(r"\[sp, #-(\d+)\]!", args)
+        imm = re.search(r"\[sp, #-(\d+)\]!|^sp, (?:sp, )?#(\d+)$", args)
         if op in ("push", "vpush") or (op in ("stmdb", "stmfd", "vstmdb") and args.startswith("sp!")):
             total += register_bytes(args)
-        elif op in ("sub", "subw") and args.startswith("sp,"):
-            imm = re.search(r"#(\d+)$", args)
-            if not imm:
-                return None
-            total += int(imm.group(1))
-        elif op.startswith("str") and pre:
-            total += int(pre.group(1))
-        elif op == "mov" and args.startswith("sp,"):
+        elif (op.startswith("str") or op in ("sub", "subw")) and imm:
+            total += int(imm.group(1) or imm.group(2))
+        elif op in ("sub", "subw", "mov") and args.startswith("sp,"):
             return None
     return total
-
-
-def leaves(op, args):
-    """The instruction never runs on into the next one (a branch, a return)."""
-    return op in ("b", "bx") or (op in ("pop", "ldm", "ldmia", "ldmfd") and "pc}" in args) or (op == "ldr" and args.startswith("pc,"))
 
 
 def call_graph(files, elf):
@@ -182,7 +176,8 @@ def call_graph(files, elf):
         if a not in g["frame"]:  # not GCC's: may run on into the next function
             body = [i for i in insns if i[1] != "nop"]
             following = bisect.bisect_right(starts, a)
-            if body and not leaves(*body[-1][1:]) and following < len(starts):
+            stops = body and (body[-1][1] in ("b", "bx") or "pc}" in body[-1][2] or body[-1][2].startswith("pc,"))  # pop/ldr pc
+            if body and not stops and following < len(starts):
                 g["calls"][a].add(starts[following])
             b = code_frame(insns)
             g["frame"][a] = (b, "objdump") if b is not None else (0, "dynamic")
@@ -192,23 +187,30 @@ def call_graph(files, elf):
     return g
 
 
-def deepest(g, a, memo, virtual, onstack=()):
+def indirect_targets(g, a):
+    """The virtual functions INDIRECT lets a's indirect calls reach; empty: not resolved."""
+    name = g["names"].get(g["funcs"][a][0], "")
+    patterns = next((v for k, v in INDIRECT.items() if name.startswith(k)), [])
+    return {v for v in g["vtable"] if any(re.search(p, g["names"].get(g["funcs"][v][0], "")) for p in patterns)}
+
+
+def deepest(g, a, memo, onstack=()):
     """(bytes, path, unbounded {(kind, function, detail)}) from a."""
     if a in onstack:
         return 0, [], {("recursion", "", " -> ".join(g["funcs"][x][0] for x in onstack[onstack.index(a):] + (a,)))}
     if a not in memo:
         b, kind = g["frame"][a]
-        callees, own = set(g["calls"][a]), {m for m in g["marks"][a] if m[0] != "indirect call"} | ({("dynamic frame", "")} if kind == "dynamic" else set())
         indirect = {m for m in g["marks"][a] if m[0] == "indirect call"}
+        callees, own = set(g["calls"][a]), (g["marks"][a] - indirect) | ({("dynamic frame", "")} if kind == "dynamic" else set())
         if indirect and a in g["addrs"](THREAD):
             callees |= g["init"]  # the start-up's one indirect call: the constructors' loop
-        elif indirect and virtual:
-            callees |= g["vtable"]
+        elif indirect and indirect_targets(g, a):
+            callees |= indirect_targets(g, a)
         else:
             own |= indirect
         best, unbounded = (0, []), {(k, g["funcs"][a][0], d) for k, d in own}
         for c in sorted(callees):
-            cb, cp, cu = deepest(g, c, memo, virtual, onstack + (a,))
+            cb, cp, cu = deepest(g, c, memo, onstack + (a,))
             unbounded |= cu
             best = max(best, (cb, cp), key=lambda x: x[0])
         memo[a] = (b + best[0], [a] + best[1], unbounded)
@@ -217,32 +219,34 @@ def deepest(g, a, memo, virtual, onstack=()):
 
 def worst_stack(ci_dirs_or_files, elf_path, roots=None):
     """Per root the deepest path; with the default roots (the image's handlers), the total."""
+    ci_dirs_or_files = [ci_dirs_or_files] if isinstance(ci_dirs_or_files, str) else ci_dirs_or_files
     dirs = [p for p in ci_dirs_or_files if os.path.isdir(p)]
     files = [p for p in ci_dirs_or_files if not os.path.isdir(p)] + linked_ci(dirs, os.path.splitext(elf_path)[0] + ".map")
     g = call_graph(files, elf_path)
+    g["names"] = names = demangle(sorted({label for label, _ in g["funcs"].values()}))
     app = g["addrs"]("FDCAN1_IT0_IRQHandler") != g["addrs"]("Default_Handler")  # the bootloader has no CAN handler
     levels = (APP_LEVELS if app else BOOT_LEVELS) if roots is None else []
-    roots = roots or [THREAD, "main"] + [h for level in levels for h in level]
-    names = demangle(sorted({label for label, _ in g["funcs"].values()}))
-    result, memo, vmemo = {"image": os.path.basename(elf_path), "ci_files": len(files), "roots": {}}, {}, {}
+    roots = roots or [THREAD, "main"] + sum(levels, [])
+    result, memo = {"image": os.path.basename(elf_path), "ci_files": len(files), "roots": {}}, {}
     for r in roots:
         if not g["addrs"](r):
             result["roots"][r] = {"worst_bytes": None, "bounded": False, "unbounded": [f"no function {r} in the image"]}
             continue
-        b, path, unb = deepest(g, g["addrs"](r)[0], memo, False)
+        b, path, unb = deepest(g, g["addrs"](r)[0], memo)
         result["roots"][r] = entry = {"worst_bytes": b, "bounded": not unb, "unbounded": describe(unb, names),
                                       "path": [{"function": names[g["funcs"][a][0]], "frame": g["frame"][a][0]} for a in path]}
-        entry["if_indirect_calls_are_virtual"] = deepest(g, g["addrs"](r)[0], vmemo, True)[0] if unb else b
-    if levels and all(result["roots"][h]["worst_bytes"] is not None for lv in levels for h in lv):
+    if levels and all(result["roots"][h]["worst_bytes"] is not None for h in [THREAD] + sum(levels, [])):
         per_level = EXCEPTION_FRAME + ALIGN_PAD
         total = lambda key: result["roots"][THREAD][key] + sum(max(result["roots"][h][key] for h in lv) + per_level for lv in levels)  # noqa: E731
         result.update({"exception_frame_bytes": EXCEPTION_FRAME, "alignment_pad_bytes": ALIGN_PAD,
-                       "total_bytes": total("worst_bytes"), "total_if_indirect_calls_are_virtual": total("if_indirect_calls_are_virtual"),
+                       "total_bytes": total("worst_bytes"),
                        "total_definition": f"{THREAD} + per level ({', then '.join(' | '.join(lv) for lv in levels)}): "
                                            f"the level's worst + {per_level} (an FPU exception frame + alignment)"})
     result["unbounded"] = sorted({u for r in result["roots"].values() for u in r["unbounded"]})
     result["bounded"] = not result["unbounded"]
     result["virtual_functions"] = sorted(names[g["funcs"][a][0]] for a in g["vtable"])
+    result["indirect_calls_resolved"] = {names[g["funcs"][a][0]]: sorted(names[g["funcs"][t][0]] for t in indirect_targets(g, a))
+                                         for a in g["funcs"] if any(m[0] == "indirect call" for m in g["marks"][a]) and indirect_targets(g, a)}
     return result
 
 
@@ -252,7 +256,8 @@ def describe(unbounded, names):
     for kind, f, detail in unbounded:
         detail = " -> ".join(names.get(x, x) for x in detail.split(" -> ")) if kind == "recursion" else detail
         sites.setdefault((kind, names.get(f, f)), set()).add(detail)
-    return [f"{k}{': ' + f if f else ''}" + (f" ({', '.join(sorted(d for d in ds if d))})" if any(ds) else "") for (k, f), ds in sorted(sites.items())]
+    return [f"{k}{': ' + f if f else ''}" + (f" ({', '.join(sorted(d for d in ds if d))})" if any(ds) else "")
+            for (k, f), ds in sorted(sites.items())]
 
 
 def demangle(labels):
@@ -273,11 +278,14 @@ def main():
     r = worst_stack(a.objects, a.elf, a.root)
     if a.json:
         print(json.dumps(r, indent=1))
-        return 0
-    for name, e in r["roots"].items():
-        print(f"{name}: {e['worst_bytes']} bytes" + (f" (unbounded: {'; '.join(e['unbounded'])})" if e["unbounded"] else ""))
-    if "total_bytes" in r:
-        print(f"total: {r['total_bytes']} bytes = {r['total_definition']}")
+    else:
+        for name, e in r["roots"].items():
+            print(f"{name}: {e['worst_bytes']} bytes" + (f" (unbounded: {'; '.join(e['unbounded'])})" if e["unbounded"] else ""))
+        if "total_bytes" in r:
+            print(f"total: {r['total_bytes']} bytes = {r['total_definition']}")
+    if r["ci_files"] == 0:  # frames from the disassembly alone: not what this is for
+        print(f"no .ci file of the image's objects under {a.objects} (built with -fcallgraph-info=su?)", file=sys.stderr)
+        return 1
     return 0
 
 

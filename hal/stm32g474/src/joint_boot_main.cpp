@@ -112,8 +112,8 @@ int main() {
   Handover& h = *reinterpret_cast<Handover*>(kHandoverAddress);
   bool stay = h.magic == kHandoverMagic && h.request == kStayInBootloader;
   h.request = 0;
-  std::uint16_t ids[fw::kMaxAcceptIds];
-  FdcanSettings s;
+  static std::uint16_t ids[fw::kMaxAcceptIds];  // static: off the stack, as the session's frames
+  static FdcanSettings s;
   s.timing = kTiming;
   s.fd = true;
   s.accept_ids = ids;

@@ -36,15 +36,16 @@ BootSessionResult<F> run_boot_session(Updater<F>& updater, typename Updater<F>::
                                       std::uint32_t window_ticks) {
   BootSessionResult<F> r;
   r.start = decided;
-  protocol::CanFrame answers[board_io::kMaxFramesPerTick + 1];
+  // Static: a tick's answers (650 bytes) and the frame being answered off the bootloader's stack
+  // (its static worst case, tools/firmware/stack_static.py); one session runs at a time.
+  static protocol::CanFrame answers[board_io::kMaxFramesPerTick + 1];
+  static protocol::CanFrame out;
   for (std::uint32_t tick = 0;; ++tick) {
     int n = 0;
     const int got = port.receive([&](const protocol::CanFrame& f) {
-      protocol::CanFrame out;
       if (updater.receive(f, out) && n < board_io::kMaxFramesPerTick) answers[n++] = out;
     });
     if (got < 0) break;
-    protocol::CanFrame out;
     if (updater.step(out)) answers[n++] = out;
     if (!port.send(answers, n)) break;  // as the port's end
     r.updating = r.updating || updater.phase() != protocol::BootPhase::kIdle;
