@@ -179,6 +179,12 @@ add_test(NAME "firmware: g474 images within their budgets and the memory map, th
          COMMAND ${FLEX_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/firmware/g474_image_check.py --dir ${FLEX_G474_BUILD_DIR}/hal --check)
 set_tests_properties("firmware: g474 images within their budgets and the memory map, the stack bounded, no heap or exceptions linked"
                      PROPERTIES LABELS firmware)
+# The checkers above can fail: a deep frame, recursion, dynamic frames and an unreviewed indirect
+# call in programs built here; broken copies of the g474 images (a vector, the initial SP, a slot).
+add_test(NAME "firmware: the stack and image checkers catch a deep frame, recursion, a dynamic frame, an unreviewed indirect call and broken vector tables"
+         COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/checkers_selftest.py --g474-build ${FLEX_G474_BUILD_DIR})
+set_tests_properties("firmware: the stack and image checkers catch a deep frame, recursion, a dynamic frame, an unreviewed indirect call and broken vector tables"
+                     PROPERTIES LABELS firmware)
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
 flex_test(test_node_inputs unit SOURCES trace/test_node_inputs.cpp LIBS flex_trace flex_closedloop)
 flex_test(test_atomic_file unit SOURCES unit/test_atomic_file.cpp LIBS flex_io)

@@ -2,7 +2,7 @@
 # runtime's interrupts, and its images (the m4 preset), included by hal/CMakeLists.txt.
 add_library(flex_hal_mps2 STATIC mps2_an386/src/startup.cpp mps2_an386/src/semihosting.cpp mps2_an386/src/board.cpp
             mps2_an386/src/fault_record.cpp mps2_an386/src/runtime.cpp mps2_an386/src/replay.cpp
-            mps2_an386/src/application_boot.cpp)
+            mps2_an386/src/application_boot.cpp armv7m/hard_fault_entry.cpp)
 target_include_directories(flex_hal_mps2 PUBLIC mps2_an386/include)
 target_link_libraries(flex_hal_mps2 PUBLIC flex_firmware flex_hal)
 flex_embedded(flex_hal_mps2)

@@ -6,7 +6,7 @@
 # image check, tools/firmware/g474_image_check.py, hold these numbers to it).
 set(FLEX_G474_BOARD_FILE "${CMAKE_CURRENT_SOURCE_DIR}/stm32g474/board/nucleo_g474re.hpp" CACHE FILEPATH
     "the board file: the joint's pins and scaling (a copy of stm32g474/board/nucleo_g474re.hpp, edited)")
-add_library(flex_hal_g474 STATIC stm32g474/src/startup.cpp)
+add_library(flex_hal_g474 STATIC stm32g474/src/startup.cpp armv7m/hard_fault_entry.cpp)
 target_link_libraries(flex_hal_g474 PUBLIC flex_firmware flex_hal_stm32g474)
 target_compile_definitions(flex_hal_g474 PUBLIC "FLEX_G474_BOARD_FILE=\"${FLEX_G474_BOARD_FILE}\"")
 flex_embedded(flex_hal_g474)

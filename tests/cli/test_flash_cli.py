@@ -7,6 +7,7 @@ name on every board, exit 1; the command line of an update on a bus refused with
   test_flash_cli.py FLEXCTL"""
 import json
 import os
+import struct
 import subprocess
 import sys
 import tempfile
@@ -24,8 +25,8 @@ def flexctl(*args):
 
 with tempfile.TemporaryDirectory() as d:
     key, other, body, image = (os.path.join(d, n) for n in ("robot.key", "other.key", "app.bin", "app.img"))
-    with open(body, "wb") as f:
-        f.write(os.urandom(32 * 1024 - 64))
+    with open(body, "wb") as f:  # a body linked for the G474's slot 1: its stack, its reset handler, then code
+        f.write(struct.pack("<II", 0x20001000, 0x08040301) + os.urandom(32 * 1024 - 64 - 8))
     flexctl("image", "keygen", "--out", key)
     flexctl("image", "keygen", "--out", other)
     r = flexctl("image", "sign", "--image", body, "--key", key, "--hardware", "stm32g474", "--version", "0.2.0", "--out", image)

@@ -33,8 +33,9 @@ def key_bytes(path):
 with tempfile.TemporaryDirectory() as d:
     key, other, body = os.path.join(d, "robot.key"), os.path.join(d, "other.key"), os.path.join(d, "app.bin")
     signed = os.path.join(d, "app.img")
+    # A body linked for the MPS2's slot 1 (body at 0x00020100): its stack, its reset handler, then code.
     with open(body, "wb") as f:
-        f.write(bytes((i * 37 + 11) & 0xFF for i in range(5000)))
+        f.write(struct.pack("<II", 0x20001000, 0x00020301) + bytes((i * 37 + 11) & 0xFF for i in range(5000 - 8)))
     c.check(flexctl("keygen", "--out", key).returncode == 0, "keygen")
     c.check(flexctl("keygen", "--out", other).returncode == 0, "keygen (another robot)")
     c.check(stat.S_IMODE(os.stat(key).st_mode) == 0o600, f"the key is readable by its owner only: {oct(os.stat(key).st_mode)}")
@@ -54,6 +55,8 @@ with tempfile.TemporaryDirectory() as d:
     image = open(signed, "rb").read()
     magic, fmt, header_bytes, hardware, version, length, crc, build = struct.unpack_from("<IHHIIIII", image)
     c.check((magic, fmt, header_bytes, hardware, length, build) == (0x4D494A46, 1, 64, 1, 5000, 0x1234ABCD), "the header's fields")
+    c.check(struct.unpack_from("<I", image, 28)[0] == 0x00020100 and "linked for slot 1 (0x20100)" in r.stdout,
+            f"the link address: slot 1's body, from the reset vector: {r.stdout}")
     c.check(version == (1 << 24 | 4 << 16 | 7), "the version field")
     tag = hmac.new(key_bytes(key), image[:32] + image[64:], hashlib.sha256).digest()
     c.check(image[32:64] == tag, "the tag is HMAC-SHA256 (OpenSSL) of the header's first 32 bytes and the body")
@@ -101,6 +104,13 @@ with tempfile.TemporaryDirectory() as d:
     bad(["sign", "--image", body, "--key", key, "--hardware", "mps2-an386", "--version", "1.0", "--out", out], "MAJOR.MINOR.PATCH", out)
     bad(["sign", "--image", signed, "--key", key, "--hardware", "mps2-an386", "--version", "1.0.0", "--out", out],
         "is already an image", out)
+    standalone = os.path.join(d, "standalone.bin")  # linked at 0 (joint-board-mps2.bin): no slot runs it
+    with open(standalone, "wb") as f:
+        f.write(struct.pack("<II", 0x20001000, 0x00000201) + bytes(100))
+    bad(["sign", "--image", standalone, "--key", key, "--hardware", "mps2-an386", "--version", "1.0.0", "--out", out],
+        "its reset handler (0x00000200) is in neither slot of a mps2-an386 board", out)
+    bad(["sign", "--image", body, "--key", key, "--hardware", "stm32g474", "--version", "1.0.0", "--out", out],
+        "is in neither slot of a stm32g474 board", out)
     bad(["sign", "--image", body, "--key", key, "--hardware", "mps2-an386", "--version", "1.0.0", "--out", body],
         "is the same file as --image", os.path.join(d, "nothing"))
 

@@ -33,12 +33,12 @@ const std::vector<std::uint8_t> kKey(32, 0xA5);
 const std::vector<int> kAll = {1, 2, 3, 4, 5, 6, 7};
 
 std::vector<std::uint8_t> image(std::uint32_t version, boot::HardwareType hw = boot::HardwareType::kVirtual,
-                                const std::vector<std::uint8_t>& key = kKey, std::size_t body_bytes = 20000) {
+                                const std::vector<std::uint8_t>& key = kKey, std::size_t body_bytes = 20000, std::uint32_t link_address = 0) {
   std::mt19937 rng(version);
   std::vector<std::uint8_t> out(boot::kImageHeaderBytes + body_bytes);
   for (std::size_t i = boot::kImageHeaderBytes; i < out.size(); ++i) out[i] = static_cast<std::uint8_t>(rng());
   std::uint8_t header[boot::kImageHeaderBytes];
-  boot::write_image_header({hw, version, 0xB0D1, static_cast<std::uint32_t>(body_bytes), 0}, out.data() + boot::kImageHeaderBytes,
+  boot::write_image_header({hw, version, 0xB0D1, static_cast<std::uint32_t>(body_bytes), 0, link_address}, out.data() + boot::kImageHeaderBytes,
                            key.data(), key.size(), header);
   std::copy(header, header + boot::kImageHeaderBytes, out.begin());
   return out;
@@ -56,8 +56,8 @@ struct Dir {
 // the robot's ticks (boards, then their bootloaders) until a frame comes back.
 class VirtualRobot final : public boards::BoardLink {
  public:
-  explicit VirtualRobot(const std::string& dir, bool fd = true)
-      : flash(dir, kKey), params(robot::impedance_params(lwr7())), loop(lwr7(), params, options(flash, fd)) {}
+  explicit VirtualRobot(const std::string& dir, bool fd = true, const std::uint32_t (&body_addresses)[2] = {0, 0})
+      : flash(dir, kKey, 1.0, body_addresses), params(robot::impedance_params(lwr7())), loop(lwr7(), params, options(flash, fd)) {}
 
   static closedloop::ClosedLoopOptions options(closedloop::VirtualBoardFlash& f, bool fd) {
     closedloop::ClosedLoopOptions o;
@@ -120,6 +120,9 @@ boards::UpdateReport update(VirtualRobot& robot, const std::vector<std::uint8_t>
   o.flash.classic = !fd;
   return boards::update_boards(robot, std::move(joints), img, o);
 }
+boards::UpdateReport update(VirtualRobot& robot, const std::vector<std::vector<std::uint8_t>>& images, std::vector<int> joints = kAll) {
+  return boards::update_boards(robot, std::move(joints), images, boards::UpdateOptions{});
+}
 
 std::uint32_t version_of(VirtualRobot& r, int joint) { return r.loop.board(joint).identity().firmware_version; }
 
@@ -174,7 +177,8 @@ TEST_CASE("virtual robot update: bad images refused by name, the boards keep the
   };
   const std::uint32_t v2 = boot::image_version(2, 0, 0);
   refused(image(v2, boot::HardwareType::kVirtual, {}), "the image is not signed");
-  refused(image(v2, boot::HardwareType::kMps2An386), "joint 1 is a virtual board, the image is for mps2-an386");
+  refused(image(v2, boot::HardwareType::kMps2An386, kKey, 20000, 0x0002'0100), "joint 1 is a virtual board, the image is for mps2-an386");
+  refused(image(v2, boot::HardwareType::kMps2An386), "the image is linked for neither slot of a mps2-an386 board");
   auto truncated = image(v2);
   truncated.resize(truncated.size() - 100);
   refused(truncated, "truncated");
@@ -261,4 +265,42 @@ TEST_CASE("virtual robot update: the node configures and enables the updated boa
   CHECK(core.phase() == node::NodePhase::kRunning);
   for (const int j : kAll) CHECK(r.loop.board(j).state() == protocol::JointState::kEnabled);
   CHECK(max_error < 1e-3);
+}
+
+TEST_CASE("virtual robot update: boards whose slots have addresses take the image linked for the slot each updates, of two", "[flash]") {
+  constexpr std::uint32_t kBodies[2] = {0x0800'4200, 0x0804'0200};  // as a G474's
+  Dir dir;
+  VirtualRobot r(dir.path.string(), true, kBodies);
+  const std::uint32_t v2 = boot::image_version(2, 0, 0);
+  const auto for_slot = [&](std::uint32_t version, int slot) { return image(version, boot::HardwareType::kVirtual, kKey, 20000, kBodies[slot]); };
+  // A board without an image updates slot 1: the slot-0 image is refused at its first frame, and
+  // the slot-1 image given then (not a retry of the same).
+  boards::UpdateReport u = update(r, {for_slot(v2, 0), for_slot(v2, 1)});
+  for (const auto& b : u.boards) INFO(b.message);
+  REQUIRE(u.all_ok());
+  for (const auto& b : u.boards) CHECK(b.attempts == 2);
+  r.run_for(1.2);  // confirmed: the boards run slot 1 and update slot 0 next
+  // One image, for the slot they run: refused by each board by name, each still in its bootloader
+  // for the next attempt; the firmware in slot 1 not touched.
+  const std::uint32_t v3 = boot::image_version(3, 0, 0);
+  u = update(r, {for_slot(v3, 1)}, {2, 6});
+  CHECK_FALSE(u.all_ok());
+  for (const auto& b : u.boards) {
+    CHECK_THAT(b.message, Catch::Contains("linked for another slot") && Catch::Contains("--image twice"));
+    CHECK(b.attempts == 1);
+  }
+  u = update(r, {for_slot(v3, 1), for_slot(v3, 0)}, {2, 6});
+  REQUIRE(u.all_ok());
+  CHECK(version_of(r, 2) == v3);
+  CHECK(version_of(r, 1) == v2);
+  // Two images that are not one firmware, or both for one slot: refused before anything is sent.
+  for (const auto& pair : {std::vector<std::vector<std::uint8_t>>{for_slot(v3, 0), for_slot(v2, 1)},
+                           std::vector<std::vector<std::uint8_t>>{for_slot(v3, 0), for_slot(v3, 0)}}) {
+    try {
+      update(r, pair, {3});
+      FAIL("not refused");
+    } catch (const boards::BoardError& e) {
+      CHECK_THAT(e.what(), Catch::Contains("refused, nothing was sent"));
+    }
+  }
 }

@@ -11,6 +11,7 @@ import argparse
 import json
 import os
 import signal
+import struct
 import subprocess
 import sys
 import time
@@ -122,8 +123,8 @@ try:
     # The firmware update. Images: a body, signed for these boards, unsigned, for another board,
     # with another robot's key, and cut short.
     body = os.path.join(a.work, "app.bin")
-    with open(body, "wb") as fh:
-        fh.write(os.urandom(24 * 1024))
+    with open(body, "wb") as fh:  # linked for a G474's slot 1 (the foreign image's sign needs a slot; a virtual board takes any)
+        fh.write(struct.pack("<II", 0x20001000, 0x08040301) + os.urandom(24 * 1024 - 8))
 
     def sign(name, *args):
         out = os.path.join(a.work, name)

@@ -5,6 +5,7 @@
 // old one still starting; a power cut at every flash operation of an update, each followed by a
 // boot into the old image and a complete update; the configuration pages untouched throughout.
 #include <catch2/catch.hpp>
+#include <algorithm>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -28,11 +29,11 @@ constexpr int kJoint = 3;
 const std::vector<std::uint8_t> kKey = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16};
 
 std::vector<std::uint8_t> make_image(std::uint32_t version, std::size_t body_bytes, const std::vector<std::uint8_t>& key = kKey,
-                                     boot::HardwareType hw = boot::HardwareType::kStm32G474) {
+                                     boot::HardwareType hw = boot::HardwareType::kStm32G474, std::uint32_t link_address = 0) {
   std::mt19937 rng(version);
   std::vector<std::uint8_t> image(boot::kImageHeaderBytes + body_bytes);
   for (std::size_t i = boot::kImageHeaderBytes; i < image.size(); ++i) image[i] = static_cast<std::uint8_t>(rng());
-  boot::ImageInfo info{hw, version, 0x1234, static_cast<std::uint32_t>(body_bytes), 0};
+  boot::ImageInfo info{hw, version, 0x1234, static_cast<std::uint32_t>(body_bytes), 0, link_address};
   std::uint8_t header[boot::kImageHeaderBytes];
   boot::write_image_header(info, image.data() + boot::kImageHeaderBytes, key.data(), key.size(), header);
   std::copy(header, header + boot::kImageHeaderBytes, image.begin());
@@ -483,4 +484,64 @@ TEST_CASE("updater: the body's double words: an all-ones one is left to the eras
   REQUIRE(flash.read(kLayout.slot_offset[u.target_slot()] + kLayout.body_offset + 40, last, 8) == hal::FlashStatus::kOk);
   CHECK(last[0] == image[boot::kImageHeaderBytes + 40]);
   for (int b = 1; b < 8; ++b) CHECK(last[b] == 0xFF);  // not the previous double word's bytes
+}
+
+TEST_CASE("updater: a board whose slots have addresses takes only an image linked for the slot it updates, refused at its first frame", "[updater]") {
+  fw::SlotLayout addressed = kLayout;
+  addressed.body_address[0] = 0x0800'4200;
+  addressed.body_address[1] = 0x0804'0200;
+  const auto linked = [&](std::uint32_t version, int slot) {
+    return make_image(version, 3000, kKey, boot::HardwareType::kStm32G474, addressed.body_address[slot]);
+  };
+  const auto make = [&](hal::sim::SimFlash& flash) { return Updater(flash, addressed, boot::HardwareType::kStm32G474, kKey.data(), kKey.size(), kJoint); };
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, linked(1, 0));
+  Updater u = make(flash);
+  Updater::Boot b = u.decide_boot();
+  REQUIRE(b.start);
+  CHECK(b.slot == 0);
+  // The image for slot 0 sent to a board that updates slot 1: refused with the first frame, its
+  // body never written, the refusal standing through the end; slot 0 still starts.
+  const auto wrong = linked(2, 0);
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(wrong.size()));
+  CanFrame out;
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  u.receive(data_frame(wrong, 0), out);
+  CHECK(u.phase() == BootPhase::kRefused);
+  CHECK(u.detail() == static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot));
+  for (std::uint32_t o = protocol::kBootDataBytes; o < wrong.size(); o += protocol::kBootDataBytes) u.receive(data_frame(wrong, o), out);
+  std::vector<std::uint8_t> body(3000);
+  REQUIRE(flash.read(kLayout.slot_offset[1] + kLayout.body_offset, body.data(), body.size()) == hal::FlashStatus::kOk);
+  CHECK(std::all_of(body.begin(), body.end(), [](std::uint8_t x) { return x == 0xFF; }));
+  CHECK(command(u, protocol::BootOp::kEnd, crc_of(wrong)).phase == BootPhase::kRefused);
+  CHECK(make(flash).decide_boot().info.version == 1u);
+  // Classic frames: refused with the frame that completes the link address (bytes 30-34), inside the header.
+  Updater c = make(flash);
+  c.decide_boot();
+  command(c, protocol::BootOp::kBegin, static_cast<std::uint32_t>(wrong.size()));
+  while (c.phase() == BootPhase::kErasing) c.step(out);
+  std::uint32_t index = 0;
+  for (; c.phase() == BootPhase::kReceiving && index < 100; ++index) c.receive(classic_frame(wrong, index), out);
+  CHECK(c.detail() == static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot));
+  CHECK(index == 7u);  // frames 0-6: bytes 0-34
+  // An image linked for no slot (0: a simulated board's) is refused the same way.
+  Updater z = make(flash);
+  z.decide_boot();
+  CHECK(transfer(z, make_image(3, 3000), crc_of(make_image(3, 3000))) == BootPhase::kRefused);
+  CHECK(z.detail() == static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot));
+  // The image for slot 1: verified, started on trial in slot 1.
+  Updater r = make(flash);
+  r.decide_boot();
+  const auto right = linked(4, 1);
+  REQUIRE(transfer(r, right, crc_of(right)) == BootPhase::kVerified);
+  command(r, protocol::BootOp::kStart);
+  b = make(flash).decide_boot();
+  CHECK(b.slot == 1);
+  CHECK(b.info.version == 4u);
+  // A slot holding an image linked for the other slot (put there by a probe) is never started.
+  hal::sim::SimFlash probe(kPages);
+  factory_program(probe, linked(5, 1));
+  b = make(probe).decide_boot();
+  CHECK_FALSE(b.start);
+  CHECK(b.check == boot::ImageCheck::kWrongSlot);
 }

@@ -194,7 +194,8 @@ int run_params(CLI::App* cmd, const ParamsOptions& o) {
 
 struct FlashCommandOptions {
   int simulate = 0;
-  std::string image, key, hardware;
+  std::vector<std::string> images;  // --image, once or once per slot
+  std::string key, hardware;
   BusOptions bus;
   std::vector<int> joints;
   bool all = false;
@@ -238,7 +239,9 @@ nlohmann::json identity_json(const std::optional<boards::BoardIdentityReport>& b
 
 // The update of the boards on a CAN interface (flex/boards/board_update.hpp).
 int run_flash(const FlashCommandOptions& o) {
-  const std::vector<std::uint8_t> image = io::read_image_file(o.image);
+  std::vector<std::vector<std::uint8_t>> images;
+  for (const std::string& file : o.images) images.push_back(io::read_image_file(file));
+  const std::vector<std::uint8_t>& image = images.front();
   std::vector<int> joints = o.joints;
   std::map<int, std::uint32_t> robot_crc;  // the robot's configuration of each joint, with --config
   if (!o.config.empty()) {
@@ -261,7 +264,7 @@ int run_flash(const FlashCommandOptions& o) {
   uo.retries = o.retries;
   ProgressBars bars(joints.empty() ? std::vector<int>{1, 2, 3, 4, 5, 6, 7} : joints);
   uo.flash.progress = [&bars](int joint, std::uint32_t received, std::uint32_t size) { bars.update(joint, received, size); };
-  const boards::UpdateReport r = boards::update_boards(link, joints, image, uo);
+  const boards::UpdateReport r = boards::update_boards(link, joints, images, uo);
   nlohmann::json list = nlohmann::json::array();
   for (const auto& b : r.boards) {
     nlohmann::json e = {{"joint", b.joint},
@@ -277,9 +280,16 @@ int run_flash(const FlashCommandOptions& o) {
     list.push_back(e);
   }
   if (o.bus.json) {
+    nlohmann::json files = nlohmann::json::array();
+    for (std::size_t k = 0; k < images.size(); ++k) {
+      boot::ImageInfo info;
+      (void)boards::precheck_image(images[k], info);
+      files.push_back({{"file", o.images[k]}, {"bytes", images[k].size()}, {"link_address", hex32(info.link_address)}});
+    }
     std::cout << nlohmann::json{{"iface", o.bus.iface},
-                                {"image", {{"file", o.image}, {"bytes", image.size()}, {"version", io::version_text(r.image.version)},
+                                {"image", {{"file", o.images.front()}, {"bytes", image.size()}, {"version", io::version_text(r.image.version)},
                                            {"build_id", hex32(r.image.build_id)}, {"hardware", io::hardware_name(r.image.hardware)}}},
+                                {"images", files},
                                 {"elapsed_s", r.elapsed_s},
                                 {"data_frames", r.data_frames},
                                 {"resent_frames", r.resent_frames},
@@ -306,12 +316,12 @@ int run_flash(const FlashCommandOptions& o) {
 // the G4's flash times), twice: the first fills each board's second slot, the second is timed
 // as an update of boards that run an image (the figure of the flashing time table).
 int run_flash_simulated(const FlashCommandOptions& o) {
-  const std::vector<std::uint8_t> image = io::read_image_file(o.image);
+  const std::vector<std::uint8_t> image = io::read_image_file(o.images.front());
   const std::vector<std::uint8_t> key = io::read_key_file(o.key);
   boot::ImageInfo info;
   const boot::ImageCheck header = boot::check_image(image.data(), image.size(), boot::HardwareType::kNone, nullptr, 0, info);
   if (header == boot::ImageCheck::kBadMagic || header == boot::ImageCheck::kTruncated || header == boot::ImageCheck::kBadFormat) {
-    throw std::runtime_error(o.image + ": " + boot::describe(header));
+    throw std::runtime_error(o.images.front() + ": " + boot::describe(header));
   }
   boards::SimUpdateOptions so;
   so.boards = o.simulate;
@@ -399,12 +409,16 @@ void add_board_commands(CLI::App& app, Action& action) {
   simulate->check(CLI::Range(1, 7));
   flash_cmd->add_flag("--classic", f->classic, "--simulate: on classic CAN at 1 Mbit/s (classic boot data frames)")->needs(simulate);
   simulate->excludes(joint)->excludes(all);
-  flash_cmd->add_option("--image", f->image, "a signed image (flexctl image sign)")->required();
+  flash_cmd->add_option("--image", f->images,
+                        "a signed image (flexctl image sign); twice: the firmware linked for each slot (a board takes the one for the slot it updates)")
+      ->required()
+      ->expected(1, 2);
   flash_cmd->add_option("--key", f->key, "--simulate: the robot's key the simulated boards hold");
   flash_cmd->add_option("--hardware", f->hardware, "--simulate: the simulated boards' hardware (default: the image's)");
   flash_cmd->callback([f, &action] {
     if (f->simulate > 0) {
       if (f->key.empty()) throw CLI::RequiredError("--key (with --simulate)");
+      if (f->images.size() > 1) throw CLI::ValidationError("--image", "--simulate takes one image (its boards' flash has no addresses)");
       action = [f] { return run_flash_simulated(*f); };
       return;
     }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "flex/boot/slot_addresses.hpp"
 #include "flex/io/atomic_file.hpp"
 #include "flex/io/image_file.hpp"
 #include "flex/io/input_error.hpp"
@@ -16,7 +17,10 @@ namespace {
 
 void print_info(const io::ImageFileCheck& c) {
   std::cout << "hardware " << io::hardware_name(c.info.hardware) << ", version " << io::version_text(c.info.version)
-            << ", build " << std::hex << c.info.build_id << std::dec << ", body " << c.info.body_bytes << " bytes\n";
+            << ", build " << std::hex << c.info.build_id << std::dec << ", body " << c.info.body_bytes << " bytes";
+  const int slot = boot::slot_holding(c.info.hardware, c.info.link_address);
+  if (slot >= 0) std::cout << ", linked for slot " << slot << " (0x" << std::hex << c.info.link_address << std::dec << ")";
+  std::cout << "\n";
 }
 
 }  // namespace

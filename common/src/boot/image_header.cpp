@@ -69,6 +69,8 @@ const char* describe(ImageCheck c) {
     case ImageCheck::kUnsigned: return "the image is not signed";
     case ImageCheck::kBadTag: return "the image's signature does not verify with this robot's key";
     case ImageCheck::kUnreadable: return "the image cannot be read back from the flash";
+    case ImageCheck::kWrongSlot:
+      return "the image is linked for another slot than the one this board updates (sign the image built for that slot)";
   }
   return "unknown image check";
 }
@@ -86,6 +88,7 @@ void write_image_header(const ImageInfo& info, const std::uint8_t* body, const s
   put32(header + 16, info.body_bytes);
   put32(header + 20, body_crc(body, info.body_bytes));
   put32(header + 24, info.build_id);
+  put32(header + 28, info.link_address);
   if (key_bytes == 0) return;  // unsigned: the tag stays zero
   const Digest tag = tag_of(header, body, info.body_bytes, key, key_bytes);
   for (std::size_t i = 0; i < kSha256Bytes; ++i) header[kImageTagOffset + i] = tag.bytes[i];
@@ -111,6 +114,7 @@ ImageCheck check_image(const ImageSource& source, std::size_t bytes, HardwareTyp
   info.body_bytes = get32(image + 16);
   info.body_crc = get32(image + 20);
   info.build_id = get32(image + 24);
+  info.link_address = get32(image + 28);
   if (format != kImageHeaderFormat || header_bytes != kImageHeaderBytes) return ImageCheck::kBadFormat;
   if (info.hardware != board) return ImageCheck::kWrongHardware;
   if (info.body_bytes > bytes - kImageHeaderBytes) return ImageCheck::kTruncated;

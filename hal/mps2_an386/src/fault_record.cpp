@@ -67,11 +67,3 @@ extern "C" void NMI_Handler() { flex::hal::mps2::fault_reset(flex::hal::mps2::Re
 extern "C" void hard_fault_with_frame(const std::uint32_t* frame) {
   flex::hal::mps2::fault_reset(flex::hal::mps2::ResetCause::kHardFault, frame[6]);
 }
-extern "C" __attribute__((naked)) void HardFault_Handler() {
-  __asm__ volatile(
-      "tst lr, #4\n"
-      "ite eq\n"
-      "mrseq r0, msp\n"
-      "mrsne r0, psp\n"
-      "b hard_fault_with_frame\n");
-}

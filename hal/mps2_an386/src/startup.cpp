@@ -21,7 +21,7 @@ int main();
 
 void Default_Handler() { fault_stop("joint-board: unexpected interrupt\n"); }
 void NMI_Handler();        // fault_record.cpp: the watchdog
-void HardFault_Handler();  // fault_record.cpp: outputs safe, a record, a reset
+void HardFault_Handler();  // hal/armv7m/hard_fault_entry.cpp, then fault_record.cpp: outputs safe, a record, a reset
 void SysTick_Handler();
 void TIMER0_Handler();  // runtime.cpp: the control interrupt
 void TIMER1_Handler();  // runtime.cpp: the CAN receive interrupt

@@ -11,14 +11,12 @@
 #include "flex/hal/stm32g474/mmio.hpp"
 #include "flex/hal/stm32g474/runtime.hpp"
 #include FLEX_G474_BOARD_FILE
+#include "bring_up.hpp"  // kSysclk_hz
 
 namespace flex::hal::stm32g474::app {
 
 using Board = G474BoardIo<Mmio>;
 using Runtime = G474Runtime<Mmio, Board>;
-
-// SYSCLK, HCLK and PCLK1 (APB1 /1): the timers' clock too (RM0440 7.2.13).
-inline constexpr std::uint32_t kSysclk_hz = kSysclkMax_hz;
 
 extern Mmio g_bus;
 extern Board g_board;

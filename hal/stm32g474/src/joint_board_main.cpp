@@ -18,6 +18,7 @@
 #include "flex/hal/stm32g474/rcc.hpp"
 #include "flex/hal/stm32g474/startup.hpp"
 #include "application.hpp"
+#include "bring_up.hpp"
 
 using namespace flex;
 using namespace flex::hal::stm32g474;
@@ -30,10 +31,6 @@ constexpr std::uint32_t kConfirmTicks = 300;  // 100 ms healthy at 3 kHz
 constexpr std::uint32_t kWatchdogTimeout_us = 50'000;
 // Flash waits: BSY polls (each an AHB read, >= 1/170 MHz) past t_ERASE max 24.5 ms at 170 MHz.
 constexpr std::uint32_t kFlashMaxPolls = 5'000'000;
-constexpr PllConfig kPll = compute_pll(kBoard.hse_hz != 0 ? kBoard.hse_hz : kHsi16_hz, kSysclk_hz);
-static_assert(kPll.ok, "the board file's clock input gives no 170 MHz PLL");
-constexpr FdcanTiming kTiming = compute_fdcan_timing(kPll.pllq_hz(), 1'000'000, 5'000'000);
-static_assert(kTiming.ok, "FDCAN's kernel clock gives no exact 1 and 5 Mbit/s");
 constexpr TickTimerConfig kTick = compute_tick_timer(kSysclk_hz, kBoard.tick_rate_hz);
 static_assert(kTick.ok, "TIM6 cannot make the board file's tick rate");
 constexpr IwdgConfig kWatchdog = compute_iwdg(kWatchdogTimeout_us);
@@ -62,27 +59,12 @@ fw::BoardIdentity identity() {
   return id;
 }
 
-[[noreturn]] void stay_safe() {
-  for (;;) {
-    board_make_safe();
-    __asm__ volatile("wfi");
-  }
-}
-
 }  // namespace
 
 int main() {
   const ResetInfo reset = take_reset_info();
-  G474Clocks<Mmio> clocks(g_bus);
-  clocks.enable(rcc::kAhb2enr, rcc::enr::kGpioa | rcc::enr::kGpiob | rcc::enr::kGpioc);
-  board_make_safe();
-  ClockSettings cs;
-  cs.hse_hz = kBoard.hse_hz;
-  cs.hse_bypass = kBoard.hse_bypass;
-  cs.sysclk_hz = kSysclk_hz;
-  if (!flash_map_holds(g_bus)) stay_safe();  // single bank or dual-bank boot: memory_map.hpp does not hold
-  if (clocks.start(cs) != ClockStatus::kOk) stay_safe();
-  clocks.enable(rcc::kApb1enr1, rcc::enr::kFdcan | rcc::enr::kTim6);
+  if (!bring_up(g_bus)) stay_safe();
+  G474Clocks<Mmio>(g_bus).enable(rcc::kApb1enr1, rcc::enr::kTim6);
   (void)g_board.init(100'000);  // an ADC that is not ready reads zero torque: the sensor checks stop an enabled joint
   fw::JointAppConfig c;
   c.joint = kBoard.joint;
@@ -97,7 +79,7 @@ int main() {
     g_app.latch_boot_fault(protocol::FaultCode::kHardFault);
   }
   RuntimeSettings rs;
-  rs.can.timing = kTiming;
+  rs.can.timing = kFdcanTiming;
   rs.can.fd = true;
   rs.tick = kTick;
   rs.watchdog = kWatchdog;

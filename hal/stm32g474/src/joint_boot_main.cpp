@@ -22,6 +22,7 @@
 #include "flex/hal/stm32g474/rcc.hpp"
 #include "flex/hal/stm32g474/startup.hpp"
 #include FLEX_G474_BOARD_FILE
+#include "bring_up.hpp"
 
 using namespace flex;
 using namespace flex::hal::stm32g474;
@@ -31,10 +32,6 @@ namespace {
 constexpr std::uint32_t kWindowTicks = 300;  // 100 ms after power-up at 3 kHz
 constexpr std::uint32_t kTickRate_hz = 3000;
 constexpr std::uint32_t kFlashMaxPolls = 5'000'000;  // past t_ERASE max (24.5 ms) at 170 MHz
-constexpr PllConfig kPll = compute_pll(kBoard.hse_hz != 0 ? kBoard.hse_hz : kHsi16_hz, kSysclkMax_hz);
-static_assert(kPll.ok, "the board file's clock input gives no 170 MHz PLL");
-constexpr FdcanTiming kTiming = compute_fdcan_timing(kPll.pllq_hz(), 1'000'000, 5'000'000);
-static_assert(kTiming.ok, "FDCAN's kernel clock gives no exact 1 and 5 Mbit/s");
 
 Mmio g_bus;
 G474Flash<Mmio> g_flash(g_bus, kUpdateAddress, kUpdateBytes, kFlashMaxPolls);
@@ -79,13 +76,6 @@ struct FdcanPort {
   __builtin_unreachable();
 }
 
-[[noreturn]] void stay_safe() {
-  for (;;) {
-    board_make_safe();
-    __asm__ volatile("wfi");
-  }
-}
-
 }  // namespace
 
 extern "C" {
@@ -95,15 +85,7 @@ void SysTick_Handler() { g_ticks = g_ticks + 1; }
 
 int main() {
   (void)take_reset_info();
-  G474Clocks<Mmio> clocks(g_bus);
-  clocks.enable(rcc::kAhb2enr, rcc::enr::kGpioa | rcc::enr::kGpiob | rcc::enr::kGpioc);
-  board_make_safe();
-  ClockSettings cs;
-  cs.hse_hz = kBoard.hse_hz;
-  cs.hse_bypass = kBoard.hse_bypass;
-  if (!flash_map_holds(g_bus)) stay_safe();  // single bank or dual-bank boot: memory_map.hpp does not hold
-  if (clocks.start(cs) != ClockStatus::kOk) stay_safe();
-  clocks.enable(rcc::kApb1enr1, rcc::enr::kFdcan);
+  if (!bring_up(g_bus)) stay_safe();
   for (const Pin& p : {kBoard.can_rx, kBoard.can_tx}) configure_pin(g_bus, p);
   const std::uint8_t* key = nullptr;
   const std::uint32_t key_bytes = provisioned_key(key);
@@ -114,7 +96,7 @@ int main() {
   h.request = 0;
   static std::uint16_t ids[fw::kMaxAcceptIds];  // static: off the stack, as the session's frames
   static FdcanSettings s;
-  s.timing = kTiming;
+  s.timing = kFdcanTiming;
   s.fd = true;
   s.accept_ids = ids;
   s.accept_count = fw::accept_ids(kBoard.joint, true, ids);

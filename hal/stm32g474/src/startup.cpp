@@ -82,14 +82,7 @@ extern void (*__init_array_end[])();
 void Default_Handler() { flex::hal::stm32g474::fault(ResetCause::kUnexpectedInterrupt, 0); }
 void NMI_Handler() { flex::hal::stm32g474::fault(ResetCause::kHardFault, 0); }
 void hard_fault_with_frame(const std::uint32_t* frame) { flex::hal::stm32g474::fault(ResetCause::kHardFault, frame[6]); }
-__attribute__((naked)) void HardFault_Handler() {
-  __asm__ volatile(
-      "tst lr, #4\n"
-      "ite eq\n"
-      "mrseq r0, msp\n"
-      "mrsne r0, psp\n"
-      "b hard_fault_with_frame\n");
-}
+void HardFault_Handler();  // hal/armv7m/hard_fault_entry.cpp: to hard_fault_with_frame
 // The runtime's handlers: an image that has no runtime (the bootloader) leaves them the default's.
 void FDCAN1_IT0_IRQHandler() __attribute__((weak, alias("Default_Handler")));
 void FDCAN1_IT1_IRQHandler() __attribute__((weak, alias("Default_Handler")));

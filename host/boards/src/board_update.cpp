@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 
+#include "flex/boot/slot_addresses.hpp"
 #include "flex/io/image_file.hpp"
 #include "flex/protocol/value_names.hpp"
 
@@ -11,6 +12,10 @@ namespace flex::boards {
 namespace {
 
 std::string joint_name(int joint) { return "joint " + std::to_string(joint); }
+
+bool wrong_slot(const BoardFlashResult& r) {
+  return r.phase == protocol::BootPhase::kRefused && r.detail == static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot);
+}
 
 // A failure another transfer can mend: not an image the board refuses on its own checks.
 bool transfer_failure(const BoardFlashResult& r) {
@@ -31,9 +36,30 @@ boot::ImageCheck precheck_image(const std::vector<std::uint8_t>& image, boot::Im
 }
 
 UpdateReport update_boards(BoardLink& link, std::vector<int> joints, const std::vector<std::uint8_t>& image, const UpdateOptions& o) {
+  return update_boards(link, std::move(joints), std::vector<std::vector<std::uint8_t>>{image}, o);
+}
+
+UpdateReport update_boards(BoardLink& link, std::vector<int> joints, const std::vector<std::vector<std::uint8_t>>& images,
+                           const UpdateOptions& o) {
   UpdateReport report;
-  const boot::ImageCheck check = precheck_image(image, report.image);
-  if (check != boot::ImageCheck::kBadTag) throw BoardError("refused, nothing was sent: " + std::string(boot::describe(check)));
+  if (images.empty()) throw BoardError("refused, nothing was sent: no image");
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    boot::ImageInfo info;
+    const boot::ImageCheck check = precheck_image(images[k], info);
+    if (check != boot::ImageCheck::kBadTag) throw BoardError("refused, nothing was sent: " + std::string(boot::describe(check)));
+    const boot::SlotBodies slots = boot::slot_bodies(info.hardware);
+    if (slots.max_bytes != 0 && boot::slot_holding(info.hardware, info.link_address) < 0) {
+      throw BoardError("refused, nothing was sent: the image is linked for neither slot of a " + std::string(io::hardware_name(info.hardware)) +
+                       " board (a standalone image, or signed without its link address)");
+    }
+    if (k == 0) {
+      report.image = info;
+    } else if (info.hardware != report.image.hardware || info.version != report.image.version || info.build_id != report.image.build_id) {
+      throw BoardError("refused, nothing was sent: the images are not one firmware for two slots (hardware, version and build id differ)");
+    } else if (info.link_address == report.image.link_address) {
+      throw BoardError("refused, nothing was sent: two images linked for the same slot");
+    }
+  }
   const double t0 = link.now_s();
   BoardClient client(link, o.client);
   const BoardList list = client.list();
@@ -70,18 +96,33 @@ UpdateReport update_boards(BoardLink& link, std::vector<int> joints, const std::
   }
   std::map<int, BoardFlashResult> results;
   std::map<int, int> attempts;
+  std::map<int, std::size_t> image_of;  // the image each board is given (the next after a kWrongSlot)
   std::vector<int> todo = joints;
-  for (int attempt = 0; attempt <= o.retries && !todo.empty(); ++attempt) {
-    const FlashReport r = flash_image(link, todo, image, o.flash);
-    report.data_frames += r.data_frames;
-    report.resent_frames += r.resent_frames;
+  for (int attempt = 0; attempt <= o.retries && !todo.empty();) {
+    std::map<std::size_t, std::vector<int>> groups;  // the boards of each image, flashed together
+    for (const int j : todo) groups[image_of[j]].push_back(j);
     std::vector<int> again;
-    for (const BoardFlashResult& b : r.boards) {
-      results[b.joint] = b;
-      ++attempts[b.joint];
-      if (!b.ok && transfer_failure(b)) again.push_back(b.joint);
+    bool other_slot = false;
+    for (const auto& [k, group] : groups) {
+      const FlashReport r = flash_image(link, group, images[k], o.flash);
+      report.data_frames += r.data_frames;
+      report.resent_frames += r.resent_frames;
+      for (const BoardFlashResult& b : r.boards) {
+        results[b.joint] = b;
+        ++attempts[b.joint];
+        if (!b.ok && wrong_slot(b) && image_of[b.joint] + 1 < images.size()) {
+          ++image_of[b.joint];  // the image for its other slot: not a retry
+          other_slot = true;
+          again.push_back(b.joint);
+        } else if (!b.ok && transfer_failure(b)) {
+          again.push_back(b.joint);
+        } else if (!b.ok && wrong_slot(b)) {
+          results[b.joint].message += images.size() == 1 ? " (give the image for the other slot too: --image twice)" : "";
+        }
+      }
     }
     todo = again;
+    if (!other_slot) ++attempt;
   }
   // The started boards reset into the new image: each asked for its identity until it answers.
   std::map<int, BoardIdentityReport> after;

@@ -11,8 +11,10 @@ namespace {
 constexpr std::uint32_t kPageBytes = hal::sim::SimFlash::kG474PageBytes;
 }
 
-fw::SlotLayout VirtualBoardFlash::layout() {
+fw::SlotLayout VirtualBoardFlash::layout(const std::uint32_t (&body_addresses)[2]) {
   fw::SlotLayout l;
+  l.body_address[0] = body_addresses[0];
+  l.body_address[1] = body_addresses[1];
   l.slot_bytes = kSlotPages * kPageBytes;
   l.slot_offset[0] = kFirstSlotPage * kPageBytes;
   l.slot_offset[1] = l.slot_offset[0] + l.slot_bytes;
@@ -20,8 +22,9 @@ fw::SlotLayout VirtualBoardFlash::layout() {
   return l;
 }
 
-VirtualBoardFlash::VirtualBoardFlash(std::string dir, std::vector<std::uint8_t> key, double confirm_after_s)
-    : dir_(std::move(dir)), key_(std::move(key)), confirm_after_s_(confirm_after_s) {
+VirtualBoardFlash::VirtualBoardFlash(std::string dir, std::vector<std::uint8_t> key, double confirm_after_s,
+                                     const std::uint32_t (&body_addresses)[2])
+    : dir_(std::move(dir)), key_(std::move(key)), layout_(layout(body_addresses)), confirm_after_s_(confirm_after_s) {
   if (!dir_.empty()) std::filesystem::create_directories(dir_);
 }
 
@@ -60,7 +63,7 @@ fw::BoardIdentity VirtualBoardFlash::identity(int joint) {
   fw::BoardIdentity id = virtual_board_identity(joint);
   Board* b = board(joint);
   if (b == nullptr) return id;
-  b->updater.emplace(*b->flash, layout(), boot::HardwareType::kVirtual, key_.data(), key_.size(), joint);
+  b->updater.emplace(*b->flash, layout_, boot::HardwareType::kVirtual, key_.data(), key_.size(), joint);
   const Updater::Boot boot = b->updater->decide_boot();
   if (boot.reverted) {
     std::cerr << "flexctl virtual-robot: joint " << joint << ": the new image never confirmed itself: back to the previous one\n";
@@ -91,7 +94,7 @@ int VirtualBoardFlash::tick(ClosedLoop& loop, const protocol::CanFrame* rx, int 
     if (b == nullptr || !b->updater) continue;
     if (!b->bootloader) {
       if (loop.board(joint).bootloader_requested()) {  // its answer went out this tick: the reset
-        b->updater.emplace(*b->flash, layout(), boot::HardwareType::kVirtual, key_.data(), key_.size(), joint);
+        b->updater.emplace(*b->flash, layout_, boot::HardwareType::kVirtual, key_.data(), key_.size(), joint);
         b->bootloader = true;
         loop.set_joint_silent(joint, true);
       } else if (b->on_trial) {

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "flex/boot/slot_addresses.hpp"
 #include "flex/io/atomic_file.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/protocol/crc.hpp"  // load_le32
@@ -116,6 +117,25 @@ std::string version_text(std::uint32_t v) {
   return std::to_string(v >> 24) + "." + std::to_string((v >> 16) & 0xFFu) + "." + std::to_string(v & 0xFFFFu);
 }
 
+std::uint32_t link_address(const std::string& body_path, const std::vector<std::uint8_t>& body, boot::HardwareType hardware) {
+  const boot::SlotBodies slots = boot::slot_bodies(hardware);
+  if (slots.max_bytes == 0) return 0;  // a simulated board: no addresses
+  // The body's vector table: word 1 the reset handler (its Thumb bit set), inside the slot it is linked for.
+  const std::uint32_t reset = body.size() >= 8 ? protocol::load_le32(body.data() + 4) & ~1u : 0;
+  const int slot = boot::slot_holding(hardware, reset);
+  if (slot < 0) {
+    char hex[16];
+    std::snprintf(hex, sizeof hex, "0x%08x", static_cast<unsigned>(reset));
+    throw InputError(body_path + ": its reset handler (" + hex + ") is in neither slot of a " + hardware_name(hardware) +
+                     " board: sign the application linked for a slot (joint-board-*-slot0.bin or -slot1.bin)");
+  }
+  if (body.size() > slots.max_bytes) {
+    throw InputError(body_path + ": " + std::to_string(body.size()) + " bytes, more than a slot's body holds (" +
+                     std::to_string(slots.max_bytes) + ")");
+  }
+  return slots.address[slot];
+}
+
 void write_signed_image(const std::string& body_path, const std::vector<std::uint8_t>& key, const boot::ImageInfo& info,
                         const std::string& out_path) {
   const std::vector<std::uint8_t> body = read_bytes(body_path);
@@ -125,6 +145,7 @@ void write_signed_image(const std::string& body_path, const std::vector<std::uin
   }
   boot::ImageInfo i = info;
   i.body_bytes = static_cast<std::uint32_t>(body.size());
+  i.link_address = link_address(body_path, body, info.hardware);
   std::uint8_t header[boot::kImageHeaderBytes];
   boot::write_image_header(i, body.data(), key.data(), key.size(), header);
   AtomicFile out(out_path);

@@ -4,7 +4,9 @@
 //   0  magic "FJIM" (u32)           16  body bytes (u32)
 //   4  header format (u16) = 1      20  body CRC-32P4 (u32; protocol/crc.hpp): a transfer check
 //   6  header bytes (u16) = 64      24  build id (u32; the commit, as the identity reports it)
-//   8  hardware type (u32)          28  reserved, zero (4 bytes)
+//   8  hardware type (u32)          28  link address (u32): where the body is linked to run, its
+//                                       vector table (a slot's body, slot_addresses.hpp); 0: a
+//                                       simulated board's image (its flash has no addresses)
 //  12  version (u32: major << 24 | minor << 16 | patch)
 //  32  tag: HMAC-SHA256 with the robot's key over bytes 0-31 and the body (32 bytes); all zero in
 //      an unsigned image
@@ -34,6 +36,7 @@ struct ImageInfo {
   std::uint32_t build_id = 0;
   std::uint32_t body_bytes = 0;
   std::uint32_t body_crc = 0;
+  std::uint32_t link_address = 0;
 };
 
 constexpr std::uint32_t image_version(std::uint32_t major, std::uint32_t minor, std::uint32_t patch) {
@@ -50,6 +53,7 @@ enum class ImageCheck : std::uint8_t {
   kUnsigned,       // no tag
   kBadTag,         // the tag does not verify with this robot's key
   kUnreadable,     // the image could not be read back (a flash error in its slot)
+  kWrongSlot,      // linked to run from the other slot (or from none): it would jump into the wrong code
 };
 const char* describe(ImageCheck c);  // a fixed English sentence
 

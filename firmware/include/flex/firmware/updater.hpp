@@ -33,6 +33,9 @@ struct SlotLayout {
   std::uint32_t slot_bytes = 0;         // each, a whole number of pages
   std::uint32_t body_offset = 256;      // the body's place in a slot; the header at the slot's start
   std::uint32_t boot_record_offset = 0;  // the boot record's two pages
+  // Where each slot's body runs (boot::slot_bodies): an image linked elsewhere is refused
+  // (kWrongSlot). Both 0: a simulated board's flash, without addresses, takes any image's.
+  std::uint32_t body_address[2] = {0, 0};
 };
 
 inline constexpr std::uint8_t kNoSlot = 0xFF;
@@ -190,7 +193,12 @@ class Updater {
 
   boot::ImageCheck check_slot(int slot, boot::ImageInfo& info) const {
     const SlotSource source(flash_, layout_.slot_offset[slot], layout_.body_offset, nullptr);
-    return boot::check_image(source, capacity_bytes(), board_, key_, key_bytes_, info);
+    const boot::ImageCheck c = boot::check_image(source, capacity_bytes(), board_, key_, key_bytes_, info);
+    return c == boot::ImageCheck::kOk && !runs_in(slot, info.link_address) ? boot::ImageCheck::kWrongSlot : c;
+  }
+  bool runs_in(int slot, std::uint32_t link_address) const {
+    const bool addressed = layout_.body_address[0] != 0 || layout_.body_address[1] != 0;
+    return !addressed || link_address == layout_.body_address[slot];
   }
 
   bool save(const BootRecord& r) {
@@ -285,8 +293,16 @@ class Updater {
       if (s != hal::FlashStatus::kOk) return fail(static_cast<std::uint8_t>(s));
     }
     crc_.add(data, n);
+    const bool header_begun = received_ < kLinkAddressEnd && received_ + n >= kLinkAddressEnd;
     received_ += n;
+    // The link address as soon as it arrived (an image's first frame): an image for the other
+    // slot is refused before its body is written, not at its end.
+    if (header_begun && protocol::load_le32(header_) == boot::kImageMagic && !runs_in(target_, protocol::load_le32(header_ + 28))) {
+      phase_ = protocol::BootPhase::kRefused;
+      detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot);
+    }
   }
+  static constexpr std::uint32_t kLinkAddressEnd = 32;  // image_header.hpp: the link address at bytes 28-31
 
   void end(std::uint32_t transfer_crc) {
     using protocol::BootPhase;
@@ -298,7 +314,8 @@ class Updater {
     }
     const SlotSource source(flash_, target_offset(), layout_.body_offset, header_);
     boot::ImageInfo info;
-    const boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
+    boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
+    if (check == boot::ImageCheck::kOk && !runs_in(target_, info.link_address)) check = boot::ImageCheck::kWrongSlot;
     if (check != boot::ImageCheck::kOk) {
       phase_ = BootPhase::kRefused;
       detail_ = static_cast<std::uint8_t>(check);

@@ -48,6 +48,12 @@ struct UpdateReport {
 // joints empty: every board on the bus.
 UpdateReport update_boards(BoardLink& link, std::vector<int> joints, const std::vector<std::uint8_t>& image,
                            const UpdateOptions& options = {});
+// The same firmware linked for each slot (a board updates the slot it does not run: it refuses an
+// image linked for the other one at its first frame, kWrongSlot): each board gets the first image
+// it takes, the boards that refused one the next. The images must be one firmware (hardware,
+// version and build id alike) for different slots.
+UpdateReport update_boards(BoardLink& link, std::vector<int> joints, const std::vector<std::vector<std::uint8_t>>& images,
+                           const UpdateOptions& options = {});
 
 // What the host can check of an image without the robot's key: kBadTag when all else is valid
 // (the tag is for the board to verify), else the first thing wrong; info as check_image fills it.

@@ -33,11 +33,15 @@ class VirtualBoardFlash {
   static constexpr std::uint32_t kParamsPage = 0, kBootRecordPage = 2, kFirstSlotPage = 4;
   static constexpr std::uint32_t kSlotPages = 64;  // 128 KiB each: a G474 application's size
   static constexpr std::uint32_t kPages = kFirstSlotPage + 2 * kSlotPages;
-  static fw::SlotLayout layout();
+  // The slots, without addresses (a virtual board runs no code from them: any image's link
+  // address is taken); body_addresses: as a real board's, for the tests of a board that refuses
+  // an image linked for its other slot.
+  static fw::SlotLayout layout(const std::uint32_t (&body_addresses)[2] = {0, 0});
 
   // dir empty: the boards keep nothing (storage and identity give nullptr and the built-in identity).
   // key: the robot's (flexctl image keygen); empty: every image is refused (no key provisioned).
-  VirtualBoardFlash(std::string dir, std::vector<std::uint8_t> key, double confirm_after_s = 1.0);
+  VirtualBoardFlash(std::string dir, std::vector<std::uint8_t> key, double confirm_after_s = 1.0,
+                    const std::uint32_t (&body_addresses)[2] = {0, 0});
   ~VirtualBoardFlash();
 
   // As ClosedLoopOptions::board_storage: the parameter record, and params replaced by the set saved.
@@ -64,6 +68,7 @@ class VirtualBoardFlash {
   Board* board(int joint);  // opened on first use; nullptr without a directory
   std::string dir_;
   std::vector<std::uint8_t> key_;
+  fw::SlotLayout layout_;
   double confirm_after_s_;
   std::vector<std::unique_ptr<Board>> boards_;  // by joint - 1
 };

@@ -30,7 +30,12 @@ const char* hardware_name(boot::HardwareType h);
 std::uint32_t parse_version(const std::string& text);
 std::string version_text(std::uint32_t version);
 
-// The image: the header for body_path's bytes, signed with the key, then the body.
+// Where a built body runs (the header's link address): the slot of info.hardware whose body holds
+// its reset vector (boot/slot_addresses.hpp); 0 for a board without addresses (virtual). InputError
+// for a body linked for neither slot (a standalone image) or larger than a slot.
+std::uint32_t link_address(const std::string& body_path, const std::vector<std::uint8_t>& body, boot::HardwareType hardware);
+
+// The image: the header for body_path's bytes (its link address found), signed with the key, then the body.
 void write_signed_image(const std::string& body_path, const std::vector<std::uint8_t>& key, const boot::ImageInfo& info,
                         const std::string& out_path);
 

@@ -4,12 +4,13 @@
 // the robot's key (one page, provisioned at commissioning: a debugger or QEMU's loader puts it
 // there; no frame reads it), the boot record's two pages and the configuration's two (ConfigFlash).
 // The application is linked for a slot (joint-board-mps2-slot0.elf, -slot1.elf): an update's
-// target is the slot that does not run, so the flasher sends the image linked for it (its header
-// does not say where it runs yet: a wrong one is not refused).
+// target is the slot that does not run, and its header's link address must be that slot's body
+// (an image for the other slot is refused, kWrongSlot).
 #pragma once
 
 #include <cstdint>
 
+#include "flex/boot/slot_addresses.hpp"
 #include "flex/firmware/updater.hpp"
 #include "flex/hal/mps2_an386/config_flash.hpp"
 
@@ -31,10 +32,16 @@ constexpr fw::SlotLayout update_layout() {
   l.slot_bytes = kSlotBytes;
   l.body_offset = 256;
   l.boot_record_offset = kBootRecordAddress - kBootloaderBytes;
+  l.body_address[0] = kBootloaderBytes + l.body_offset;
+  l.body_address[1] = kBootloaderBytes + kSlotBytes + l.body_offset;
   return l;
 }
 inline constexpr std::uint32_t kSlotAddress[2] = {kBootloaderBytes, kBootloaderBytes + kSlotBytes};
-inline constexpr std::uint32_t kBodyAddress[2] = {kSlotAddress[0] + update_layout().body_offset, kSlotAddress[1] + update_layout().body_offset};
+inline constexpr std::uint32_t kBodyAddress[2] = {update_layout().body_address[0], update_layout().body_address[1]};
+static_assert(kBodyAddress[0] == boot::slot_bodies(boot::HardwareType::kMps2An386).address[0] &&
+                  kBodyAddress[1] == boot::slot_bodies(boot::HardwareType::kMps2An386).address[1] &&
+                  kSlotBytes - update_layout().body_offset == boot::slot_bodies(boot::HardwareType::kMps2An386).max_bytes,
+              "the host signs images for these bodies (common/boot/slot_addresses.hpp)");
 
 // What the bootloader and the application tell each other across a start or a reset: a word
 // pair at the top of RAM, which neither image places anything in and a reset leaves as it was.

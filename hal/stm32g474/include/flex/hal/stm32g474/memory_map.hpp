@@ -22,6 +22,7 @@
 
 #include <cstdint>
 
+#include "flex/boot/slot_addresses.hpp"
 #include "flex/firmware/updater.hpp"
 #include "flex/hal/stm32g474/flash_registers.hpp"
 #include "flex/hal/stm32g474/register_bus.hpp"
@@ -50,8 +51,14 @@ constexpr fw::SlotLayout update_layout() {
   l.slot_bytes = kSlotBytes;
   l.body_offset = kBodyOffset;
   l.boot_record_offset = kBootRecordAddress - kUpdateAddress;
+  l.body_address[0] = kBodyAddress[0];
+  l.body_address[1] = kBodyAddress[1];
   return l;
 }
+static_assert(kBodyAddress[0] == boot::slot_bodies(boot::HardwareType::kStm32G474).address[0] &&
+                  kBodyAddress[1] == boot::slot_bodies(boot::HardwareType::kStm32G474).address[1] &&
+                  kSlotBytes - kBodyOffset == boot::slot_bodies(boot::HardwareType::kStm32G474).max_bytes,
+              "the host signs images for these bodies (common/boot/slot_addresses.hpp)");
 
 inline constexpr std::uint32_t kRamBase = 0x2000'0000;
 inline constexpr std::uint32_t kRamBytes = 128 * 1024;  // SRAM1 + SRAM2 + the CCM SRAM alias
