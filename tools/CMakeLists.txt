@@ -20,3 +20,8 @@ add_custom_target(flex_build_id
 add_dependencies(flexctl flex_build_id)
 target_include_directories(flexctl PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(flexctl PRIVATE FLEX_VERSION="${PROJECT_VERSION}")
+
+# The STM32G474's FDCAN bit timing for kernel clocks, as JSON (hal/stm32g474/README.md's table).
+add_executable(g474_bit_timing firmware/g474_bit_timing.cpp)
+target_link_libraries(g474_bit_timing PRIVATE flex_hal_stm32g474)
+flex_warnings(g474_bit_timing)

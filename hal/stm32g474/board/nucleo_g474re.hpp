@@ -22,6 +22,7 @@ inline constexpr BoardConfig kBoard{
     .hse_hz = 0,
     .hse_bypass = false,
     .joint = 1,
+    .classic_can = false,
     .tick_rate_hz = 3000,
     .can_rx = {Port::kA, 11, PinMode::kAlternate, 9},
     .can_tx = {Port::kA, 12, PinMode::kAlternate, 9},

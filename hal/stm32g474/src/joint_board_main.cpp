@@ -68,6 +68,7 @@ int main() {
   (void)g_board.init(100'000);  // an ADC that is not ready reads zero torque: the sensor checks stop an enabled joint
   fw::JointAppConfig c;
   c.joint = kBoard.joint;
+  c.classic = kBoard.classic_can;
   c.identity = identity();
   c.storage = &g_storage;
   TorqueLoopParams saved;
@@ -80,7 +81,7 @@ int main() {
   }
   RuntimeSettings rs;
   rs.can.timing = kFdcanTiming;
-  rs.can.fd = true;
+  rs.can.fd = !kBoard.classic_can;
   rs.tick = kTick;
   rs.watchdog = kWatchdog;
   if (g_runtime.start(rs) == RuntimeStart::kBadCan) stay_safe();

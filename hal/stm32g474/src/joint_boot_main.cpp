@@ -97,7 +97,7 @@ int main() {
   static std::uint16_t ids[fw::kMaxAcceptIds];  // static: off the stack, as the session's frames
   static FdcanSettings s;
   s.timing = kFdcanTiming;
-  s.fd = true;
+  s.fd = !kBoard.classic_can;
   s.accept_ids = ids;
   s.accept_count = fw::accept_ids(kBoard.joint, true, ids);
   if (!g_can.configure(s)) {

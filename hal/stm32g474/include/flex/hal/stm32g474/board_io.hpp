@@ -32,6 +32,7 @@ struct BoardConfig {
   std::uint32_t hse_hz = 0;  // 0: HSI16
   bool hse_bypass = false;
   int joint = 1;
+  bool classic_can = false;  // classic CAN 2.0 frames at 1 Mbit/s instead of CAN FD at 1 / 5 Mbit/s
   std::uint32_t tick_rate_hz = 3000;
   Pin can_rx{}, can_tx{};
   Pin torque_pin{};
