@@ -47,6 +47,13 @@ with tempfile.TemporaryDirectory() as d:
     c.check(len(data) == 2048 and struct.unpack_from("<I", data)[0] == 32 and data[4:36] == key_bytes(key) and set(data[36:]) == {0xFF},
             f"key-page: the length, the key, 0xFF after it: {r.stderr}")
     c.check(r.returncode == 0 and stat.S_IMODE(os.stat(page).st_mode) == 0o600, "the key page is readable by its owner only")
+    joint_page = os.path.join(d, "key-page-5.bin")
+    r = flexctl("key-page", "--key", key, "--joint", "5", "--out", joint_page)
+    data = open(joint_page, "rb").read() if r.returncode == 0 else b""
+    c.check(len(data) == 2048 and data[4:36] == key_bytes(key) and struct.unpack_from("<I", data, 2044)[0] == 5 and set(data[36:2044]) == {0xFF},
+            f"key-page --joint 5: the joint number in the page's last word: {r.stderr}")
+    r = flexctl("key-page", "--key", key, "--joint", "8", "--out", os.path.join(d, "never.bin"))
+    c.check(r.returncode != 0 and not os.path.exists(os.path.join(d, "never.bin")), f"key-page --joint 8 refused: {r.stderr}")
     r = flexctl("key-page", "--key", key, "--out", key)
     c.check(r.returncode != 0 and "is the same file as --key" in r.stderr and key_bytes(key), f"key-page over its key refused: {r.stderr}")
     r = flexctl("sign", "--image", body, "--key", key, "--hardware", "mps2-an386", "--version", "1.4.7", "--build-id", "0x1234abcd",

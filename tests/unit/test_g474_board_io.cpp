@@ -12,6 +12,7 @@
 #include <vector>
 
 #include FLEX_NUCLEO_BOARD_FILE  // hal/stm32g474/board/nucleo_g474re.hpp (tests/CMakeLists.txt)
+#include "flex/hal/stm32g474/memory_map.hpp"
 
 using namespace flex;
 using namespace flex::hal::stm32g474;
@@ -148,4 +149,17 @@ TEST_CASE("g474 board io: counts to the wire: theta across the encoder's wrap, t
   out.motor_torque_Nm = fw::TorqueQ::from_double(50.0);
   io.apply(out);
   CHECK(m.regs[tim::kTim3 + tim::kCcr1] == half);
+}
+
+TEST_CASE("g474 board io: the joint number provisioned in the key page's last word, the board file's when erased or out of range", "[g474]") {
+  BoardModel m;
+  m.regs[kJointNumberAddress] = 0xFFFF'FFFF;  // erased
+  CHECK(provisioned_joint(m, protocol::kMaxJoints, kBoard.joint) == kBoard.joint);
+  m.regs[kJointNumberAddress] = 5;
+  CHECK(provisioned_joint(m, protocol::kMaxJoints, kBoard.joint) == 5);
+  m.regs[kJointNumberAddress] = 0;
+  CHECK(provisioned_joint(m, protocol::kMaxJoints, 2) == 2);
+  m.regs[kJointNumberAddress] = 8;
+  CHECK(provisioned_joint(m, protocol::kMaxJoints, 2) == 2);
+  CHECK(kJointNumberAddress == kKeyAddress + 2048 - 4);  // flexctl image key-page --joint writes it there
 }

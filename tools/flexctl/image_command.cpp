@@ -10,6 +10,7 @@
 #include "flex/io/atomic_file.hpp"
 #include "flex/io/image_file.hpp"
 #include "flex/io/input_error.hpp"
+#include "flex/protocol/messages.hpp"
 
 namespace flex::cli {
 
@@ -42,15 +43,18 @@ void add_image_command(CLI::App& app, Action& action) {
 
   struct KeyPageOptions {
     std::string key, out;
+    int joint = 0;
   };
   auto page = std::make_shared<KeyPageOptions>();
   auto* page_cmd = image->add_subcommand("key-page", "Make the key page a board's bootloader reads (for a debugger to program at commissioning)");
   page_cmd->add_option("--key", page->key, "the robot's KEY file")->required();
   page_cmd->add_option("--out", page->out, "the page to write (2048 bytes)")->required();
+  page_cmd->add_option("--joint", page->joint, "the board's joint number, kept in the page (an STM32G474 board's; default: its board file's)")
+      ->check(CLI::Range(1, protocol::kMaxJoints));
   page_cmd->callback([page, &action] {
     action = [page] {
       refuse_output_over_input("--out", page->out, {{"--key", page->key}});
-      const std::vector<std::uint8_t> bytes = io::key_page(io::read_key_file(page->key));
+      const std::vector<std::uint8_t> bytes = io::key_page(io::read_key_file(page->key), page->joint);
       io::AtomicFile out(page->out);
       out.stream().write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
       out.commit();

@@ -21,7 +21,7 @@ namespace flex::hal::stm32g474 {
 inline constexpr BoardConfig kBoard{
     .hse_hz = 0,
     .hse_bypass = false,
-    .joint = 1,
+    .joint = 1,  // unless the key page names the joint (flexctl image key-page --joint N)
     .classic_can = false,
     .tick_rate_hz = 3000,
     .can_rx = {Port::kA, 11, PinMode::kAlternate, 9},

@@ -67,7 +67,7 @@ int main() {
   G474Clocks<Mmio>(g_bus).enable(rcc::kApb1enr1, rcc::enr::kTim6);
   (void)g_board.init(100'000);  // an ADC that is not ready reads zero torque: the sensor checks stop an enabled joint
   fw::JointAppConfig c;
-  c.joint = kBoard.joint;
+  c.joint = provisioned_joint(g_bus, protocol::kMaxJoints, kBoard.joint);
   c.classic = kBoard.classic_can;
   c.identity = identity();
   c.storage = &g_storage;

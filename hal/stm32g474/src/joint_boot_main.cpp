@@ -89,7 +89,8 @@ int main() {
   for (const Pin& p : {kBoard.can_rx, kBoard.can_tx}) configure_pin(g_bus, p);
   const std::uint8_t* key = nullptr;
   const std::uint32_t key_bytes = provisioned_key(key);
-  static fw::Updater<G474Flash<Mmio>> updater(g_flash, update_layout(), boot::HardwareType::kStm32G474, key, key_bytes, kBoard.joint);
+  const int joint = provisioned_joint(g_bus, protocol::kMaxJoints, kBoard.joint);
+  static fw::Updater<G474Flash<Mmio>> updater(g_flash, update_layout(), boot::HardwareType::kStm32G474, key, key_bytes, joint);
   const fw::Updater<G474Flash<Mmio>>::Boot decided = updater.decide_boot();
   Handover& h = *reinterpret_cast<Handover*>(kHandoverAddress);
   bool stay = h.magic == kHandoverMagic && h.request == kStayInBootloader;
@@ -99,7 +100,7 @@ int main() {
   s.timing = kFdcanTiming;
   s.fd = !kBoard.classic_can;
   s.accept_ids = ids;
-  s.accept_count = fw::accept_ids(kBoard.joint, true, ids);
+  s.accept_count = fw::accept_ids(joint, true, ids);
   if (!g_can.configure(s)) {
     if (decided.start && !stay) start_application(kBodyAddress[decided.slot]);
     stay_safe();

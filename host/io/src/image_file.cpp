@@ -13,6 +13,7 @@
 #include "flex/io/atomic_file.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/protocol/crc.hpp"  // load_le32
+#include "flex/protocol/messages.hpp"  // kMaxJoints
 
 namespace flex::io {
 
@@ -78,12 +79,18 @@ void make_key_file(const std::string& path) {
   if (::chmod(path.c_str(), S_IRUSR | S_IWUSR) != 0) throw InputError(path + ": cannot be made readable by its owner only");
 }
 
-std::vector<std::uint8_t> key_page(const std::vector<std::uint8_t>& key) {
-  if (key.empty() || key.size() > kKeyPageBytes - 4) throw std::invalid_argument("a key of " + std::to_string(key.size()) + " bytes has no key page");
+std::vector<std::uint8_t> key_page(const std::vector<std::uint8_t>& key, int joint) {
+  if (key.empty() || key.size() > kKeyPageBytes - 8) throw std::invalid_argument("a key of " + std::to_string(key.size()) + " bytes has no key page");
+  if (joint < 0 || joint > protocol::kMaxJoints) {
+    throw std::invalid_argument("joint " + std::to_string(joint) + ": 1 to " + std::to_string(protocol::kMaxJoints));
+  }
   std::vector<std::uint8_t> page(kKeyPageBytes, 0xFF);
-  const auto n = static_cast<std::uint32_t>(key.size());
-  for (int b = 0; b < 4; ++b) page[static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(n >> (8 * b));
+  const auto put = [&page](std::size_t at, std::uint32_t v) {
+    for (std::size_t b = 0; b < 4; ++b) page[at + b] = static_cast<std::uint8_t>(v >> (8 * b));
+  };
+  put(0, static_cast<std::uint32_t>(key.size()));
   std::copy(key.begin(), key.end(), page.begin() + 4);
+  if (joint > 0) put(kKeyPageBytes - 4, static_cast<std::uint32_t>(joint));
   return page;
 }
 

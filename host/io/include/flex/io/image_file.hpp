@@ -19,9 +19,10 @@ void make_key_file(const std::string& path);
 
 // The key page a board's bootloader reads its key from (hal/stm32g474/memory_map.hpp's kKeyAddress,
 // hal/mps2_an386/flash_map.hpp's): the key's length as a little-endian u32, the key, the rest of
-// the 2 KiB page erased (0xFF), as a debugger programs it at commissioning.
+// the 2 KiB page erased (0xFF), as a debugger programs it at commissioning; joint 1 ... 7: the
+// board's joint number in the page's last word (an STM32G474 board's; 0: none, the board file's).
 inline constexpr std::size_t kKeyPageBytes = 2048;
-std::vector<std::uint8_t> key_page(const std::vector<std::uint8_t>& key);
+std::vector<std::uint8_t> key_page(const std::vector<std::uint8_t>& key, int joint = 0);
 
 // "mps2-an386" / "stm32g474" (the names flexctl takes) and back.
 boot::HardwareType parse_hardware(const std::string& name);  // throws std::invalid_argument naming the choices

@@ -31,7 +31,7 @@ namespace flex::hal::stm32g474 {
 struct BoardConfig {
   std::uint32_t hse_hz = 0;  // 0: HSI16
   bool hse_bypass = false;
-  int joint = 1;
+  int joint = 1;  // when the key page names none (memory_map.hpp: provisioned_joint)
   bool classic_can = false;  // classic CAN 2.0 frames at 1 Mbit/s instead of CAN FD at 1 / 5 Mbit/s
   std::uint32_t tick_rate_hz = 3000;
   Pin can_rx{}, can_tx{};

@@ -40,6 +40,9 @@ inline constexpr std::uint32_t kBootRecordAddress = 0x0807'D000;
 inline constexpr std::uint32_t kConfigAddress = 0x0807'F000;
 inline constexpr std::uint32_t kConfigBytes = 2 * flash::kPageBytes;
 inline constexpr std::uint32_t kMaxKeyBytes = 64;
+// The board's joint number, in the key page's last word (flexctl image key-page --joint N): set
+// once at commissioning, like the key, and kept by every update (the page is outside the slots).
+inline constexpr std::uint32_t kJointNumberAddress = kKeyAddress + flash::kPageBytes - 4;
 // The update's region: from the end of the bootloader to the configuration (both banks).
 inline constexpr std::uint32_t kUpdateAddress = kFlashBase + kBootloaderBytes;
 inline constexpr std::uint32_t kUpdateBytes = kConfigAddress - kUpdateAddress;
@@ -73,6 +76,14 @@ struct Handover {
 };
 inline constexpr std::uint32_t kHandoverMagic = 0x48414E44u;  // "HAND"
 inline constexpr std::uint32_t kStayInBootloader = 1;
+
+// The provisioned joint number (1 ... max_joints), or fallback (the board file's) when the word is
+// erased or out of range.
+template <RegisterBus Bus>
+int provisioned_joint(Bus& bus, int max_joints, int fallback) {
+  const std::uint32_t j = bus.read32(kJointNumberAddress);
+  return j >= 1 && j <= static_cast<std::uint32_t>(max_joints) ? static_cast<int>(j) : fallback;
+}
 
 // The map holds only in dual-bank mode without dual-bank boot (FLASH_OPTR: DBANK 1, BFB2 0, the
 // production values); both images check it at start and otherwise keep the outputs safe.
