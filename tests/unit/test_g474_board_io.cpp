@@ -68,12 +68,13 @@ struct BoardModel {
 };
 
 constexpr std::uint32_t kTimerClock_hz = 170'000'000;
+constexpr double kTickRate_hz = 3000.0;
 
 }  // namespace
 
 TEST_CASE("g474 board io: the NUCLEO-G474RE's pins, the ADC brought up by RM0440's rules, the PWM at zero torque, the outputs safe", "[g474]") {
   BoardModel m;
-  G474BoardIo<BoardModel> io(m, kBoard, kTimerClock_hz);
+  G474BoardIo<BoardModel> io(m, kBoard, kTimerClock_hz, kTickRate_hz);
   REQUIRE(io.init(100));
   CHECK(m.violations.empty());
   for (const auto& v : m.violations) UNSCOPED_INFO(v);
@@ -102,13 +103,13 @@ TEST_CASE("g474 board io: the NUCLEO-G474RE's pins, the ADC brought up by RM0440
   // An ADC that never becomes ready: init says so.
   BoardModel dead;
   dead.calibration_ends = false;
-  G474BoardIo<BoardModel> io2(dead, kBoard, kTimerClock_hz);
+  G474BoardIo<BoardModel> io2(dead, kBoard, kTimerClock_hz, kTickRate_hz);
   CHECK_FALSE(io2.init(50));
 }
 
 TEST_CASE("g474 board io: counts to the wire: theta across the encoder's wrap, theta_dot over a tick, tau from the ADC, the PWM duty from u", "[g474]") {
   BoardModel m;
-  G474BoardIo<BoardModel> io(m, kBoard, kTimerClock_hz);
+  G474BoardIo<BoardModel> io(m, kBoard, kTimerClock_hz, kTickRate_hz);
   REQUIRE(io.init(100));
   const double rad_per_count = 2.0 * M_PI / (kBoard.encoder_counts_per_rev * kBoard.gear_ratio);
   // Forward by 10 counts a tick from 0xFFF0 down through the wrap: 30 ticks, 300 counts.
@@ -121,11 +122,17 @@ TEST_CASE("g474 board io: counts to the wire: theta across the encoder's wrap, t
     in = io.sample();
   }
   CHECK(in.theta.to_double() == Approx(theta0 + 300 * rad_per_count).margin(2 * protocol::ThetaWire::resolution()));
-  CHECK(in.theta_dot.to_double() == Approx(10 * rad_per_count * kBoard.tick_rate_hz).margin(2 * protocol::ThetaDotWire::resolution()));
+  CHECK(in.theta_dot.to_double() == Approx(10 * rad_per_count * kTickRate_hz).margin(2 * protocol::ThetaDotWire::resolution()));
   // Backward: 20 counts in one tick.
   m.regs[tim::kTim4 + tim::kCnt] = (0xFFF0u + 300u - 20u) & 0xFFFFu;
   in = io.sample();
-  CHECK(in.theta_dot.to_double() == Approx(-20 * rad_per_count * kBoard.tick_rate_hz).margin(2 * protocol::ThetaDotWire::resolution()));
+  CHECK(in.theta_dot.to_double() == Approx(-20 * rad_per_count * kTickRate_hz).margin(2 * protocol::ThetaDotWire::resolution()));
+  // At another tick rate (a parameter set's rate_hz): the same 20 counts a tick are a faster motion.
+  io.set_tick_rate(6000.0);
+  m.regs[tim::kTim4 + tim::kCnt] = (0xFFF0u + 300u - 40u) & 0xFFFFu;
+  in = io.sample();
+  CHECK(in.theta_dot.to_double() == Approx(-20 * rad_per_count * 6000.0).margin(2 * protocol::ThetaDotWire::resolution()));
+  io.set_tick_rate(kTickRate_hz);
   // Torque: the conversion the last sample started, scaled from the zero code.
   m.code = 2048 + 1024;
   (void)io.sample();  // starts the conversion of the new input

@@ -8,6 +8,7 @@
 // watchdog, fed only while the tick runs.
 #include <catch2/catch.hpp>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "flex/firmware/accept_ids.hpp"
@@ -40,6 +41,8 @@ struct FakeBoard {  // the board file's side: a sample given, the outputs kept
     late_tick = nullptr;
   }
   void make_safe() { ++safes; }
+  double rate_hz = 0.0;
+  void set_tick_rate(double r) { rate_hz = r; }
 };
 static_assert(s::BoardIo<FakeBoard>);
 
@@ -60,7 +63,7 @@ struct Rig {
   s::RuntimeSettings settings() const {
     s::RuntimeSettings r;
     r.can.timing = s::compute_fdcan_timing(170'000'000, 1'000'000, 5'000'000);
-    r.tick = s::compute_tick_timer(170'000'000, 3000);
+    r.timer_clock_hz = 170'000'000;
     r.watchdog = s::compute_iwdg(50'000);
     return r;
   }
@@ -118,8 +121,10 @@ TEST_CASE("g474 runtime: start configures the board's filters, the priorities, t
   CHECK(r.chip.enabled(irq::kFdcan1It1));
   CHECK(r.chip.priority(irq::kTim6Dacunder) < r.chip.priority(irq::kFdcan1It0));  // control above CAN
   CHECK(r.chip.priority(irq::kFdcan1It0) == r.chip.priority(irq::kFdcan1It1));
-  CHECK(r.chip.tim6.psc == r.settings().tick.psc);
-  CHECK(r.chip.tim6.arr == r.settings().tick.arr);
+  const s::TickTimerConfig tick = s::compute_tick_timer(170'000'000, 3000);  // the parameter set's rate_hz
+  CHECK(r.chip.tim6.psc == tick.psc);
+  CHECK(r.chip.tim6.arr == tick.arr);
+  CHECK(r.board.rate_hz == 3000.0);
   CHECK((r.chip.tim6.cr1 & s::tim6::kCen) != 0);
   CHECK(r.chip.watchdog.running);
   CHECK(r.chip.watchdog.rl == r.settings().watchdog.rl);
@@ -148,7 +153,7 @@ TEST_CASE("g474 runtime: start configures the board's filters, the priorities, t
   none.can.timing = {};
   CHECK(bad.runtime.start(none) == s::RuntimeStart::kBadCan);
   none = bad.settings();
-  none.tick = {};
+  none.timer_clock_hz = 4'000;  // too slow a clock for 3 kHz
   CHECK(bad.runtime.start(none) == s::RuntimeStart::kBadTick);
 }
 
@@ -272,4 +277,34 @@ TEST_CASE("g474 runtime: the watchdog is fed while the tick runs, and expires on
     r.chip.watchdog.lsi_cycles(11);
   }
   CHECK(r.chip.watchdog.reset_happened);
+}
+
+TEST_CASE("g474 runtime: a committed parameter set's rate_hz retunes the tick from its next period and the board's velocity scale", "[g474]") {
+  Rig r;
+  REQUIRE(r.runtime.start(r.settings()) == s::RuntimeStart::kOk);
+  const auto param = [&](TorqueLoopField f, protocol::ParamOp op, float value, std::uint8_t counter) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &value, 4);
+    return protocol::encode_param_write({static_cast<std::uint8_t>(f), op, bits, counter}, kJoint);
+  };
+  REQUIRE(r.chip.can.deliver(r.heartbeat()));
+  for (int k = 0; k < 3; ++k) r.tick();  // taken by the background, applied by the next tick
+  REQUIRE(r.app.state() == protocol::JointState::kReady);
+  std::uint8_t counter = 0;
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) {  // the set again, with 2 kHz
+    const double v = f.field == TorqueLoopField::kRate ? 2000.0 : r.app.params().*(f.member);
+    REQUIRE(r.chip.can.deliver(param(f.field, protocol::ParamOp::kStage, static_cast<float>(v), counter++)));
+    r.tick();
+  }
+  REQUIRE(r.chip.can.deliver(param(TorqueLoopField::kNone, protocol::ParamOp::kCommit, 0.0f, counter++)));
+  for (int k = 0; k < 5; ++k) r.tick();
+  REQUIRE(r.app.params().rate_hz == 2000.0);
+  const s::TickTimerConfig two = s::compute_tick_timer(170'000'000, 2000);
+  CHECK(r.chip.tim6.psc == two.psc);  // preloaded: the period after the next update
+  CHECK(r.chip.tim6.arr == two.arr);
+  CHECK(two.counts_per_tick() * 2000 == 170'000'000u);
+  CHECK(r.board.rate_hz == 2000.0);
+  CHECK(r.runtime.stats().retunes == 1u);
+  for (int k = 0; k < 5; ++k) r.tick();
+  CHECK(r.runtime.stats().retunes == 1u);  // once per new rate
 }

@@ -161,8 +161,11 @@ def call_graph(files, elf):
                 g["marks"][a].add(("indirect call", site.replace(REPO + os.sep, "")))
             elif addrs(dst):
                 g["calls"][a].update(addrs(dst))
-            else:
+            elif dst.rsplit(":", 1)[-1] in syms:
                 g["marks"][a].add(("no frame for callee", dst.rsplit(":", 1)[-1]))
+            # else: a callee the image does not define at all: the edge is from a copy of an inline
+            # or template function the linker discarded (the kept copy's calls are in the code:
+            # the disassembly's edges below), since linked code cannot call an undefined function.
     for a, (_, insns) in funcs.items():
         hand_off = any(op == "msr" and args.startswith("MSP") for _, op, args in insns)  # a new stack, then bx
         for at, op, args in insns:

@@ -23,7 +23,6 @@ inline constexpr BoardConfig kBoard{
     .hse_bypass = false,
     .joint = 1,  // unless the key page names the joint (flexctl image key-page --joint N)
     .classic_can = false,
-    .tick_rate_hz = 3000,
     .can_rx = {Port::kA, 11, PinMode::kAlternate, 9},
     .can_tx = {Port::kA, 12, PinMode::kAlternate, 9},
     .torque_pin = {Port::kA, 0, PinMode::kAnalog, 0},

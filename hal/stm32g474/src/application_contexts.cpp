@@ -6,7 +6,7 @@
 namespace flex::hal::stm32g474::app {
 
 Mmio g_bus;
-Board g_board(g_bus, kBoard, kSysclk_hz);
+Board g_board(g_bus, kBoard, kSysclk_hz, TorqueLoopParams{}.rate_hz);  // the rate until the configuration is known
 fw::JointApp g_app;
 Runtime g_runtime(g_bus, g_app, g_board);
 

@@ -31,8 +31,6 @@ constexpr std::uint32_t kConfirmTicks = 300;  // 100 ms healthy at 3 kHz
 constexpr std::uint32_t kWatchdogTimeout_us = 50'000;
 // Flash waits: BSY polls (each an AHB read, >= 1/170 MHz) past t_ERASE max 24.5 ms at 170 MHz.
 constexpr std::uint32_t kFlashMaxPolls = 5'000'000;
-constexpr TickTimerConfig kTick = compute_tick_timer(kSysclk_hz, kBoard.tick_rate_hz);
-static_assert(kTick.ok, "TIM6 cannot make the board file's tick rate");
 constexpr IwdgConfig kWatchdog = compute_iwdg(kWatchdogTimeout_us);
 static_assert(kWatchdog.ok);
 G474Flash<Mmio> g_config_flash(g_bus, kConfigAddress, kConfigBytes, kFlashMaxPolls);
@@ -82,9 +80,10 @@ int main() {
   RuntimeSettings rs;
   rs.can.timing = kFdcanTiming;
   rs.can.fd = !kBoard.classic_can;
-  rs.tick = kTick;
+  rs.timer_clock_hz = kSysclk_hz;  // APB1 /1
   rs.watchdog = kWatchdog;
-  if (g_runtime.start(rs) == RuntimeStart::kBadCan) stay_safe();
+  const RuntimeStart started = g_runtime.start(rs);
+  if (started == RuntimeStart::kBadCan || started == RuntimeStart::kBadTick) stay_safe();
   bool confirmed = !started_by_bootloader();
   for (;;) {
     g_runtime.background_pass();

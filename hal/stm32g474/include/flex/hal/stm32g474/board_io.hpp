@@ -6,7 +6,7 @@
 //                  left, regulator on, calibrated, enabled; 21.4.9 single conversion);
 //   encoder        TIM4 in encoder mode 3 (both edges of A and B, 29.3.22), its 16-bit counter
 //                  extended to 32 bits by the difference from the last tick (|moves| below 32768
-//                  counts a tick); theta_dot the difference over one tick;
+//                  counts a tick); theta_dot the difference over one tick, at the tick's rate;
 //   motor torque   TIM3 channel 1, PWM mode 1 (29.3.10) at pwm_hz: 50 % duty is zero, full scale
 //                  at 0 and 100 %;
 //   brake          a GPIO: brake_release_level releases it.
@@ -16,6 +16,7 @@
 // factors the board file's doubles give at compile time, saturated at the type's range.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <initializer_list>
 
@@ -33,7 +34,6 @@ struct BoardConfig {
   bool hse_bypass = false;
   int joint = 1;  // when the key page names none (memory_map.hpp: provisioned_joint)
   bool classic_can = false;  // classic CAN 2.0 frames at 1 Mbit/s instead of CAN FD at 1 / 5 Mbit/s
-  std::uint32_t tick_rate_hz = 3000;
   Pin can_rx{}, can_tx{};
   Pin torque_pin{};
   std::uint32_t torque_adc_channel = 1;
@@ -75,6 +75,7 @@ inline constexpr std::uint32_t kApb1enr1Tim3 = 1u << 1, kApb1enr1Tim4 = 1u << 2;
 }  // namespace tim
 
 // The wire's fixed point per count, Q32 (integer at compile time): theta raw = counts x kTheta >> 32.
+// theta_dot's is per count a tick, so it depends on the tick's rate (theta_dot_per_count_q32()).
 struct BoardScaling {
   std::int64_t theta_per_count_q32 = 0, theta_dot_per_count_q32 = 0, torque_per_code_q32 = 0;
   std::int64_t max_counts = 0;  // |counts| beyond which theta saturates (the product stays in 64 bits)
@@ -82,16 +83,21 @@ struct BoardScaling {
   std::int64_t pwm_per_Nm_q32 = 0;  // half a period per full scale, per TorqueQ raw unit
 };
 
-constexpr BoardScaling board_scaling(const BoardConfig& b, std::uint32_t timer_clock_hz) {
-  constexpr double kTwoPi = 6.283185307179586;
-  constexpr double kQ32 = 4294967296.0;
+inline constexpr double kTwoPi = 6.283185307179586;
+inline constexpr double kQ32 = 4294967296.0;
+
+constexpr std::int64_t theta_dot_per_count_q32(const BoardConfig& b, double tick_rate_hz) {
+  const double rad_per_count = kTwoPi / (b.encoder_counts_per_rev * b.gear_ratio);
+  return static_cast<std::int64_t>(rad_per_count * tick_rate_hz * fx::detail::pow2(protocol::kThetaDotFrac) * kQ32 + 0.5);
+}
+
+constexpr BoardScaling board_scaling(const BoardConfig& b, std::uint32_t timer_clock_hz, double tick_rate_hz) {
   BoardScaling s;
   const double rad_per_count = kTwoPi / (b.encoder_counts_per_rev * b.gear_ratio);
   s.theta_per_count_q32 = static_cast<std::int64_t>(rad_per_count * fx::detail::pow2(protocol::kThetaFrac) * kQ32 + 0.5);
-  s.theta_dot_per_count_q32 =
-      static_cast<std::int64_t>(rad_per_count * b.tick_rate_hz * fx::detail::pow2(protocol::kThetaDotFrac) * kQ32 + 0.5);
+  s.theta_dot_per_count_q32 = theta_dot_per_count_q32(b, tick_rate_hz);
   s.torque_per_code_q32 = static_cast<std::int64_t>(b.torque_per_code_Nm * fx::detail::pow2(fw::TorqueQ::kFracBits) * kQ32 + 0.5);
-  s.max_counts = (std::int64_t{1} << 62) / (s.theta_per_count_q32 > s.theta_dot_per_count_q32 ? s.theta_per_count_q32 : s.theta_dot_per_count_q32);
+  s.max_counts = (std::int64_t{1} << 62) / s.theta_per_count_q32;
   s.pwm_arr = timer_clock_hz / b.pwm_hz - 1;
   s.pwm_per_Nm_q32 = static_cast<std::int64_t>((s.pwm_arr + 1) / 2.0 / b.torque_full_scale_Nm / fx::detail::pow2(fw::TorqueQ::kFracBits) * kQ32);
   return s;
@@ -110,8 +116,10 @@ void make_outputs_safe(Bus& bus, const BoardConfig& c) {
 template <RegisterBus Bus>
 class G474BoardIo {
  public:
-  constexpr G474BoardIo(Bus& bus, const BoardConfig& config, std::uint32_t timer_clock_hz)
-      : bus_(bus), c_(config), s_(board_scaling(config, timer_clock_hz)) {}
+  // tick_rate_hz: the tick's until set_tick_rate (the parameter set's rate_hz).
+  constexpr G474BoardIo(Bus& bus, const BoardConfig& config, std::uint32_t timer_clock_hz, double tick_rate_hz)
+      : bus_(bus), c_(config), s_(board_scaling(config, timer_clock_hz, tick_rate_hz)),
+        theta_dot_q32_{s_.theta_dot_per_count_q32, s_.theta_dot_per_count_q32} {}
 
   // Clocks, pins and peripherals; the outputs safe. False: the ADC did not become ready within
   // max_polls reads (the torque sensor then reads its zero code: the supervisor's sensor checks
@@ -148,7 +156,8 @@ class G474BoardIo {
     last_count_ = count;
     counts_ = clamp(counts_ + step, s_.max_counts);
     in.theta = protocol::ThetaWire::from_raw(fx::detail::saturate_to_int32((counts_ * s_.theta_per_count_q32) >> 32));
-    in.theta_dot = protocol::ThetaDotWire::from_raw(fx::detail::saturate_to_int32((std::int64_t{step} * s_.theta_dot_per_count_q32) >> 32));
+    const std::int64_t per_count = theta_dot_q32_[active_];
+    in.theta_dot = protocol::ThetaDotWire::from_raw(fx::detail::saturate_to_int32((std::int64_t{step} * per_count) >> 32));
     if ((bus_.read32(adc::kAdc1 + adc::kIsr) & adc::kEoc) != 0) code_ = static_cast<std::int32_t>(bus_.read32(adc::kAdc1 + adc::kDr) & 0xFFFu);
     bus_.write32(adc::kAdc1 + adc::kCr, adc::kAdvregen | adc::kAden | adc::kAdstart);
     in.tau_Nm = fw::TorqueQ::from_raw(fx::detail::saturate_to_int32((std::int64_t{code_ - c_.torque_zero_code} * s_.torque_per_code_q32) >> 32));
@@ -163,6 +172,16 @@ class G474BoardIo {
   }
 
   void make_safe() { make_outputs_safe(bus_, c_); }
+
+  // The background, for a new tick rate: theta_dot's factor into the slot the control interrupt
+  // does not read, then the one-word index flipped (no torn 64-bit read in the interrupt).
+  void set_tick_rate(double tick_rate_hz) {
+    const int next = 1 - active_;
+    theta_dot_q32_[next] = theta_dot_per_count_q32(c_, tick_rate_hz);
+    std::atomic_signal_fence(std::memory_order_release);
+    active_ = next;
+  }
+  std::int64_t theta_dot_per_count() const { return theta_dot_q32_[active_]; }
 
   std::uint32_t zero_duty() const { return (s_.pwm_arr + 1) / 2; }
   const BoardScaling& scaling() const { return s_; }
@@ -202,6 +221,8 @@ class G474BoardIo {
   Bus& bus_;
   BoardConfig c_;
   BoardScaling s_;
+  std::int64_t theta_dot_q32_[2];
+  volatile int active_ = 0;  // written by the background only
   std::uint16_t last_count_ = 0;
   std::int64_t counts_ = 0;
   std::int32_t code_ = 0;

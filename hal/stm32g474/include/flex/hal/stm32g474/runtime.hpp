@@ -8,8 +8,9 @@
 //                      interrupt pends itself again (no loop over frames in an interrupt);
 //   error interrupt    FDCAN1 line 1 (IRQ 22), priority 1: the error states' flags counted, cleared;
 //   background         thread mode: the frames received, a tick's frames after every tick, the
-//                      outbox into the 3-buffer Tx FIFO as it frees, bus-off recovery, the
-//                      watchdog fed (only when the tick moved, iwdg.hpp).
+//                      outbox into the 3-buffer Tx FIFO as it frees, bus-off recovery, the tick
+//                      following a new parameter set's rate_hz, the watchdog fed (only when the
+//                      tick moved, iwdg.hpp).
 // One writer per datum: ticks_ and the outputs by the control interrupt; the driver's lost-frame
 // count by the receive interrupt; everything else by the background. Priorities: 4 bits
 // (RM0440 14.1), the byte's top nibble.
@@ -32,18 +33,20 @@
 
 namespace flex::hal::stm32g474 {
 
-// What the runtime needs of the board file (board_file.hpp): the sensors sampled at a tick's start
-// (bus_off is the runtime's), the outputs applied, and everything safe (motor off, brake on).
+// What the runtime needs of the board file's I/O (board_io.hpp): the sensors sampled at a tick's
+// start (bus_off is the runtime's), the outputs applied, everything safe (motor off, brake on),
+// and the tick's rate for the velocity (set by the background).
 template <typename B>
-concept BoardIo = requires(B& b, const fw::MotorOutputs& out) {
+concept BoardIo = requires(B& b, const fw::MotorOutputs& out, double rate_hz) {
   { b.sample() } -> std::same_as<fw::JointInputs>;
   b.apply(out);
   b.make_safe();
+  b.set_tick_rate(rate_hz);
 };
 
 struct RuntimeSettings {
   FdcanSettings can{};   // timing and mode; the identifiers are the runtime's (fw::accept_ids)
-  TickTimerConfig tick{};
+  std::uint32_t timer_clock_hz = 0;  // TIM6's: the tick at the parameter set's rate_hz
   IwdgConfig watchdog{};
   std::uint32_t watchdog_max_polls = 10'000;
 };
@@ -53,6 +56,7 @@ struct G474RuntimeStats {
   std::uint32_t overruns = 0;   // ticks that ended with the next one already due (the control interrupt's)
   std::uint32_t frames_received = 0, error_interrupts = 0;  // the CAN interrupts'
   std::uint32_t frames_sent = 0, outbox_dropped = 0, recoveries = 0;  // the background's
+  std::uint32_t retunes = 0, rates_refused = 0;  // the tick following a new rate_hz, or not able to
 };
 
 enum class RuntimeStart : std::uint8_t { kOk, kBadCan, kWatchdogNotUpdated, kBadTick };
@@ -62,11 +66,16 @@ class G474Runtime {
  public:
   static constexpr std::uint32_t kOutboxFrames = 8;  // a tick's TxQueue (6) and room for a late pass
 
-  constexpr G474Runtime(Bus& bus, fw::JointApp& app, Board& board) : bus_(bus), app_(app), board_(board), can_(bus), watchdog_(bus) {}
+  G474Runtime(Bus& bus, fw::JointApp& app, Board& board) : bus_(bus), app_(app), board_(board), can_(bus), watchdog_(bus) {}
 
-  // The controller with the board's identifiers, the priorities, the watchdog, then the tick.
+  // The controller with the board's identifiers, the priorities, the watchdog, then the tick at
+  // the parameter set's rate.
   RuntimeStart start(const RuntimeSettings& s) {
-    if (!s.tick.ok) return RuntimeStart::kBadTick;
+    timer_clock_hz_ = s.timer_clock_hz;
+    rate_hz_ = app_.params().rate_hz;
+    const TickTimerConfig tick = tick_for(rate_hz_);
+    if (!tick.ok) return RuntimeStart::kBadTick;
+    board_.set_tick_rate(rate_hz_);
     std::uint16_t ids[fw::kMaxAcceptIds];
     FdcanSettings can = s.can;
     can.accept_ids = ids;
@@ -77,7 +86,7 @@ class G474Runtime {
     priority(irq::kFdcan1It1, irq::kCanPriority);
     const bool updated = watchdog_.start(s.watchdog, s.watchdog_max_polls);
     for (const int n : {irq::kFdcan1It0, irq::kFdcan1It1, irq::kTim6Dacunder}) bus_.write32(armv7m::nvic::word(armv7m::nvic::kIser0, n), armv7m::nvic::bit(n));
-    start_tick_timer(bus_, s.tick);
+    start_tick_timer(bus_, tick);
     return updated ? RuntimeStart::kOk : RuntimeStart::kWatchdogNotUpdated;
   }
 
@@ -133,6 +142,7 @@ class G474Runtime {
       lost_reported_ = lost;
     }
     if (can_.errors().bus_off && can_.recover()) ++stats_.recoveries;
+    if (app_.params().rate_hz != rate_hz_) follow_rate(app_.params().rate_hz);
     watchdog_.feed(ticks);
   }
 
@@ -141,6 +151,23 @@ class G474Runtime {
   const G474Fdcan<Bus>& can() const { return can_; }
 
  private:
+  TickTimerConfig tick_for(double rate_hz) const {
+    return rate_hz >= 1.0 && rate_hz < 4.0e9 ? compute_tick_timer(timer_clock_hz_, static_cast<std::uint32_t>(rate_hz + 0.5)) : TickTimerConfig{};
+  }
+  // A committed set's rate_hz (its rules keep it within 1-20 kHz): TIM6's next period and the
+  // board's velocity scale; a rate the timer cannot make keeps the tick it has (counted).
+  void follow_rate(double rate_hz) {
+    rate_hz_ = rate_hz;
+    const TickTimerConfig tick = tick_for(rate_hz);
+    if (!tick.ok) {
+      ++stats_.rates_refused;
+      return;
+    }
+    retune_tick_timer(bus_, tick);
+    board_.set_tick_rate(rate_hz);
+    ++stats_.retunes;
+  }
+
   void priority(int n, std::uint8_t p) {
     // The IPR words hold four priority bytes; a word's read, modify, write (a bus of words).
     const std::uint32_t a = armv7m::nvic::kIpr + static_cast<std::uint32_t>(n & ~3);
@@ -156,6 +183,8 @@ class G474Runtime {
   fw::SpscQueue<protocol::CanFrame, kOutboxFrames> outbox_;  // the background both sides
   G474RuntimeStats stats_;
   std::uint32_t after_tick_ = 0, lost_reported_ = 0;
+  std::uint32_t timer_clock_hz_ = 0;
+  double rate_hz_ = 0.0;  // the rate the tick runs at (the background's)
 };
 
 }  // namespace flex::hal::stm32g474

@@ -30,20 +30,34 @@ struct TickTimerConfig {
 
 // The smallest prescaler that gives the rate exactly with a 16-bit ARR; if none does, the smallest
 // whose ARR reaches the period (the finest resolution), rounded to the nearest count. ok false for
-// a rate above half the clock or below what 2^32 counts give.
+// a rate above half the clock or below what 2^32 counts give. Fast enough for the background at a
+// new parameter set's rate: the exact case searches only the divisors of the period from its
+// smallest fitting one up, the nearest case starts at the smallest prescaler that can fit.
 constexpr TickTimerConfig compute_tick_timer(std::uint32_t timer_clock_hz, std::uint32_t rate_hz) {
   if (rate_hz == 0 || timer_clock_hz / 2 < rate_hz) return {};
   const std::uint64_t f = timer_clock_hz;
-  for (const bool exact : {true, false}) {
-    for (std::uint32_t psc = 0; psc <= 0xFFFF; ++psc) {
-      const std::uint64_t per = std::uint64_t{psc + 1} * rate_hz;
-      if (exact && f % per != 0) continue;
-      const std::uint64_t counts = (f + per / 2) / per;  // ARR + 1, to the nearest
-      if (counts < 2 || counts > 0x10000) continue;
-      return {true, psc, static_cast<std::uint32_t>(counts - 1)};
+  if (f % rate_hz == 0) {  // an exact period exists only in whole clocks
+    const std::uint64_t period = f / rate_hz;
+    for (std::uint64_t d = (period + 0xFFFF) / 0x10000; d <= 0x10000 && period / d >= 2; ++d) {
+      if (period % d == 0) return {true, static_cast<std::uint32_t>(d - 1), static_cast<std::uint32_t>(period / d - 1)};
     }
   }
+  const std::uint64_t first = f / (std::uint64_t{rate_hz} * 0x10000);
+  for (std::uint64_t d = first > 0 ? first : 1; d <= 0x10000; ++d) {
+    const std::uint64_t per = d * rate_hz;
+    const std::uint64_t counts = (f + per / 2) / per;  // ARR + 1, to the nearest
+    if (counts >= 2 && counts <= 0x10000) return {true, static_cast<std::uint32_t>(d - 1), static_cast<std::uint32_t>(counts - 1)};
+  }
   return {};
+}
+
+// The period of a running timer changed: PSC and ARR are preloaded (ARPE set at the start, the
+// prescaler always buffered: 32.3.1, 32.3.2), so the new period begins at the next update, and no
+// tick is cut short.
+template <RegisterBus Bus>
+void retune_tick_timer(Bus& bus, const TickTimerConfig& c) {
+  bus.write32(tim6::kBase + tim6::kPsc, c.psc);
+  bus.write32(tim6::kBase + tim6::kArr, c.arr);
 }
 
 // The timer configured and started: PSC and ARR loaded by an update event without an interrupt
