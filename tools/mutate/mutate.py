@@ -50,7 +50,12 @@ TARGETS = {
     "firmware/src/motor_residual.cpp": ["design_motor_residual"],
     # The bootloader's update: what it starts, what it writes, which commands it takes.
     "firmware/include/flex/firmware/updater.hpp": ["Updater::decide_boot", "Updater::confirm", "Updater::record", "Updater::receive",
-                                                   "Updater::step", "Updater::command", "Updater::take", "Updater::end"],
+                                                   "Updater::step", "Updater::command", "Updater::take", "Updater::end",
+                                                   "Updater::check_slot", "Updater::runs_in"],
+    # The STM32G474's runtime and CAN controller driver (tested against register models).
+    "hal/stm32g474/include/flex/hal/stm32g474/runtime.hpp": ["G474Runtime::on_tick", "G474Runtime::on_receive", "G474Runtime::on_error",
+                                                             "G474Runtime::background_pass", "G474Runtime::follow_rate"],
+    "hal/stm32g474/include/flex/hal/stm32g474/fdcan.hpp": ["G474Fdcan::receive", "G474Fdcan::transmit", "G474Fdcan::recover"],
     "common/src/protocol/codec.cpp": ["AliveCounter::check", "JointInbox::JointInbox", "JointInbox::reset_counters",
                                       "JointInbox::receive", "NodeInbox::receive", "NodeInbox::reset_counters"],
     "common/src/protocol/layout.cpp": ["decode_raw", "compute_crc", "crc_over"],
@@ -58,8 +63,8 @@ TARGETS = {
 }
 # The tests that cover it (Catch2 executables of the host build; -a: stop at the first failure).
 TESTS = [["tests/test_firmware_torque_loop", "-a"], ["tests/test_e2e", "-a"], ["tests/test_common", "-a", "[protocol]"],
-         ["tests/test_board_info", "-a"], ["tests/test_updater", "-a"]]
-TARGET_NAMES = ["test_firmware_torque_loop", "test_e2e", "test_common", "test_board_info", "test_updater"]
+         ["tests/test_board_info", "-a"], ["tests/test_updater", "-a"], ["tests/test_g474", "-a"]]
+TARGET_NAMES = ["test_firmware_torque_loop", "test_e2e", "test_common", "test_board_info", "test_updater", "test_g474"]
 TEST_TIMEOUT_S = 120
 
 

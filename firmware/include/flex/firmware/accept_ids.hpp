@@ -33,11 +33,14 @@ constexpr AcceptList build_accept_list() {
   AcceptList list;
   for (const Layout* l : kAllLayouts) {
     if (l->direction != Direction::kNodeToJoint) continue;
-    if (l == &kCommandPartLayout) {  // numbered by joint group (1 ... 3), not by joint: all three
+    // By identifier, not by address: GCC does not take a comparison of two objects' addresses as a
+    // constant under -fsanitize=address.
+    const auto same = [l](const Layout& other) { return l->base_id == other.base_id && l->per_joint == other.per_joint; };
+    if (same(kCommandPartLayout)) {  // numbered by joint group (1 ... 3), not by joint: all three
       for (int group = 1; group <= 3; ++group) list.ids[list.count++] = {static_cast<std::uint16_t>(frame_id(*l, group)), false, false};
       continue;
     }
-    const bool boot_data = l == &kBootDataLayout || l == &kBootDataClassicLayout;
+    const bool boot_data = same(kBootDataLayout) || same(kBootDataClassicLayout);
     list.ids[list.count++] = {l->base_id, l->per_joint, boot_data};
   }
   return list;
