@@ -545,3 +545,35 @@ TEST_CASE("updater: a board whose slots have addresses takes only an image linke
   CHECK_FALSE(b.start);
   CHECK(b.check == boot::ImageCheck::kWrongSlot);
 }
+
+TEST_CASE("updater: the slot check with a body at address 0, and a board without addresses taking any image's link address", "[updater]") {
+  const auto make = [](hal::sim::SimFlash& flash, const fw::SlotLayout& l) {
+    return Updater(flash, l, boot::HardwareType::kStm32G474, kKey.data(), kKey.size(), kJoint);
+  };
+  const auto linked = [](std::uint32_t version, std::uint32_t link) { return make_image(version, 3000, kKey, boot::HardwareType::kStm32G474, link); };
+  constexpr std::uint32_t kX = 0x0002'0100;
+  // A board without an image updates slot 1 first. Slot 1's body at kX, slot 0's at 0, and the other way round.
+  for (const bool zero_first : {true, false}) {
+    INFO((zero_first ? "slot 0's body at 0" : "slot 1's body at 0"));
+    fw::SlotLayout l = kLayout;
+    l.body_address[0] = zero_first ? 0 : kX;
+    l.body_address[1] = zero_first ? kX : 0;
+    const std::uint32_t right = l.body_address[1], wrong = l.body_address[0];
+    hal::sim::SimFlash flash(kPages);
+    Updater refused = make(flash, l);
+    refused.decide_boot();
+    const auto w = linked(2, wrong);
+    CHECK(transfer(refused, w, crc_of(w)) == BootPhase::kRefused);
+    CHECK(refused.detail() == static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot));
+    Updater taken = make(flash, l);
+    taken.decide_boot();
+    const auto r = linked(3, right);
+    CHECK(transfer(taken, r, crc_of(r)) == BootPhase::kVerified);
+  }
+  // A simulated board's flash has no addresses: an image linked for a real board's slot is taken.
+  hal::sim::SimFlash flash(kPages);
+  Updater sim = make(flash, kLayout);
+  sim.decide_boot();
+  const auto g474 = linked(4, 0x0804'0200);
+  CHECK(transfer(sim, g474, crc_of(g474)) == BootPhase::kVerified);
+}
