@@ -186,19 +186,19 @@ TEST_CASE("g474 runtime: a full Rx FIFO loses the next frame, counted into the h
   CHECK(r.runtime.stats().frames_received == 3);
   CHECK(r.runtime.can().lost_events() == 1);
   r.chip.can.deliver(r.heartbeat());
-  bool reported = false;
-  for (int k = 0; k < 310 && !reported; ++k) {  // the heartbeat: every 100 ms
+  int heartbeats = 0;
+  for (int k = 0; k < 310; ++k) {  // the heartbeat: every 100 ms (300 ticks), once
     r.tick();
     for (const auto& f : r.sent()) {
       protocol::HeartbeatMsg h;
       protocol::JointHealth health;
       if (protocol::decode_joint_heartbeat(f, kJoint, h, health) == protocol::DecodeStatus::kOk) {
-        reported = true;
+        ++heartbeats;
         CHECK(health.frames_dropped >= 1);
       }
     }
   }
-  CHECK(reported);
+  CHECK(heartbeats == 1);  // a tick's frames taken once, whatever the background's passes in it
 }
 
 TEST_CASE("g474 runtime: the outbox keeps what the 3-buffer Tx FIFO cannot take yet, and sends it in order", "[g474]") {
@@ -247,8 +247,13 @@ TEST_CASE("g474 runtime: the control tick samples the board, applies the outputs
   CHECK(r.runtime.stats().overruns == 1);
   CHECK(r.runtime.ticks_now() == 3);  // the late tick ran right after
   // Bus-off: the controller stops itself; the tick reports it; the background starts the recovery.
+  for (int k = 0; k < 2 * static_cast<int>(fw::JointApp::kCheckTicks); ++k) r.tick();
+  CHECK(r.app.bus_off_count() == 0u);  // on the bus: the tick reads PSR.BO clear
   r.chip.can.set_error_counters(256, 0);
   const std::uint32_t errors_before = r.runtime.stats().error_interrupts;
+  CHECK(r.service() < 10);  // the error interrupt clears its flags: line 1 does not stay pending
+  CHECK_FALSE(r.chip.can.line_pending(1));
+  CHECK((r.chip.can.read32(c::kFdcan1Base + c::kIr) & c::ir::kBo) == 0u);
   for (int k = 0; k < 2 * static_cast<int>(fw::JointApp::kCheckTicks); ++k) r.tick();
   CHECK(r.runtime.stats().error_interrupts > errors_before);  // line 1: the error state's flag
   CHECK(r.app.bus_off_count() == 1);

@@ -314,8 +314,8 @@ class Updater {
     }
     const SlotSource source(flash_, target_offset(), layout_.body_offset, header_);
     boot::ImageInfo info;
-    boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
-    if (check == boot::ImageCheck::kOk && !runs_in(target_, info.link_address)) check = boot::ImageCheck::kWrongSlot;
+    // The link address was checked with the first frame (take): an image here is for this slot.
+    const boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
     if (check != boot::ImageCheck::kOk) {
       phase_ = BootPhase::kRefused;
       detail_ = static_cast<std::uint8_t>(check);
