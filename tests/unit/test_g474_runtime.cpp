@@ -313,3 +313,55 @@ TEST_CASE("g474 runtime: a committed parameter set's rate_hz retunes the tick fr
   for (int k = 0; k < 5; ++k) r.tick();
   CHECK(r.runtime.stats().retunes == 1u);  // once per new rate
 }
+
+TEST_CASE("g474 runtime: frames lost in the controller and in a full outbox counted once each into the board's dropped frames", "[g474]") {
+  Rig r;
+  REQUIRE(r.runtime.start(r.settings()) == s::RuntimeStart::kOk);
+  r.tick();
+  // Two Rx FIFO overflows (four frames each before the interrupt runs): two frames lost.
+  for (int episode = 0; episode < 2; ++episode) {
+    for (int k = 0; k < 4; ++k) r.chip.can.deliver(r.query(protocol::InfoPage::kHardware));
+    r.service();
+    r.tick();
+  }
+  CHECK(r.runtime.can().lost_events() == 2u);
+  // Nothing taken off the bus: the Tx FIFO stays full and the outbox (8) overflows.
+  for (int t = 0; t < 4; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      REQUIRE(r.chip.can.deliver(r.query(protocol::InfoPage::kHardware)));
+      r.service();
+    }
+    r.tick();
+  }
+  const std::uint32_t outbox = r.runtime.stats().outbox_dropped;
+  CHECK(outbox > 0u);
+  for (int k = 0; k < 5; ++k) r.runtime.background_pass();  // counted once, not again every pass
+  CHECK(r.app.frames_dropped() == r.runtime.can().lost_events() + outbox);
+}
+
+TEST_CASE("g474 runtime: a committed rate the timer cannot make keeps the tick it has, counted", "[g474]") {
+  Rig r;
+  s::RuntimeSettings slow = r.settings();
+  slow.timer_clock_hz = 6'000;  // 3 kHz is its half: the fastest tick it makes
+  REQUIRE(r.runtime.start(slow) == s::RuntimeStart::kOk);
+  const std::uint32_t psc = r.chip.tim6.psc, arr = r.chip.tim6.arr;
+  REQUIRE(r.chip.can.deliver(r.heartbeat()));
+  for (int k = 0; k < 3; ++k) r.tick();
+  std::uint8_t counter = 0;
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) {
+    const double v = f.field == TorqueLoopField::kRate ? 5000.0 : r.app.params().*(f.member);
+    std::uint32_t bits;
+    const float value = static_cast<float>(v);
+    std::memcpy(&bits, &value, 4);
+    REQUIRE(r.chip.can.deliver(protocol::encode_param_write({static_cast<std::uint8_t>(f.field), protocol::ParamOp::kStage, bits, counter++}, kJoint)));
+    r.tick();
+  }
+  REQUIRE(r.chip.can.deliver(protocol::encode_param_write({0, protocol::ParamOp::kCommit, 0, counter++}, kJoint)));
+  for (int k = 0; k < 5; ++k) r.tick();
+  REQUIRE(r.app.params().rate_hz == 5000.0);
+  CHECK(r.runtime.stats().rates_refused == 1u);
+  CHECK(r.runtime.stats().retunes == 0u);
+  CHECK(r.chip.tim6.psc == psc);
+  CHECK(r.chip.tim6.arr == arr);
+  CHECK(r.board.rate_hz == 3000.0);
+}
