@@ -21,6 +21,20 @@ option(FLEX_BUILD_TESTS "Build the tests (host builds)" ON)
 option(FLEX_BUILD_BENCH "Build the benchmarks (host builds)" ON)
 option(FLEX_FUZZ "Build the libFuzzer targets (the fuzz preset, clang)" OFF)
 
+# The cross build's board (the m4 preset: the MPS2 AN386 under QEMU; the g474 preset: the STM32G474).
+set(FLEX_FIRMWARE_BOARD "mps2_an386" CACHE STRING "the board the cross build makes images for: mps2_an386 or stm32g474")
+set_property(CACHE FLEX_FIRMWARE_BOARD PROPERTY STRINGS mps2_an386 stm32g474)
+# The control path's files are built for speed (-O2, -O3) and the rest for size (-Os). On the
+# STM32G474 its flash is the bound, not the tick: at 170 MHz (6.8 times the AN386's clock) a 3 kHz
+# tick has 56,667 cycles, so every file is built for size there.
+if(CMAKE_CROSSCOMPILING AND FLEX_FIRMWARE_BOARD STREQUAL "stm32g474")
+  set(FLEX_FAST "-Os")
+  set(FLEX_FASTEST "-Os")
+else()
+  set(FLEX_FAST "-O2")
+  set(FLEX_FASTEST "-O3")
+endif()
+
 add_subdirectory(common)
 add_subdirectory(firmware)
 add_subdirectory(hal)

@@ -23,10 +23,8 @@ if(FLEX_BUILD_HOST)
   endif()
 endif()
 
-# The cross build's board (the m4 preset: the MPS2 AN386 under QEMU; the g474 preset: the
-# STM32G474), its start-up, linker scripts and images.
-set(FLEX_FIRMWARE_BOARD "mps2_an386" CACHE STRING "the board the cross build makes images for: mps2_an386 or stm32g474")
-set_property(CACHE FLEX_FIRMWARE_BOARD PROPERTY STRINGS mps2_an386 stm32g474)
+# The cross build's board (FLEX_FIRMWARE_BOARD, the top CMakeLists.txt): its start-up, linker
+# scripts and images.
 if(CMAKE_CROSSCOMPILING)
   # The linker script for an image (cortex_m4.ld.in): its code region and RAM, into the build tree.
   function(flex_linker_script name origin length ram_origin ram_length)

@@ -11,8 +11,8 @@ target_link_libraries(flex_hal_g474 PUBLIC flex_firmware flex_hal_stm32g474)
 target_compile_definitions(flex_hal_g474 PUBLIC "FLEX_G474_BOARD_FILE=\"${FLEX_G474_BOARD_FILE}\"")
 flex_embedded(flex_hal_g474)
 target_compile_options(flex_hal_g474 PRIVATE -fstack-usage -fcallgraph-info=su)
-# The interrupt contexts for speed, the rest for size (as the firmware's control path).
-set_source_files_properties(stm32g474/src/application_contexts.cpp PROPERTIES COMPILE_OPTIONS "-O2")
+# The interrupt contexts as the firmware's control path (FLEX_FAST: for size on this part, the top CMakeLists.txt).
+set_source_files_properties(stm32g474/src/application_contexts.cpp PROPERTIES COMPILE_OPTIONS "${FLEX_FAST}")
 
 set(ram 0x20000000 0x17F00)  # SRAM1 + SRAM2 below the handover
 flex_linker_script(g474 0x08000000 512K ${ram})        # the standalone application

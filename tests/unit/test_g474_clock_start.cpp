@@ -53,6 +53,11 @@ struct RccModel {
       return;
     }
     if (a == flash::kRegistersBase + flash::kAcr && !latency_sticks) return;
+    if (a == rcc::kBase + rcc::kCr && (r(a) & rcc::cr::kPllon) != 0 && (v & rcc::cr::kPllon) == 0 &&
+        ((r(rcc::kBase + rcc::kCfgr) >> rcc::cfgr::kSwsShift) & 3u) == rcc::cfgr::kSwPll) {
+      violations.push_back("PLLON cleared while the PLL is SYSCLK (7.4.1: ignored)");
+      v |= rcc::cr::kPllon;
+    }
     if (a == rcc::kBase + rcc::kCfgr) {
       const std::uint32_t before = r(a);
       std::uint32_t sw = v & rcc::cfgr::kSwMask;
@@ -167,4 +172,25 @@ TEST_CASE("g474 clock start: a crystal that never starts, a PLL that never locks
     fast.sysclk_hz = 180'000'000;  // above the part's maximum
     CHECK(clocks.start(fast) == ClockStatus::kNoPll);
   }
+}
+
+TEST_CASE("g474 clock start: an application after its bootloader finds the PLL running and keeps it, another tree goes through HSI16", "[g474]") {
+  RccModel m;
+  ClockSettings s;
+  REQUIRE(G474Clocks<RccModel>(m).start(s) == ClockStatus::kOk);  // the bootloader
+  G474Clocks<RccModel> app(m);
+  REQUIRE(app.start(s) == ClockStatus::kOk);  // the application, on the same board file
+  CHECK(m.violations.empty());
+  for (const auto& v : m.violations) UNSCOPED_INFO(v);
+  CHECK(m.hclk_hz() == 170'000'000u);
+  CHECK(app.fdcan_hz() == 170'000'000u);
+  // A board file with another input (a 24 MHz HSE): down to HSI16, the PLL reconfigured, up again.
+  ClockSettings hse = s;
+  hse.hse_hz = 24'000'000;
+  G474Clocks<RccModel> other(m);
+  REQUIRE(other.start(hse) == ClockStatus::kOk);
+  CHECK(m.violations.empty());
+  for (const auto& v : m.violations) UNSCOPED_INFO(v);
+  CHECK((m.r(rcc::kBase + rcc::kPllcfgr) & 3u) == rcc::pllcfgr::kSrcHse);
+  CHECK(m.hclk_hz() == 170'000'000u);
 }

@@ -37,7 +37,8 @@ THREAD = "Reset_Handler"
 # The indirect calls the firmware makes, reviewed: a caller (its demangled name's start) -> what it
 # may call through a pointer (patterns over the demangled names of the image's virtual functions).
 INDIRECT = {
-    "flex::fw::JointBackground::after_tick(": [r"ParamsStorage.*::step\(\)$"],         # storage_->step()
+    "flex::fw::JointBackground::after_tick(": [r"ParamsStorage.*::step\(\)$"],         # storage_->step(), inlined
+    "flex::fw::JointBackground::step_save(": [r"ParamsStorage.*::step\(\)$"],          # storage_->step() (-Os)
     "flex::fw::JointBackground::start_save(": [r"ParamsStorage.*::begin_save\("],       # storage_->begin_save()
     "flex::boot::check_image(": [r"::read\(unsigned int, unsigned char\*, unsigned int\) const$"],  # ImageSource::read
 }

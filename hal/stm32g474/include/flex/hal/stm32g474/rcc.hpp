@@ -10,6 +10,8 @@
 //   5 the flash wait states written and read back before the frequency rises (3.3.3);
 //   6 SW = PLL, SWS followed; 1 us; AHB /1;
 //   7 FDCAN's kernel clock from PLLQ (RCC_CCIPR.FDCANSEL = 01, 7.4.26).
+// An application started by its bootloader finds the PLL already SYSCLK: the same tree is kept;
+// another one is reached through HSI16 (the PLL cannot be stopped while it is SYSCLK).
 // Every wait is bounded (max_polls reads): a crystal that never starts ends in a status, not a hang;
 // the board then runs on HSI16 and reports it.
 #pragma once
@@ -83,19 +85,34 @@ class G474Clocks {
       set(rcc::kBase + rcc::kCr, rcc::cr::kHseon);
       if (!wait(rcc::kBase + rcc::kCr, rcc::cr::kHserdy, rcc::cr::kHserdy, s.max_polls)) return ClockStatus::kHseTimeout;
     }
+    using namespace rcc::pllcfgr;
+    const std::uint32_t pllcfgr = (s.hse_hz != 0 ? kSrcHse : kSrcHsi16) | (pll.m - 1) << kMShift | pll.n << kNShift | 1u << kQenShift |
+                                  divider_code(pll.q) << kQShift | 1u << kRenShift | divider_code(pll.r) << kRShift;
+    const bool boost = needs_boost(pll.sysclk_hz());
+    const std::uint32_t latency = flash_wait_states(pll.sysclk_hz(), boost);
+    if (on_pll()) {
+      // Started by the bootloader, which ran this on the same board file: the clock tree is this one.
+      if (bus_.read32(rcc::kBase + rcc::kPllcfgr) == pllcfgr && (bus_.read32(flash::kRegistersBase + flash::kAcr) & 0xFu) == latency) {
+        return finish(pll);
+      }
+      // Another one: back to HSI16 first, since the PLL cannot be stopped while it is SYSCLK (7.4.1),
+      // through AHB /2 when coming down from above 80 MHz (7.2.7).
+      modify(rcc::kBase + rcc::kCfgr, rcc::cfgr::kHpreMask, rcc::cfgr::kHpreDiv2);
+      for (std::uint32_t k = 0; k < s.settle_reads; ++k) (void)bus_.read32(rcc::kBase + rcc::kCfgr);
+      modify(rcc::kBase + rcc::kCfgr, rcc::cfgr::kSwMask, rcc::cfgr::kSwHsi16);
+      if (!wait(rcc::kBase + rcc::kCfgr, rcc::cfgr::kSwMask << rcc::cfgr::kSwsShift, rcc::cfgr::kSwHsi16 << rcc::cfgr::kSwsShift,
+                s.max_polls)) {
+        return ClockStatus::kSwitchTimeout;
+      }
+    }
     clear(rcc::kBase + rcc::kCr, rcc::cr::kPllon);
     if (!wait(rcc::kBase + rcc::kCr, rcc::cr::kPllrdy, 0, s.max_polls)) return ClockStatus::kPllTimeout;
-    using namespace rcc::pllcfgr;
-    bus_.write32(rcc::kBase + rcc::kPllcfgr, (s.hse_hz != 0 ? kSrcHse : kSrcHsi16) | (pll.m - 1) << kMShift | pll.n << kNShift |
-                                                 1u << kQenShift | divider_code(pll.q) << kQShift | 1u << kRenShift |
-                                                 divider_code(pll.r) << kRShift);
+    bus_.write32(rcc::kBase + rcc::kPllcfgr, pllcfgr);
     set(rcc::kBase + rcc::kCr, rcc::cr::kPllon);
     if (!wait(rcc::kBase + rcc::kCr, rcc::cr::kPllrdy, rcc::cr::kPllrdy, s.max_polls)) return ClockStatus::kPllTimeout;
-    const bool boost = needs_boost(pll.sysclk_hz());
     const bool via_half = pll.sysclk_hz() > 80'000'000;
     if (via_half) modify(rcc::kBase + rcc::kCfgr, rcc::cfgr::kHpreMask, rcc::cfgr::kHpreDiv2);
     if (boost) clear(pwr::kCr5, pwr::kR1mode);
-    const std::uint32_t latency = flash_wait_states(pll.sysclk_hz(), boost);
     modify(flash::kRegistersBase + flash::kAcr, 0xFu, latency);
     if ((bus_.read32(flash::kRegistersBase + flash::kAcr) & 0xFu) != latency) return ClockStatus::kLatencyNotSet;
     modify(rcc::kBase + rcc::kCfgr, rcc::cfgr::kSwMask, rcc::cfgr::kSwPll);
@@ -107,10 +124,7 @@ class G474Clocks {
       for (std::uint32_t k = 0; k < s.settle_reads; ++k) (void)bus_.read32(rcc::kBase + rcc::kCfgr);
       modify(rcc::kBase + rcc::kCfgr, rcc::cfgr::kHpreMask, 0);
     }
-    modify(rcc::kBase + rcc::kCcipr, 3u << rcc::kFdcanselShift, rcc::kFdcanselPllq << rcc::kFdcanselShift);
-    sysclk_hz_ = pll.sysclk_hz();
-    fdcan_hz_ = pll.pllq_hz();
-    return ClockStatus::kOk;
+    return finish(pll);
   }
 
   // The peripherals' clocks on (the enable's two cycles waited by a read back).
@@ -123,6 +137,15 @@ class G474Clocks {
   std::uint32_t fdcan_hz() const { return fdcan_hz_; }    // 0 until then (FDCANSEL's reset value: the HSE)
 
  private:
+  bool on_pll() {
+    return ((bus_.read32(rcc::kBase + rcc::kCfgr) >> rcc::cfgr::kSwsShift) & rcc::cfgr::kSwMask) == rcc::cfgr::kSwPll;
+  }
+  ClockStatus finish(const PllConfig& pll) {  // FDCAN's kernel clock from PLLQ
+    modify(rcc::kBase + rcc::kCcipr, 3u << rcc::kFdcanselShift, rcc::kFdcanselPllq << rcc::kFdcanselShift);
+    sysclk_hz_ = pll.sysclk_hz();
+    fdcan_hz_ = pll.pllq_hz();
+    return ClockStatus::kOk;
+  }
   void set(std::uint32_t a, std::uint32_t bits) { bus_.write32(a, bus_.read32(a) | bits); }
   void clear(std::uint32_t a, std::uint32_t bits) { bus_.write32(a, bus_.read32(a) & ~bits); }
   void modify(std::uint32_t a, std::uint32_t mask, std::uint32_t value) { bus_.write32(a, (bus_.read32(a) & ~mask) | value); }
