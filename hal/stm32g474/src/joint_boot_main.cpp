@@ -55,7 +55,7 @@ struct FdcanPort {
     seen = g_ticks;
     protocol::CanFrame f;
     for (int n = 0; n < fw::board_io::kMaxFramesPerTick && g_can.receive(f); ++n) deliver(f);
-    if (g_can.errors().bus_off) (void)g_can.recover();
+    (void)g_can.recover();  // only in bus-off, once
     return 0;
   }
   bool send(const protocol::CanFrame* frames, int n) {

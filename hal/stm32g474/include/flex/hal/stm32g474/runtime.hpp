@@ -141,7 +141,7 @@ class G474Runtime {
       app_.transmit_queue().count_dropped(lost - lost_reported_);
       lost_reported_ = lost;
     }
-    if (can_.errors().bus_off && can_.recover()) ++stats_.recoveries;
+    if (can_.recover()) ++stats_.recoveries;  // false unless bus-off and not yet recovering
     if (app_.params().rate_hz != rate_hz_) follow_rate(app_.params().rate_hz);
     watchdog_.feed(ticks);
   }
