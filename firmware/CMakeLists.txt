@@ -1,4 +1,4 @@
-add_library(flex_firmware STATIC src/tau_dot_estimator.cpp src/torque_loop.cpp src/motor_residual.cpp src/supervisor.cpp src/scope_recorder.cpp src/param_stager.cpp src/tx_queue.cpp
+add_library(flex_firmware STATIC src/board_limits.cpp src/tau_dot_estimator.cpp src/torque_loop.cpp src/motor_residual.cpp src/supervisor.cpp src/scope_recorder.cpp src/param_stager.cpp src/tx_queue.cpp
             src/joint_control.cpp src/joint_background.cpp src/joint_app.cpp src/board_io.cpp)
 target_include_directories(flex_firmware PUBLIC include)
 target_link_libraries(flex_firmware PUBLIC flex_common flex_hal)  # flex_hal: the contract only (flash.hpp)

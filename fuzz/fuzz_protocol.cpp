@@ -54,9 +54,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   fw::JointAppConfig config;
   config.joint = 3;
   // The sensor and bus supervision on, as on the robot (closedloop::board_config's order).
-  config.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
-  config.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
-  config.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
+  config.params.torque_sensor_limit_Nm = 300.0;
+  config.params.encoder_step_limit_rad = 0.002;
+  config.params.residual_limit_Nm = 17.6;
   fw::JointApp app;
   require(fw::JointApp::create(config, app));
   // Enable the board first (heartbeat, command, enable): the fuzzed frames then meet every state.

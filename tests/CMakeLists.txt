@@ -4,6 +4,9 @@ include(Catch)
 # Catch2's main, compiled once for every test executable.
 add_library(flex_test_main OBJECT support/catch_main.cpp)
 target_link_libraries(flex_test_main PUBLIC Catch2::Catch2)
+# Catch2's runner alone (no code under test): unoptimized, it compiles in a third of the time
+# (the largest single file of the sanitizer build), and the tests' run time is theirs, not its.
+target_compile_options(flex_test_main PRIVATE -O0)
 
 # flex_test(NAME LABEL SOURCES... [LIBS ...]): a Catch2 executable whose test cases become ctest
 # tests with the given label. `-w NoTests`: a ctest entry whose name matches no test case fails

@@ -50,6 +50,32 @@ ParamCheck validate(const TorqueLoopParams& p) {
   if (!(p.motor_torque_limit_Nm > 0.0) || p.motor_torque_limit_Nm > L::kMaxMotorTorqueLimit_Nm) {
     return fail(S::kTorqueLimitOutOfRange, F::kMotorTorqueLimit);
   }
+  // Supervision.
+  if (!(p.joint_torque_limit_Nm > 0.0) || p.joint_torque_limit_Nm > L::kMaxTorque_Nm) {
+    return fail(S::kJointTorqueLimitOutOfRange, F::kJointTorqueLimit);
+  }
+  if (!(p.torque_rate_limit_Nm_per_s > 0.0) || p.torque_rate_limit_Nm_per_s > L::kMaxTorque_Nm * p.rate_hz) {
+    return fail(S::kTorqueRateLimitOutOfRange, F::kTorqueRateLimit);
+  }
+  if (!(p.speed_limit_rad_per_s > 0.0) || !(p.speed_limit_rad_per_s < L::kMaxSpeed_rad_per_s)) {
+    return fail(S::kSpeedLimitOutOfRange, F::kSpeedLimit);
+  }
+  if (p.safe_stop_damping_Nms_per_rad < 0.0 || p.safe_stop_damping_Nms_per_rad > L::kMaxDamping_Nms_per_rad) {
+    return fail(S::kSafeStopDampingOutOfRange, F::kSafeStopDamping);
+  }
+  const struct {
+    double value, max;
+    F field;
+  } checks[] = {{p.torque_sensor_limit_Nm, L::kMaxTorque_Nm, F::kTorqueSensorLimit},
+                {p.encoder_step_limit_rad, L::kMaxEncoderStep_rad, F::kEncoderStepLimit},
+                {p.residual_limit_Nm, L::kMaxTorque_Nm, F::kResidualLimit}};
+  for (const auto& limit : checks) {
+    if (limit.value < 0.0 || !(limit.value < limit.max)) return fail(S::kCheckLimitOutOfRange, limit.field);
+  }
+  const double k_o = p.residual_bandwidth_rad_per_s;
+  if (!(k_o > 0.0) || !(k_o < p.rate_hz) || !(k_o * p.motor_inertia_kgm2 < L::kMaxResidualGainInertia_Nms_per_rad)) {
+    return fail(S::kResidualGainOutOfRange, F::kResidualBandwidth);
+  }
   return {};
 }
 
@@ -83,7 +109,17 @@ const char* describe(ParamStatus status) {
     case ParamStatus::kTorqueLimitOutOfRange:
       return "motor torque limit must be > 0 and <= 1000 Nm";
     case ParamStatus::kResidualGainOutOfRange:
-      return "the motor residual needs K_O / rate_hz < 1 and K_O x B <= 4096 Nms/rad (fixed-point range)";
+      return "the motor residual needs K_O > 0, K_O / rate_hz < 1 and K_O x B < 4096 Nms/rad (fixed-point range)";
+    case ParamStatus::kJointTorqueLimitOutOfRange:
+      return "joint torque limit (the clamp on u) must be > 0 and <= 1000 Nm";
+    case ParamStatus::kTorqueRateLimitOutOfRange:
+      return "torque rate limit must be > 0 and at most 1000 Nm per tick (1000 x rate_hz Nm/s)";
+    case ParamStatus::kSpeedLimitOutOfRange:
+      return "speed limit must be > 0 and below 256 rad/s (the wire's theta' range)";
+    case ParamStatus::kSafeStopDampingOutOfRange:
+      return "safe-stop damping must be >= 0 and <= 1000 Nms/rad";
+    case ParamStatus::kCheckLimitOutOfRange:
+      return "a sensor check's limit must be >= 0 (0: off) and below its fixed-point range (1000 Nm, 8 rad)";
   }
   return "unknown status";
 }

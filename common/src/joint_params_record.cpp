@@ -6,11 +6,18 @@
 
 namespace flex {
 
+namespace {
+
+// Field i of the record: its binary64, little-endian.
+void field_bytes(const TorqueLoopParams& params, int i, std::uint8_t* out) {
+  const auto bits = std::bit_cast<std::uint64_t>(params.*(kTorqueLoopFields[i].member));
+  for (int b = 0; b < 8; ++b) out[b] = static_cast<std::uint8_t>(bits >> (8 * b));
+}
+
+}  // namespace
+
 void write_params_record(const TorqueLoopParams& params, std::uint8_t (&out)[kJointParamsRecordBytes]) {
-  for (int i = 0; i < kTorqueLoopFieldCount; ++i) {
-    const auto bits = std::bit_cast<std::uint64_t>(params.*(kTorqueLoopFields[i].member));
-    for (int b = 0; b < 8; ++b) out[8 * i + b] = static_cast<std::uint8_t>(bits >> (8 * b));
-  }
+  for (int i = 0; i < kTorqueLoopFieldCount; ++i) field_bytes(params, i, out + 8 * i);
 }
 
 ParamsRecordCheck read_params_record(const std::uint8_t* record, std::size_t bytes, std::uint16_t format, TorqueLoopParams& out) {
@@ -26,11 +33,14 @@ ParamsRecordCheck read_params_record(const std::uint8_t* record, std::size_t byt
   return {true, check};
 }
 
+// Field by field: no record on the stack (a board computes it under JointApp::create).
 std::uint32_t params_record_crc(const TorqueLoopParams& params) {
-  std::uint8_t record[kJointParamsRecordBytes];
-  write_params_record(params, record);
   protocol::Crc32P4 crc;
-  crc.add(record, sizeof record);
+  for (int i = 0; i < kTorqueLoopFieldCount; ++i) {
+    std::uint8_t field[8];
+    field_bytes(params, i, field);
+    crc.add(field, sizeof field);
+  }
   return crc.value();
 }
 

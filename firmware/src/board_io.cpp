@@ -50,14 +50,6 @@ int encode_config(const JointAppConfig& c, std::uint8_t* out) {
   for (const std::uint32_t v : periods) w.u32(v);
   w.i32(c.max_counter_gap);
   w.i32(c.counter_sync_frames);
-  w.i32(c.torque_limit_Nm.raw());
-  w.i32(c.torque_step_limit_Nm.raw());
-  w.i32(c.safe_stop_damping_Nms_per_rad.raw());
-  w.i32(c.speed_limit_rad_per_s.raw());
-  w.i32(c.torque_sensor_limit_Nm.raw());
-  w.i32(c.encoder_step_limit_rad.raw());
-  w.i32(c.residual_limit_Nm.raw());
-  w.f64(c.residual_bandwidth_rad_per_s);
   return static_cast<int>(w.p - out);
 }
 
@@ -77,14 +69,6 @@ bool decode_config(const std::uint8_t* in, JointAppConfig& c) {
   for (std::uint32_t* v : periods) *v = r.u32();
   d.max_counter_gap = r.i32();
   d.counter_sync_frames = r.i32();
-  d.torque_limit_Nm = TorqueQ::from_raw(r.i32());
-  d.torque_step_limit_Nm = TorqueQ::from_raw(r.i32());
-  d.safe_stop_damping_Nms_per_rad = DampingQ::from_raw(r.i32());
-  d.speed_limit_rad_per_s = protocol::ThetaDotWire::from_raw(r.i32());
-  d.torque_sensor_limit_Nm = TorqueQ::from_raw(r.i32());
-  d.encoder_step_limit_rad = protocol::ThetaWire::from_raw(r.i32());
-  d.residual_limit_Nm = TorqueQ::from_raw(r.i32());
-  d.residual_bandwidth_rad_per_s = r.f64();
   c = d;
   return true;
 }

@@ -13,14 +13,15 @@ bool JointApp::create(const JointAppConfig& config, JointApp& app) {
   TorqueLoopCoefficients c;
   if (!design_torque_loop(config.params, c).ok()) return false;
   MotorResidualCoefficients rc;
-  if (!design_motor_residual(config.residual_bandwidth_rad_per_s, config.params.motor_inertia_kgm2, config.params.rate_hz, rc)) {
+  if (!design_motor_residual(config.params.residual_bandwidth_rad_per_s, config.params.motor_inertia_kgm2, config.params.rate_hz, rc)) {
     return false;
   }
+  const BoardLimits limits = design_limits(config.params);
   // In place, part by part: a JointApp holds the scope's buffer (3 KiB), too large for a
   // temporary on the board's 2 KiB stack budget.
   app.channels_.clear();
-  app.control_.reset(config, c, rc);
-  app.background_.reset(config);
+  app.control_.reset(config, c, rc, limits);
+  app.background_.reset(config, limits.torque_limit_Nm);
   return true;
 }
 

@@ -23,7 +23,7 @@ ControlRequest request(RequestKind kind) {
 
 }  // namespace
 
-void JointBackground::reset(const JointAppConfig& config) {
+void JointBackground::reset(const JointAppConfig& config, TorqueQ torque_limit_Nm) {
   joint_ = config.joint;
   classic_ = config.classic;
   state_period_ticks_ = config.state_period_ticks;
@@ -31,9 +31,9 @@ void JointBackground::reset(const JointAppConfig& config) {
   heartbeat_ticks_ = config.heartbeat_ticks;
   // Heartbeats staggered by joint, so that no two fall into the same node cycle.
   heartbeat_phase_ticks_ = static_cast<std::uint32_t>(config.joint) * (config.heartbeat_ticks / (protocol::kMaxJoints + 1));
-  torque_limit_Nm_ = config.torque_limit_Nm;
+  torque_limit_Nm_ = torque_limit_Nm;
   inbox_ = protocol::JointInbox(config.joint, config.classic, config.max_counter_gap, config.counter_sync_frames);
-  stager_.reset(config.params, config.residual_bandwidth_rad_per_s);
+  stager_.reset(config.params);
   tx_ = TxQueue(config.joint);
   view_ = JointState::kBoot;
   latest_ = Telemetry{};
@@ -140,11 +140,11 @@ void JointBackground::handle(const protocol::JointInbox::Message& m, BoardChanne
         break;
       }
       ControlRequest r;
-      const ParamStager::Result result = stager_.handle(m.param, view_, r);
+      const ParamStager::Result result = stager_.handle(m.param, view_, r, ch.committed);
       if (!result.commit) {
         ack(m.param, result.status);
       } else if (post(r, ch)) {  // takes effect at the control interrupt's next tick boundary: acked then
-        commit_ = {true, posted_, latest_.coefficients_refused, m.param};
+        commit_ = {true, posted_, latest_.coefficients_refused, m.param, ch.committed.limits.torque_limit_Nm};
       } else {
         stager_.settle(false);
         ack(m.param, protocol::AckStatus::kNotWhileEnabled);
@@ -258,6 +258,7 @@ void JointBackground::settle_commit() {
   if (static_cast<std::int32_t>(latest_.requests_applied - commit_.request) < 0) return;
   const bool applied = latest_.coefficients_refused == commit_.refused_before;
   stager_.settle(applied);
+  if (applied) torque_limit_Nm_ = commit_.torque_limit_Nm;
   commit_.pending = false;
   ack(commit_.frame, applied ? protocol::AckStatus::kApplied : protocol::AckStatus::kNotWhileEnabled);
 }

@@ -11,16 +11,16 @@ bool elapsed(std::uint32_t now, std::uint32_t since, std::uint32_t ticks) { retu
 
 }  // namespace
 
-void JointControl::reset(const JointAppConfig& config, const TorqueLoopCoefficients& loop, const MotorResidualCoefficients& residual) {
+void JointControl::reset(const JointAppConfig& config, const TorqueLoopCoefficients& loop, const MotorResidualCoefficients& residual,
+                         const BoardLimits& limits) {
   watchdog_ticks_ = config.watchdog_ticks;
   brake_engage_ticks_ = config.brake_engage_ticks;
-  torque_limit_Nm_ = config.torque_limit_Nm;
-  torque_step_limit_Nm_ = config.torque_step_limit_Nm;
-  safe_stop_damping_ = config.safe_stop_damping_Nms_per_rad;
+  torque_limit_Nm_ = limits.torque_limit_Nm;
+  torque_step_limit_Nm_ = limits.torque_step_limit_Nm;
+  safe_stop_damping_ = limits.safe_stop_damping_Nms_per_rad;
   machine_.reset();
   loop_ = TorqueLoop(loop);
-  supervisor_.reset({config.speed_limit_rad_per_s, config.torque_sensor_limit_Nm, config.encoder_step_limit_rad, config.residual_limit_Nm},
-                    residual);
+  supervisor_.reset(limits.checks, residual);
   scope_.reset();
   command_seen_ = requests_applied_ = coefficients_refused_ = 0;
 }
@@ -61,8 +61,12 @@ void JointControl::apply(const ControlRequest& r, BoardChannels& ch) {
       break;
     case RequestKind::kCoefficients:
       if (accepts_parameters(m.state)) {
-        loop_.set_coefficients(r.loop);
-        supervisor_.set_residual(r.residual);
+        const CommittedSet& set = ch.committed;
+        loop_.set_coefficients(set.loop);
+        supervisor_.set_limits(set.limits.checks, set.residual);
+        torque_limit_Nm_ = set.limits.torque_limit_Nm;
+        torque_step_limit_Nm_ = set.limits.torque_step_limit_Nm;
+        safe_stop_damping_ = set.limits.safe_stop_damping_Nms_per_rad;
       } else {
         ++coefficients_refused_;
       }

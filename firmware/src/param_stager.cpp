@@ -19,15 +19,15 @@ double* field(TorqueLoopParams& p, std::uint8_t id) {
 
 }  // namespace
 
-void ParamStager::reset(const TorqueLoopParams& active, double residual_bandwidth_rad_per_s) {
+void ParamStager::reset(const TorqueLoopParams& active) {
   active_ = active;
   active_crc_ = params_record_crc(active);
   staged_ = TorqueLoopParams{};
   staging_ = false;
-  residual_bandwidth_rad_per_s_ = residual_bandwidth_rad_per_s;
 }
 
-ParamStager::Result ParamStager::handle(const protocol::ParamWriteMsg& p, protocol::JointState state, ControlRequest& request) {
+ParamStager::Result ParamStager::handle(const protocol::ParamWriteMsg& p, protocol::JointState state, ControlRequest& request,
+                                        CommittedSet& set) {
   if (!accepts_parameters(state)) return {AckStatus::kNotWhileEnabled};  // never while the loop runs, nor in a safe stop or fault
   if (p.op == ParamOp::kAbort) {
     staging_ = false;
@@ -44,14 +44,18 @@ ParamStager::Result ParamStager::handle(const protocol::ParamWriteMsg& p, protoc
   if (!staging_) return {AckStatus::kNothingStaged};
   // Commit: the whole staged set is validated and converted, then swapped in at once.
   staging_ = false;
-  ParamCheck check = design_torque_loop(staged_, request.loop);
-  if (check.ok() && !design_motor_residual(residual_bandwidth_rad_per_s_, staged_.motor_inertia_kgm2, staged_.rate_hz, request.residual)) {
-    check = {ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kMotorInertia};
+  CommittedSet designed;
+  ParamCheck check = design_torque_loop(staged_, designed.loop);
+  // validate() (in design_torque_loop) holds the residual's rule: a valid set designs.
+  if (check.ok() && !design_motor_residual(staged_.residual_bandwidth_rad_per_s, staged_.motor_inertia_kgm2, staged_.rate_hz, designed.residual)) {
+    check = {ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kResidualBandwidth};
   }
   if (!check.ok()) {
     return {static_cast<AckStatus>(static_cast<std::uint8_t>(AckStatus::kInvalidBase) + static_cast<std::uint8_t>(check.status))};
   }
   // staged_ holds it until settle(): no parameter frame is handled in between (JointBackground).
+  designed.limits = design_limits(staged_);
+  set = designed;
   request.kind = RequestKind::kCoefficients;
   return {AckStatus::kApplied, true};
 }

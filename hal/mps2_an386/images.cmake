@@ -23,6 +23,9 @@ flex_firmware_image(joint-board-mps2-test mps2_an386/src/joint_board_test_main.c
 flex_firmware_image(joint-boot-mps2 mps2_an386/src/joint_boot_main.cpp mps2_an386_boot flex_hal_mps2)
 flex_firmware_image(joint-board-mps2-slot0 mps2_an386/src/joint_board_main.cpp mps2_an386_slot0 flex_hal_mps2)
 flex_firmware_image(joint-board-mps2-slot1 mps2_an386/src/joint_board_main.cpp mps2_an386_slot1 flex_hal_mps2)
+foreach(slot 0 1)  # a slot's image is started by the bootloader: its mode alone (joint_board_main.cpp)
+  target_compile_definitions(joint-board-mps2-slot${slot}.elf PRIVATE FLEX_MPS2_SLOT_IMAGE=1)
+endforeach()
 
 # Boot the test image in QEMU (its default mode: the instruction and stack budget, a JSON line).
 add_custom_target(run-qemu

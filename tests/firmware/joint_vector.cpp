@@ -190,9 +190,10 @@ class Synth {
     faults.insert(static_cast<int>(app_.fault()));
     const std::int32_t u = app_.command_Nm().raw();
     if (app_.state() == protocol::JointState::kEnabled) {
-      u_clamped = u_clamped || u == c_.torque_limit_Nm.raw() || u == -c_.torque_limit_Nm.raw();
+      const fw::BoardLimits l = fw::design_limits(app_.params());  // the set in force
+      u_clamped = u_clamped || u == l.torque_limit_Nm.raw() || u == -l.torque_limit_Nm.raw();
       const std::int64_t step = static_cast<std::int64_t>(u) - last_u_;
-      rate_limited = rate_limited || step == c_.torque_step_limit_Nm.raw() || step == -c_.torque_step_limit_Nm.raw();
+      rate_limited = rate_limited || step == l.torque_step_limit_Nm.raw() || step == -l.torque_step_limit_Nm.raw();
       const std::int32_t limit = fw::TorqueQ::from_double(c_.params.motor_torque_limit_Nm).raw();
       motor_clamped = motor_clamped || out.motor_torque_Nm.raw() == limit || out.motor_torque_Nm.raw() == -limit;
     }
@@ -228,10 +229,16 @@ int synth(const std::string& dir, const std::string& bus) {
   for (int k = 0; k < 3; ++k) s.cycle(0.0);
   // A parameter set while ready: every field staged (stiffness 1 % softer), committed; then one
   // refused (a rate of 0), and an abort.
-  const double fields[] = {p.rate_hz, p.motor_inertia_kgm2, p.desired_motor_inertia_kgm2, 0.99 * p.stiffness_Nm_per_rad,
-                           p.damping_Nms_per_rad, p.torque_derivative_gain_Nms_per_rad, p.tau_dot_cutoff_hz, p.motor_torque_limit_Nm};
-  for (int f = 0; f < 8; ++f) s.cycle(0.0, {s.param(static_cast<TorqueLoopField>(f + 1), ParamOp::kStage, fields[f])});  // kRate ... kMotorTorqueLimit
-  s.cycle(0.0, {s.param(TorqueLoopField::kRate, ParamOp::kCommit, 0.0)});
+  for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) {
+    const double v = f.field == TorqueLoopField::kStiffness ? 0.99 * p.stiffness_Nm_per_rad : p.*f.member;
+    s.cycle(0.0, {s.param(f.field, ParamOp::kStage, v)});
+  }
+  // The commit in the tick after the command's: its background pass (the set validated and
+  // designed in software double, ~1 tick of the AN386's 25 MHz) and three classic command parts do
+  // not fit into one 3 kHz tick, and a frame taken a tick late is not the host's fixed order.
+  s.tick(s.command(0.0));
+  s.tick({s.param(TorqueLoopField::kRate, ParamOp::kCommit, 0.0)});
+  s.tick();
   s.cycle(0.0, {s.param(TorqueLoopField::kRate, ParamOp::kStage, 0.0)});
   s.cycle(0.0, {s.param(TorqueLoopField::kRate, ParamOp::kCommit, 0.0)});  // refused: invalid
   s.cycle(0.0, {s.param(TorqueLoopField::kRate, ParamOp::kStage, p.rate_hz), s.param(TorqueLoopField::kRate, ParamOp::kAbort, 0.0)});
@@ -248,15 +255,16 @@ int synth(const std::string& dir, const std::string& bus) {
     for (int k = 0; k < 15; ++k) s.cycle(0.0);
   }
   // Every sensor fault, each from enabled, each recovered.
-  const fw::JointAppConfig& c = s.config();
+  const fw::BoardLimits c = fw::design_limits(s.app().params());
+  const TorqueLoopParams& set = s.app().params();
   s.cycle(0.0, {s.control(ControlCommand::kEnable)});
   for (int k = 0; k < 5; ++k) s.cycle(5.0);
   const std::vector<std::function<void(fw::JointInputs&)>> faults = {
-      [&](fw::JointInputs& in) { in.tau_Nm = c.torque_sensor_limit_Nm; },  // at full scale
-      [&](fw::JointInputs& in) { in.theta = protocol::ThetaWire::from_raw(in.theta.raw() + 4 * c.encoder_step_limit_rad.raw() + 1000); },
-      [&](fw::JointInputs& in) { in.theta_dot = protocol::ThetaDotWire::from_raw(c.speed_limit_rad_per_s.raw() + 64); },
+      [&](fw::JointInputs& in) { in.tau_Nm = fw::TorqueQ::from_raw(c.checks.tau.hi + 1); },  // at full scale
+      [&](fw::JointInputs& in) { in.theta = protocol::ThetaWire::from_raw(static_cast<std::int32_t>(in.theta.raw() + c.checks.window_step + 1000)); },
+      [&](fw::JointInputs& in) { in.theta_dot = protocol::ThetaDotWire::from_raw(c.checks.speed.hi + 64); },
       [&](fw::JointInputs& in) { in.bus_off = true; },
-      [&](fw::JointInputs& in) { in.tau_Nm = fw::TorqueQ::from_double(-0.5 * c.torque_limit_Nm.to_double()); },  // stuck: the residual
+      [&](fw::JointInputs& in) { in.tau_Nm = fw::TorqueQ::from_double(-0.5 * set.joint_torque_limit_Nm); },  // stuck: the residual
   };
   std::vector<int> injected;
   for (const auto& inject : faults) {

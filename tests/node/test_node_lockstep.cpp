@@ -206,9 +206,13 @@ TEST_CASE("node configures the boards: each runs ROBOT.yaml's set, confirmed by 
     REQUIRE(p.core.phase() == node::NodePhase::kStarting);
     CHECK(cycles <= 2 * (kTorqueLoopFieldCount + 3));  // every joint at once, one request each per cycle
     for (int j = 1; j <= 7; ++j) {
-      const TorqueLoopParams robot_set = lwr7().config.joints[static_cast<std::size_t>(j - 1)].torque_loop;
+      // The torque loop's from ROBOT.yaml and the supervision limits derived from it.
+      const TorqueLoopParams robot_set = closedloop::board_params(lwr7(), j - 1, lwr7().config.controller.torque_rate_limit_Nm_per_s, true);
+      const auto& joint = lwr7().config.joints[static_cast<std::size_t>(j - 1)];
       CHECK(p.loop.board(j).config_crc() == params_record_crc(as_binary32(robot_set)));
-      CHECK(p.loop.board(j).params().stiffness_Nm_per_rad == static_cast<double>(static_cast<float>(robot_set.stiffness_Nm_per_rad)));
+      CHECK(p.loop.board(j).params().stiffness_Nm_per_rad == static_cast<double>(static_cast<float>(joint.torque_loop.stiffness_Nm_per_rad)));
+      CHECK(p.loop.board(j).params().joint_torque_limit_Nm == static_cast<double>(static_cast<float>(joint.joint_torque_limit_Nm)));
+      CHECK(p.loop.board(j).params().speed_limit_rad_per_s == static_cast<double>(static_cast<float>(1.5 * joint.speed_limit_rad_per_s)));
     }
     for (int k = 0; k < 10; ++k) p.cycle();
     CHECK(p.core.phase() == node::NodePhase::kRunning);

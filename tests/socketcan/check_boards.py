@@ -77,7 +77,10 @@ try:
     got = flexctl("params", "--iface", a.iface, "--joint", "3", "--get", "--json", *T)
     c.check(got.returncode == 0, "params --get exits 0")
     before = json.loads(got.stdout)["params"] if got.returncode == 0 else {}
-    c.check(len(before) == 8 and "stiffness_Nm_per_rad" in before, f"params --get: every torque-loop parameter: {before}")
+    c.check(len(before) == 16 and "stiffness_Nm_per_rad" in before, f"params --get: every parameter of the set: {before}")
+    # The supervision limits, as the node derived them from ROBOT.yaml (joint 3: 100 Nm rated, 2.23 rad/s x 1.5).
+    c.check(before.get("joint_torque_limit_Nm") == 100.0 and abs(before.get("speed_limit_rad_per_s", 0) - 3.345) < 1e-6,
+            f"params --get: the supervision limits the node wrote: {before}")
     one = flexctl("params", "--iface", a.iface, "--joint", "3", "--get", "stiffness_Nm_per_rad", *T)
     c.check(one.returncode == 0 and one.stdout.startswith("stiffness_Nm_per_rad = "), f"params --get KEY: {one.stdout}")
 

@@ -182,7 +182,8 @@ TEST_CASE("config store: the torque-loop parameters as a record: exact round tri
   CHECK(std::memcmp(&p, &q, sizeof p) == 0);
   CHECK(flex::params_record_crc(q) == flex::params_record_crc(p));
   // Another format or length is not read; an invalid value is refused by its rule and field.
-  CHECK_FALSE(flex::read_params_record(back, got.bytes, 2, q).known_format);
+  CHECK_FALSE(flex::read_params_record(back, got.bytes, flex::kJointParamsRecordFormat + 1, q).known_format);
+  CHECK_FALSE(flex::read_params_record(back, 64, 1, q).known_format);  // format 1: the eight torque-loop fields alone
   CHECK_FALSE(flex::read_params_record(back, got.bytes - 8, got.format, q).known_format);
   flex::TorqueLoopParams bad = p;
   bad.damping_Nms_per_rad = -1.0;

@@ -122,9 +122,9 @@ namespace {
 
 fw::JointAppConfig supervised() {
   fw::JointAppConfig c;
-  c.torque_sensor_limit_Nm = TorqueQ::from_double(80.0);
-  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
-  c.residual_limit_Nm = TorqueQ::from_double(5.0);
+  c.params.torque_sensor_limit_Nm = 80.0;
+  c.params.encoder_step_limit_rad = 0.002;
+  c.params.residual_limit_Nm = 5.0;
   return c;
 }
 

@@ -76,7 +76,7 @@ TEST_CASE("joint safety: the safe stop holds the measured tau (not the last u) w
   REQUIRE(b.app.state() == JointState::kSafeStop);
   CHECK(b.app.fault() == FaultCode::kNodeRequest);
   const std::uint32_t since = b.app.now_ticks();
-  const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(kDefaults.safe_stop_damping_Nms_per_rad, in.theta_dot);
+  const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(fw::design_limits(kDefaults.params).safe_stop_damping_Nms_per_rad, in.theta_dot);
   const TorqueQ expected = loop_output(b.app.params(), in.tau_Nm - damping, in.tau_Nm);
   // a = 5, u = 12 - 20 x 0.5 = 2 Nm: tau_m = 5 (2 - 12) + 12 = -38 Nm.
   CHECK(expected.to_double() == Approx(-38.0).margin(1e-4));
@@ -236,8 +236,8 @@ TEST_CASE("joint safety: u is clamped at +-torque_limit and each step is at most
   Bench b;
   b.to_enabled();
   const auto raw = [](int nm) { return static_cast<std::int32_t>(nm) * (1 << 21); };
-  REQUIRE(kDefaults.torque_step_limit_Nm.raw() == raw(33));
-  REQUIRE(kDefaults.torque_limit_Nm.raw() == raw(176));
+  REQUIRE(fw::design_limits(kDefaults.params).torque_step_limit_Nm.raw() == raw(33));  // 99000 Nm/s at 3 kHz
+  REQUIRE(fw::design_limits(kDefaults.params).torque_limit_Nm.raw() == raw(176));
   const int up[] = {33, 66, 99, 100, 100};
   for (const int u : up) {
     b.tick({b.command(100.0)});
@@ -252,6 +252,102 @@ TEST_CASE("joint safety: u is clamped at +-torque_limit and each step is at most
   CHECK(b.app.command_Nm().raw() == -raw(176));
   for (int k = 0; k < 15; ++k) b.tick({b.command(500.0)});
   CHECK(b.app.command_Nm().raw() == raw(176));
+}
+
+TEST_CASE("joint safety: design_limits turns a set's limits into the fixed point the checks compare", "[joint-app]") {
+  TorqueLoopParams p;
+  p.joint_torque_limit_Nm = 100.0;
+  p.torque_rate_limit_Nm_per_s = 60000.0;  // 20 Nm per tick at 3 kHz
+  p.safe_stop_damping_Nms_per_rad = 12.5;
+  p.speed_limit_rad_per_s = 2.0;
+  p.torque_sensor_limit_Nm = 300.0;
+  p.encoder_step_limit_rad = 0.001;
+  p.residual_limit_Nm = 10.0;
+  const fw::BoardLimits l = fw::design_limits(p);
+  CHECK(l.torque_limit_Nm.raw() == 100 * (1 << 21));
+  CHECK(l.torque_step_limit_Nm.raw() == 20 * (1 << 21));
+  CHECK(l.safe_stop_damping_Nms_per_rad.raw() == 25 * (1 << 20));
+  CHECK(l.checks.speed.lo == -2 * (1 << 15));
+  CHECK(l.checks.speed.hi == 2 * (1 << 15));
+  CHECK(l.checks.tau.hi == 300 * (1 << 21) - 1);  // at the limit: outside
+  CHECK(l.checks.tau.lo == -(300 * (1 << 21) - 1));
+  CHECK(l.checks.residual.hi == 10 * (1 << 21));  // above the limit: outside
+  CHECK(l.checks.window_step == 4 * 1049);        // 0.001 rad = 1048.576 counts of Q3.20, x 4 ticks
+  p.torque_sensor_limit_Nm = p.encoder_step_limit_rad = p.residual_limit_Nm = 0.0;  // off
+  const fw::BoardLimits off = fw::design_limits(p);
+  CHECK(off.checks.tau.lo == INT32_MIN);
+  CHECK(off.checks.tau.hi == INT32_MAX);
+  CHECK(off.checks.residual.lo == INT32_MIN);
+  CHECK(off.checks.residual.hi == INT32_MAX);
+  CHECK(off.checks.window_step == 0);
+}
+
+TEST_CASE("joint safety: the supervision limits are bus parameters: a committed set's clamp, rate limit, speed limit and damping take effect whole",
+          "[joint-app]") {
+  Bench b;
+  b.tick({b.heartbeat()});
+  const std::uint32_t crc_before = b.app.config_crc();
+  // Staged field by field (binary32, as the node sends them), then one commit.
+  b.tick({b.param(TorqueLoopField::kJointTorqueLimit, ParamOp::kStage, 50.0f)});
+  b.tick({b.param(TorqueLoopField::kTorqueRateLimit, ParamOp::kStage, 30000.0f)});  // 10 Nm per tick at 3 kHz
+  b.tick({b.param(TorqueLoopField::kSpeedLimit, ParamOp::kStage, 1.0f)});
+  b.tick({b.param(TorqueLoopField::kSafeStopDamping, ParamOp::kStage, 8.0f)});
+  b.tick({b.param(TorqueLoopField::kSpeedLimit, ParamOp::kCommit)});
+  REQUIRE(b.last_ack().status == static_cast<std::uint8_t>(AckStatus::kApplied));
+  CHECK(b.app.params().joint_torque_limit_Nm == 50.0);
+  CHECK(b.app.config_crc() != crc_before);
+  CHECK(b.app.config_crc() == params_record_crc(b.app.params()));
+  b.tick({b.command(0.0), b.control(ControlCommand::kEnable)});
+  REQUIRE(b.app.state() == JointState::kEnabled);
+  const auto raw = [](int nm) { return static_cast<std::int32_t>(nm) * (1 << 21); };
+  for (const int u : {10, 20, 30, 40, 50, 50}) {  // the new step and the new clamp (the old: 33 and 176 Nm)
+    b.tick({b.command(100.0)});
+    CHECK(b.app.command_Nm().raw() == raw(u));
+  }
+  // The new speed limit: 1 rad/s at the limit runs, one count past it stops.
+  JointInputs at, past;
+  at.theta_dot = ThetaDotWire::from_double(1.0);
+  past.theta_dot = ThetaDotWire::from_raw(at.theta_dot.raw() + 1);
+  for (std::uint32_t k = 0; k < 2 * fw::JointApp::kCheckTicks; ++k) b.tick({b.command(50.0)}, at);
+  REQUIRE(b.app.state() == JointState::kEnabled);
+  for (std::uint32_t k = 0; k < 2 * fw::JointApp::kCheckTicks; ++k) b.tick({b.command(50.0)}, past);
+  CHECK(b.app.state() == JointState::kSafeStop);
+  CHECK(b.app.fault() == FaultCode::kOverSpeed);
+  // The safe stop damps with the new 8 Nms/rad: u = tau - 8 theta'.
+  const JointInputs moving = past;
+  b.tick({}, moving);
+  const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(fw::DampingQ::from_double(8.0), moving.theta_dot);
+  CHECK(b.last.motor_torque_Nm == loop_output(b.app.params(), moving.tau_Nm - damping, moving.tau_Nm));
+}
+
+TEST_CASE("joint safety: a supervision limit the rules refuse is refused by name on commit, and the set in force stays", "[joint-app]") {
+  Bench b;
+  b.tick({b.heartbeat()});
+  const TorqueLoopParams before = b.app.params();
+  struct Case {
+    TorqueLoopField field;
+    float value;
+    ParamStatus status;
+  };
+  const Case cases[] = {
+      {TorqueLoopField::kJointTorqueLimit, 0.0f, ParamStatus::kJointTorqueLimitOutOfRange},
+      {TorqueLoopField::kJointTorqueLimit, 1000.5f, ParamStatus::kJointTorqueLimitOutOfRange},
+      {TorqueLoopField::kTorqueRateLimit, -1.0f, ParamStatus::kTorqueRateLimitOutOfRange},
+      {TorqueLoopField::kTorqueRateLimit, 3.0001e6f, ParamStatus::kTorqueRateLimitOutOfRange},  // > 1000 Nm per tick at 3 kHz
+      {TorqueLoopField::kSpeedLimit, 0.0f, ParamStatus::kSpeedLimitOutOfRange},
+      {TorqueLoopField::kSafeStopDamping, -0.5f, ParamStatus::kSafeStopDampingOutOfRange},
+      {TorqueLoopField::kTorqueSensorLimit, -1.0f, ParamStatus::kCheckLimitOutOfRange},
+      {TorqueLoopField::kEncoderStepLimit, 8.0f, ParamStatus::kCheckLimitOutOfRange},
+      {TorqueLoopField::kResidualLimit, 1000.0f, ParamStatus::kCheckLimitOutOfRange},
+      {TorqueLoopField::kResidualBandwidth, 3000.0f, ParamStatus::kResidualGainOutOfRange},
+  };
+  for (const Case& k : cases) {
+    INFO(key_name(k.field) << " = " << k.value);
+    b.tick({b.param(k.field, ParamOp::kStage, k.value)});
+    b.tick({b.param(k.field, ParamOp::kCommit)});
+    CHECK(b.last_ack().status == static_cast<std::uint8_t>(static_cast<int>(AckStatus::kInvalidBase) + static_cast<int>(k.status)));
+    CHECK(std::memcmp(&b.app.params(), &before, sizeof before) == 0);
+  }
 }
 
 namespace {
@@ -279,7 +375,7 @@ std::vector<ScopeStatusMsg> scope_statuses(const fw::JointOutputs& out) {
 }  // namespace
 
 TEST_CASE("joint safety: over-speed on both signs, at the limit not a fault, one count past it a stop", "[joint-app]") {
-  const std::int32_t limit = kDefaults.speed_limit_rad_per_s.raw();
+  const std::int32_t limit = ThetaDotWire::from_double(kDefaults.params.speed_limit_rad_per_s).raw();
   for (const int sign : {1, -1}) {
     INFO("sign " << sign);
     JointInputs at, past;
@@ -290,23 +386,30 @@ TEST_CASE("joint safety: over-speed on both signs, at the limit not a fault, one
   }
 }
 
-TEST_CASE("joint safety: a speed limit of 0 allows only standing still, a negative one nothing", "[joint-app]") {
+TEST_CASE("joint safety: the smallest speed limit (one count) allows only standing still, and 0 or less is refused", "[joint-app]") {
   fw::JointAppConfig c;
-  c.speed_limit_rad_per_s = ThetaDotWire::from_raw(0);
-  JointInputs still, forward, back;
-  forward.theta_dot = ThetaDotWire::from_raw(1);
-  back.theta_dot = ThetaDotWire::from_raw(-1);
+  c.params.speed_limit_rad_per_s = ThetaDotWire::from_raw(1).to_double();  // exact in a double
+  JointInputs still, one, forward, back;
+  one.theta_dot = ThetaDotWire::from_raw(-1);
+  forward.theta_dot = ThetaDotWire::from_raw(2);
+  back.theta_dot = ThetaDotWire::from_raw(-2);
   CHECK(run_checks(c, still, still, kTicks) == FaultCode::kNone);
+  CHECK(run_checks(c, still, one, kTicks) == FaultCode::kNone);
   CHECK(run_checks(c, still, forward, kTicks) == FaultCode::kOverSpeed);
   CHECK(run_checks(c, still, back, kTicks) == FaultCode::kOverSpeed);
-  c.speed_limit_rad_per_s = ThetaDotWire::from_raw(-1);  // |theta'| > -1 for every theta'
-  CHECK(run_checks(c, still, still, kTicks) == FaultCode::kOverSpeed);
+  for (const double refused : {0.0, -1.0, 256.0}) {
+    c.params.speed_limit_rad_per_s = refused;
+    JointApp app;
+    CHECK_FALSE(JointApp::create(c, app));
+    CHECK(validate(c.params).status == ParamStatus::kSpeedLimitOutOfRange);
+    CHECK(validate(c.params).field == TorqueLoopField::kSpeedLimit);
+  }
 }
 
 TEST_CASE("joint safety: the torque sensor at either rail is a stop, one count inside is not", "[joint-app]") {
   fw::JointAppConfig c;
-  c.torque_sensor_limit_Nm = TorqueQ::from_double(80.0);
-  const std::int32_t limit = c.torque_sensor_limit_Nm.raw();
+  c.params.torque_sensor_limit_Nm = 80.0;
+  const std::int32_t limit = TorqueQ::from_double(80.0).raw();
   for (const int sign : {1, -1}) {
     INFO("sign " << sign);
     JointInputs inside, rail;
@@ -319,8 +422,8 @@ TEST_CASE("joint safety: the torque sensor at either rail is a stop, one count i
 
 TEST_CASE("joint safety: an encoder jump either way is a stop, a step of exactly the window's limit is not", "[joint-app]") {
   fw::JointAppConfig c;
-  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
-  const std::int32_t window = c.encoder_step_limit_rad.raw() * static_cast<std::int32_t>(fw::JointApp::kCheckTicks);
+  c.params.encoder_step_limit_rad = 0.002;
+  const std::int32_t window = ThetaWire::from_double(0.002).raw() * static_cast<std::int32_t>(fw::JointApp::kCheckTicks);
   for (const int sign : {1, -1}) {
     INFO("sign " << sign);
     JointInputs at, past;
@@ -336,8 +439,8 @@ TEST_CASE("joint safety: an encoder jump across the whole input range is a stop 
   // theta is an absolute position in 32 bits: differences of up to 2^32 - 1 counts. In 32-bit
   // arithmetic these overflowed (undefined), and end to end wrapped into a step of one count.
   fw::JointAppConfig c;
-  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
-  const std::int32_t window = c.encoder_step_limit_rad.raw() * static_cast<std::int32_t>(fw::JointApp::kCheckTicks);
+  c.params.encoder_step_limit_rad = 0.002;
+  const std::int32_t window = ThetaWire::from_double(0.002).raw() * static_cast<std::int32_t>(fw::JointApp::kCheckTicks);
   constexpr std::int32_t kMin = INT32_MIN, kMax = INT32_MAX;
   struct Case {
     std::int32_t from, to;
@@ -362,13 +465,14 @@ TEST_CASE("joint safety: an encoder jump across the whole input range is a stop 
   }
 }
 
-TEST_CASE("joint safety: an encoder step limit past 2^31 counts a window stays exact: at the window no stop, one count past it a stop",
+TEST_CASE("joint safety: the largest encoder step limit the rules accept keeps its window exact: at the window no stop, one count past it a stop",
           "[joint-app]") {
-  // (2^29 + 1) x 4 counts: beyond int32 (it used to wrap negative, which turned the check off).
+  // One count below 8 rad (theta's wire range, Q3.20): the window, 4 x (2^23 - 1) counts, is
+  // compared in 64 bits; 8 rad itself is refused by name.
   fw::JointAppConfig c;
-  c.encoder_step_limit_rad = ThetaWire::from_raw((1 << 29) + 1);
-  const std::int64_t window = (std::int64_t{1} << 31) + 4;
-  const std::int32_t low = -(1 << 30) - 2, high = static_cast<std::int32_t>(low + window);
+  c.params.encoder_step_limit_rad = ThetaWire::from_raw((1 << 23) - 1).to_double();  // exact in a double
+  const std::int64_t window = 4 * ((std::int64_t{1} << 23) - 1);
+  const std::int32_t low = -(1 << 24), high = static_cast<std::int32_t>(low + window);
   REQUIRE(std::int64_t{high} - low == window);
   for (const int sign : {1, -1}) {
     INFO("sign " << sign);
@@ -379,6 +483,11 @@ TEST_CASE("joint safety: an encoder step limit past 2^31 counts a window stays e
     CHECK(run_checks(c, from, at, kTicks) == FaultCode::kNone);
     CHECK(run_checks(c, from, past, kTicks) == FaultCode::kEncoder);
   }
+  c.params.encoder_step_limit_rad = 8.0;
+  JointApp app;
+  CHECK_FALSE(JointApp::create(c, app));
+  CHECK(validate(c.params).status == ParamStatus::kCheckLimitOutOfRange);
+  CHECK(validate(c.params).field == TorqueLoopField::kEncoderStepLimit);
 }
 
 TEST_CASE("joint safety: parameter writes are refused in a safe stop and in fault, and nothing is staged", "[joint-app]") {
@@ -399,16 +508,18 @@ TEST_CASE("joint safety: parameter writes are refused in a safe stop and in faul
   CHECK(b.app.params().stiffness_Nm_per_rad == TorqueLoopParams{}.stiffness_Nm_per_rad);
 }
 
-TEST_CASE("joint safety: a commit the torque loop accepts but the motor residual cannot hold is refused by name", "[joint-app]") {
+TEST_CASE("joint safety: a commit whose torque loop is in range but whose motor residual cannot hold is refused by name", "[joint-app]") {
   Bench b;
   b.tick({b.heartbeat()});
   // B = 100 kgm^2, B_theta = 2: a = 50 is inside the loop's range, but K_O B = 5000 Nms/rad
-  // exceeds the residual's Q12.19 gain (4096).
+  // exceeds the residual's Q12.19 gain (4096): the set's rules name the residual's bandwidth.
   TorqueLoopParams wanted = b.app.params();
   wanted.motor_inertia_kgm2 = 100.0;
   wanted.desired_motor_inertia_kgm2 = 2.0;
-  fw::TorqueLoopCoefficients c;
-  REQUIRE(fw::design_torque_loop(wanted, c).ok());
+  REQUIRE(validate(wanted).status == ParamStatus::kResidualGainOutOfRange);
+  REQUIRE(validate(wanted).field == TorqueLoopField::kResidualBandwidth);
+  wanted.residual_bandwidth_rad_per_s = 40.0;  // K_O B = 4000: the same set holds with a slower residual
+  REQUIRE(validate(wanted).ok());
   const auto before = b.app.params();
   b.tick({b.param(TorqueLoopField::kMotorInertia, ParamOp::kStage, 100.0f)});
   b.tick({b.param(TorqueLoopField::kDesiredMotorInertia, ParamOp::kStage, 2.0f)});
@@ -485,9 +596,9 @@ TEST_CASE("joint safety: create refuses every configuration outside its rules, a
       {"sync frames 1", [](fw::JointAppConfig& c) { c.counter_sync_frames = 1; }, true},
       {"sync frames 0", [](fw::JointAppConfig& c) { c.counter_sync_frames = 0; }, false},
       {"torque loop refused", [](fw::JointAppConfig& c) { c.params.stiffness_Nm_per_rad = 0.0; }, false},
-      {"residual refused (K_O dt >= 1)", [](fw::JointAppConfig& c) { c.residual_bandwidth_rad_per_s = 3000.0; }, false},
-      {"residual refused (K_O B too large)", [](fw::JointAppConfig& c) { c.residual_bandwidth_rad_per_s = 10000.0 / c.params.motor_inertia_kgm2; }, false},
-      {"residual just inside (K_O dt < 1)", [](fw::JointAppConfig& c) { c.residual_bandwidth_rad_per_s = 2999.0; }, true},
+      {"residual refused (K_O dt >= 1)", [](fw::JointAppConfig& c) { c.params.residual_bandwidth_rad_per_s = 3000.0; }, false},
+      {"residual refused (K_O B too large)", [](fw::JointAppConfig& c) { c.params.residual_bandwidth_rad_per_s = 10000.0 / c.params.motor_inertia_kgm2; }, false},
+      {"residual just inside (K_O dt < 1)", [](fw::JointAppConfig& c) { c.params.residual_bandwidth_rad_per_s = 2999.0; }, true},
   };
   for (const Case& k : cases) {
     INFO(k.what);
@@ -550,9 +661,9 @@ TEST_CASE("joint safety: create on a used board starts it afresh: the same outpu
   // ...created again, then run side by side with a new board on the same frames and inputs.
   fw::JointAppConfig c;
   c.joint = 2;
-  c.torque_sensor_limit_Nm = TorqueQ::from_double(80.0);
-  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
-  c.residual_limit_Nm = TorqueQ::from_double(5.0);
+  c.params.torque_sensor_limit_Nm = 80.0;
+  c.params.encoder_step_limit_rad = 0.002;
+  c.params.residual_limit_Nm = 5.0;
   c.params.damping_Nms_per_rad = 25.0;  // neither the boot default nor the used board's
   REQUIRE(JointApp::create(c, used.app));
   Bench fresh(2, false, c);
@@ -864,15 +975,15 @@ TEST_CASE("joint safety: a check set to 0 is off, one count above 0 is on", "[jo
   CHECK(run_checks(kDefaults, at_torque(900.0), moving, kTicks) == FaultCode::kNone);
   // On at 1 count each: any reading at or past it stops the joint.
   fw::JointAppConfig tau_on;
-  tau_on.torque_sensor_limit_Nm = TorqueQ::from_raw(1);
+  tau_on.params.torque_sensor_limit_Nm = TorqueQ::from_raw(1).to_double();  // exact in a double
   CHECK(run_checks(tau_on, JointInputs{}, at_torque(0.001), kTicks) == FaultCode::kTorqueSensor);
   fw::JointAppConfig encoder_on;
-  encoder_on.encoder_step_limit_rad = ThetaWire::from_raw(1);
+  encoder_on.params.encoder_step_limit_rad = ThetaWire::from_raw(1).to_double();
   JointInputs step;
   step.theta = ThetaWire::from_raw(static_cast<std::int32_t>(fw::JointApp::kCheckTicks) + 1);
   CHECK(run_checks(encoder_on, JointInputs{}, step, kTicks) == FaultCode::kEncoder);
   fw::JointAppConfig residual_on;
-  residual_on.residual_limit_Nm = TorqueQ::from_raw(1);
+  residual_on.params.residual_limit_Nm = TorqueQ::from_raw(1).to_double();
   CHECK(run_checks(residual_on, at_torque(10.0), at_torque(11.0), kTicks) == FaultCode::kTorqueSensor);
 }
 
@@ -896,8 +1007,9 @@ TEST_CASE("joint safety: the motor residual's limit on both signs: exactly at it
     REQUIRE(r.raw() != 0);
     CHECK((r.raw() > 0) == (offset_Nm > 0));  // the unexplained torque's sign
     fw::JointAppConfig at, inside;
-    at.residual_limit_Nm = TorqueQ::from_raw(r.raw() > 0 ? r.raw() : -r.raw());
-    inside.residual_limit_Nm = TorqueQ::from_raw(at.residual_limit_Nm.raw() - 1);
+    const std::int32_t magnitude = r.raw() > 0 ? r.raw() : -r.raw();
+    at.params.residual_limit_Nm = TorqueQ::from_raw(magnitude).to_double();  // exact in a double
+    inside.params.residual_limit_Nm = TorqueQ::from_raw(magnitude - 1).to_double();
     CHECK(first_check(at, nullptr) == JointState::kEnabled);
     CHECK(first_check(inside, nullptr) == JointState::kSafeStop);
   }
@@ -905,8 +1017,8 @@ TEST_CASE("joint safety: the motor residual's limit on both signs: exactly at it
 
 TEST_CASE("joint safety: a re-enable restarts the checks' window and the residual where the joint is now", "[joint-app]") {
   fw::JointAppConfig c;
-  c.encoder_step_limit_rad = ThetaWire::from_double(0.002);
-  c.residual_limit_Nm = TorqueQ::from_double(5.0);
+  c.params.encoder_step_limit_rad = 0.002;
+  c.params.residual_limit_Nm = 5.0;
   Bench again(2, false, c), fresh(2, false, c);
   JointInputs in = at_torque(10.0);
   in.theta_dot = ThetaDotWire::from_double(0.2);  // moving steadily from the enable on: nothing unexplained

@@ -577,3 +577,97 @@ TEST_CASE("updater: the slot check with a body at address 0, and a board without
   const auto g474 = linked(4, 0x0804'0200);
   CHECK(transfer(sim, g474, crc_of(g474)) == BootPhase::kVerified);
 }
+
+TEST_CASE("updater: anti-rollback: a confirmed image raises the floor, an older image is refused at its first frame and never started",
+          "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  const auto v1 = make_image(boot::image_version(0, 3, 0), 3000), v2 = make_image(boot::image_version(0, 4, 0), 3000),
+             v2_again = make_image(boot::image_version(0, 4, 0), 2500);
+  factory_program(flash, v1);
+  {
+    Updater u = board(flash);
+    REQUIRE(u.decide_boot().slot == 0);
+    CHECK(u.record().min_version == 0);  // the factory's image has not confirmed itself yet
+    REQUIRE(u.confirm());                // the application confirms: the floor is its version
+    CHECK(u.record().min_version == boot::image_version(0, 3, 0));
+    REQUIRE(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);
+    REQUIRE(command(u, protocol::BootOp::kStart).phase == BootPhase::kVerified);
+  }
+  {
+    Updater u = board(flash);  // v2 on trial: the floor stays until it confirms
+    REQUIRE(u.decide_boot().slot == 1);
+    CHECK(u.record().min_version == boot::image_version(0, 3, 0));
+    REQUIRE(u.confirm());
+    CHECK(u.record().min_version == boot::image_version(0, 4, 0));
+    CHECK_FALSE(u.record().trial);
+  }
+  Updater u = board(flash);
+  REQUIRE(u.decide_boot().slot == 1);
+  // v1, signed with the robot's key and valid in every other way: refused by name at the frame
+  // that carries its version, before its body is written; slot 0 still holds the old v1.
+  command(u, protocol::BootOp::kBegin, static_cast<std::uint32_t>(v1.size()));
+  CanFrame out;
+  while (u.phase() == BootPhase::kErasing) u.step(out);
+  u.receive(data_frame(v1, 0), out);
+  CHECK(u.phase() == BootPhase::kRefused);
+  CHECK(u.detail() == static_cast<std::uint8_t>(boot::ImageCheck::kRollback));
+  CHECK(command(u, protocol::BootOp::kEnd, crc_of(v1)).phase == BootPhase::kRefused);
+  CHECK(command(u, protocol::BootOp::kStart).phase == BootPhase::kRefused);
+  CHECK_FALSE(u.start_requested());
+  CHECK(std::string(boot::describe(boot::ImageCheck::kRollback)).find("older") != std::string::npos);
+  // The same version again is taken (a re-flash), and so is every newer one.
+  CHECK(transfer(u, v2_again, crc_of(v2_again)) == BootPhase::kVerified);
+}
+
+TEST_CASE("updater: anti-rollback at boot: an image below the floor is not fallen back to, the board stays in its bootloader",
+          "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  const auto v1 = make_image(boot::image_version(0, 3, 0), 3000), v2 = make_image(boot::image_version(0, 4, 0), 3000);
+  factory_program(flash, v1);
+  {
+    Updater u = board(flash);
+    u.decide_boot();
+    REQUIRE(transfer(u, v2, crc_of(v2)) == BootPhase::kVerified);
+    REQUIRE(command(u, protocol::BootOp::kStart).phase == BootPhase::kVerified);
+  }
+  {
+    Updater u = board(flash);
+    REQUIRE(u.decide_boot().slot == 1);
+    REQUIRE(u.confirm());  // floor 0.4.0; slot 0 still holds 0.3.0
+  }
+  // Slot 1's header lost (its page erased): the only valid image left is older than the floor.
+  REQUIRE(flash.erase_page(kLayout.slot_offset[1]) == hal::FlashStatus::kOk);
+  Updater u = board(flash);
+  const auto b = u.decide_boot();
+  CHECK_FALSE(b.start);
+  CHECK(u.record().min_version == boot::image_version(0, 4, 0));
+  boot::ImageInfo info;
+  CHECK(boot::check_image(
+            [&] {
+              struct Src final : boot::ImageSource {
+                const std::vector<std::uint8_t>& v;
+                explicit Src(const std::vector<std::uint8_t>& image) : v(image) {}
+                bool read(std::size_t o, std::uint8_t* out, std::size_t n) const override {
+                  if (o + n > v.size()) return false;
+                  std::copy(v.begin() + static_cast<std::ptrdiff_t>(o), v.begin() + static_cast<std::ptrdiff_t>(o + n), out);
+                  return true;
+                }
+              };
+              return Src(v1);
+            }(),
+            v1.size(), boot::HardwareType::kStm32G474, kKey.data(), kKey.size(), info) == boot::ImageCheck::kOk);  // valid, but old
+}
+
+TEST_CASE("updater: a boot record of format 2 (before anti-rollback) is still read: its slots stand, its floor is 0", "[updater]") {
+  hal::sim::SimFlash flash(kPages);
+  factory_program(flash, make_image(1, 3000));
+  fw::ConfigStore<hal::sim::SimFlash> records(flash, kLayout.boot_record_offset);
+  const std::uint8_t old_record[4] = {0, fw::kNoSlot, 0, 0};
+  REQUIRE(records.save(old_record, sizeof old_record, 2) == hal::FlashStatus::kOk);
+  Updater u = board(flash);
+  const fw::BootRecord r = u.record();
+  CHECK(r.active == 0);
+  CHECK(r.previous == fw::kNoSlot);
+  CHECK(r.min_version == 0);
+  CHECK(u.decide_boot().slot == 0);
+}

@@ -14,7 +14,8 @@ heartbeat are reported apart (issue_targets_missed: not asserted).
   m4_budget.py --image joint-board-mps2.elf [--test-image joint-board-mps2-test.elf] [--check]
 Flash and static RAM are the product image's (--image); the instruction and stack figures come
 from the test image (the same firmware and runtime with the budget mode; by default the one
-beside --image).
+beside --image). The images an update carries (joint-board-mps2-slot*.elf beside --image, each
+with the bootloader's mode only) are held to the same flash goal and forbidden symbols.
 --check also fails (exit 1) if a goal is missed (flash 32 KiB, static RAM 8 KiB, stack 2 KiB,
 300 instructions per plain tick; worst cases: control interrupt 400, receive interrupt 60 per
 frame, background 800 per node cycle; the whole board 600 per tick on average) or the image links
@@ -104,6 +105,12 @@ def main():
             symbols[parts[1]] = None  # undefined: referenced, not defined
     stack_reserved = int(symbols["__stack_top"], 16) - int(symbols["__stack_bottom"], 16)
     linked = sorted({what for name, what in FORBIDDEN.items() if name in symbols})
+    slot_flash, slot_linked = {}, {}
+    for slot in sorted(glob.glob(os.path.join(os.path.dirname(a.image), "joint-board-mps2-slot*.elf"))):
+        st, sd = map(int, run(["arm-none-eabi-size", slot]).splitlines()[1].split()[:2])
+        names = {line.split()[-1] for line in run(["arm-none-eabi-nm", slot]).splitlines() if line.split()}
+        slot_flash[os.path.basename(slot)] = st + sd
+        slot_linked[os.path.basename(slot)] = sorted({what for name, what in FORBIDDEN.items() if name in names})
     test_image = a.test_image or os.path.join(os.path.dirname(a.image), "joint-board-mps2-test.elf")
     if not os.path.exists(test_image):
         print(json.dumps({"error": f"no test image at {test_image}: build the m4 preset (tools/run build)"}))
@@ -134,6 +141,7 @@ def main():
         "image": os.path.basename(a.image),
         "test_image": os.path.basename(test_image),
         "flash_bytes": text + data,
+        "slot_images_flash_bytes": slot_flash,
         "ram_static_bytes": data + bss - stack_reserved,
         "stack_reserved_bytes": stack_reserved,
         "stack_used_bytes": b["stack_used_bytes"],
@@ -183,6 +191,10 @@ def main():
         for k, limit in GOALS.items():
             c.check(result[k] <= limit, f"{k} {result[k]} above its goal {limit}")
         c.check(not linked, f"forbidden symbols linked: {linked}")
+        c.check(len(slot_flash) == 2, f"the two slot images beside {a.image}: found {sorted(slot_flash)}")
+        for name, size in slot_flash.items():
+            c.check(size <= GOALS["flash_bytes"], f"{name}: flash {size} above its goal {GOALS['flash_bytes']}")
+            c.check(not slot_linked[name], f"{name}: forbidden symbols linked: {slot_linked[name]}")
         c.finish()
     return 0
 

@@ -1,5 +1,5 @@
 // flexctl boards: every joint board on a CAN interface with its identity (a table, or --json).
-// flexctl params: a board's torque-loop parameters read, written (checked here, then by the
+// flexctl params: a board's parameters (torque loop and supervision limits) read, written (checked here, then by the
 // board, confirmed by its configuration CRC) and saved into its flash, for commissioning.
 // flexctl flash: the boards' firmware updated over CAN (flex/boards/board_update.hpp), or simulated boards timed.
 // The protocol side is flex/boards/board_client.hpp; this file holds options and formatting.
@@ -376,7 +376,7 @@ void add_board_commands(CLI::App& app, Action& action) {
 
   auto p = std::make_shared<ParamsOptions>();
   auto* params_cmd = app.add_subcommand(
-      "params", "Read, write and save a joint board's torque-loop parameters (commissioning; refused while the joint is enabled)");
+      "params", "Read, write and save a joint board's parameters: the torque loop and the supervision limits (commissioning; refused while the joint is enabled)");
   add_bus(params_cmd, p->bus);
   params_cmd->add_option("--joint", p->joint, "the board's joint number (1 ... 7)")->required()->check(CLI::Range(1, 7));
   auto* get = params_cmd->add_option("--get", p->get, "print a parameter (KEY as in JOINT.yaml), or every one without KEY")

@@ -130,7 +130,7 @@ int run_node_command(const RunOptions& o) {
   const bool fd = robot.config.bus.format == "fd";
   hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
   install_signal_handlers();
-  // The boards get ROBOT.yaml's torque-loop parameters and confirm them by CRC before anything is enabled.
+  // The boards get ROBOT.yaml's parameter sets (torque loop, supervision limits) and confirm them by CRC before anything is enabled.
   node::NodeCoreOptions core = closedloop::node_core_options(robot, fd, true);
   core.pace_when_stopped = true;  // a lockstep virtual robot keeps its time through the safe stop
   node::NodeRunOptions run;

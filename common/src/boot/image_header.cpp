@@ -71,6 +71,8 @@ const char* describe(ImageCheck c) {
     case ImageCheck::kUnreadable: return "the image cannot be read back from the flash";
     case ImageCheck::kWrongSlot:
       return "the image is linked for another slot than the one this board updates (sign the image built for that slot)";
+    case ImageCheck::kRollback:
+      return "the image is older than the newest firmware this board confirmed (downgrades are refused)";
   }
   return "unknown image check";
 }

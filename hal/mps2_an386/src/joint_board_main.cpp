@@ -1,9 +1,12 @@
-// The joint-board image for the MPS2 AN386 (QEMU -M mps2-an386, semihosting): the board's three
-// contexts (runtime.hpp) over a recorded vector (replay.hpp), from the semihosting command line
-// (QEMU -append):
-//   replay IN OUT [SEED]   -> OUTmotor.bin, OUTcan_tx.bin; a JSON line with the run's figures
-//   boot FRAMES STATUS [J] started by the bootloader (joint-boot-mps2.elf, whose command line
-//                          this is): application_boot.hpp
+// The joint-board image for the MPS2 AN386 (QEMU -M mps2-an386, semihosting), from the
+// semihosting command line (QEMU -append). Two builds of this file:
+//   standalone (joint-board-mps2.elf, at 0): the board's three contexts (runtime.hpp) over a
+//     recorded vector (replay.hpp):
+//       replay IN OUT [SEED]   -> OUTmotor.bin, OUTcan_tx.bin; a JSON line with the run's figures
+//   in a slot (FLEX_MPS2_SLOT_IMAGE: joint-board-mps2-slot0/1.elf, what an update carries):
+//       boot FRAMES STATUS [J] started by the bootloader (joint-boot-mps2.elf, whose command line
+//                              this is): application_boot.hpp
+//   Each build holds only its mode: the flash budget (32 KiB) holds for each image.
 // Run it under -icount (a fixed virtual time per instruction, so the frames' arrival points inside
 // the ticks are reproducible). A reset after a fault (the watchdog's NMI, a HardFault) comes back
 // here with the fault record: the line reports it and the image exits 1 (a board would boot
@@ -52,9 +55,13 @@ int main() {
     t.flush();
     return 1;
   }
-  if (count >= 4 && count <= 5 && equal(words[1], "boot")) {
-    return run_started_by_bootloader(words[2], count == 5 ? static_cast<int>(parse(words[4])) : 1, g_app);
+#if FLEX_MPS2_SLOT_IMAGE
+  if (count < 4 || count > 5 || !equal(words[1], "boot")) {
+    semihost_write0("usage: joint-board-mps2-slotN.elf boot FRAMES STATUS [JOINT] (the bootloader's command line)\n");
+    return 2;
   }
+  return run_started_by_bootloader(words[2], count == 5 ? static_cast<int>(parse(words[4])) : 1, g_app);
+#else
   if (count < 4 || count > 5 || !equal(words[1], "replay")) {
     semihost_write0("usage: joint-board-mps2.elf replay IN_DIR OUT_PREFIX [SEED]\n");
     return 2;
@@ -73,4 +80,5 @@ int main() {
   t << "}\n";
   t.flush();
   return r.status == fw::board_io::RunStatus::kOk ? 0 : 1;
+#endif
 }

@@ -115,9 +115,9 @@ std::uint32_t g_stress_steps = 0;  // bit k: the stress run's step k reached its
 
 bool stress(fw::JointInputs in) {
   fw::JointAppConfig c;
-  c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
-  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
-  c.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
+  c.params.torque_sensor_limit_Nm = 300.0;
+  c.params.encoder_step_limit_rad = 0.002;
+  c.params.residual_limit_Nm = 17.6;
   if (!fw::JointApp::create(c, g_app)) return false;
   protocol::CommandMsg cmd;
   std::uint8_t control_counter = 0, param_counter = 0, scope_counter = 0;
@@ -209,9 +209,9 @@ int budget() {
   c.state_period_ticks = 1000000;
   c.state_phase_ticks = 999999;
   c.heartbeat_ticks = 1000000;
-  c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(300.0);
-  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(0.002);
-  c.residual_limit_Nm = fw::TorqueQ::from_double(17.6);
+  c.params.torque_sensor_limit_Nm = 300.0;
+  c.params.encoder_step_limit_rad = 0.002;
+  c.params.residual_limit_Nm = 17.6;
   if (!fw::JointApp::create(c, g_app)) return 1;
   protocol::CanFrame* start = g_start;
   protocol::HeartbeatMsg hb;

@@ -69,9 +69,7 @@ int main() {
   c.classic = kBoard.classic_can;
   c.identity = identity();
   c.storage = &g_storage;
-  TorqueLoopParams saved;
-  const auto loaded = g_storage.load(saved);
-  if (loaded.found && loaded.check.ok()) c.params = saved;
+  (void)g_storage.load(c.params);  // the set saved, if there is a valid one (else the image's defaults stand)
   if (!fw::JointApp::create(c, g_app)) stay_safe();
   if (reset.cause == ResetCause::kWatchdog) g_app.latch_boot_fault(protocol::FaultCode::kWatchdogReset);
   if (reset.cause == ResetCause::kHardFault || reset.cause == ResetCause::kUnexpectedInterrupt) {

@@ -21,7 +21,7 @@ const TorqueLoopFieldInfo& field_named(const std::string& key) {
     if (key == f.key) return f;
     known += (known.empty() ? "" : ", ") + std::string(f.key);
   }
-  throw std::invalid_argument("unknown parameter '" + key + "': the torque-loop parameters are " + known);
+  throw std::invalid_argument("unknown parameter '" + key + "': the board's parameters (torque loop and supervision) are " + known);
 }
 
 ParamChange parse_changes(const std::vector<std::string>& texts, const TorqueLoopParams& before) {

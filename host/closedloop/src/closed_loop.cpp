@@ -129,7 +129,7 @@ node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool
   o.fd = fd;
   o.configure_boards = configure_boards;
   for (int j = 0; j < robot.model.n && j < protocol::kMaxJoints; ++j) {
-    o.board_params.params[j] = robot.config.joints.at(static_cast<std::size_t>(j)).torque_loop;
+    o.board_params.params[j] = board_params(robot, j, robot.config.controller.torque_rate_limit_Nm_per_s, true);
   }
   return o;
 }
@@ -137,6 +137,31 @@ node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool
 fw::BoardIdentity virtual_board_identity(int joint) {
   constexpr std::uint32_t kTag = 0x4C545256u;  // "VRTL"
   return fw::numbered_identity(static_cast<std::uint32_t>(boot::HardwareType::kVirtual), kProjectVersion, kTag, joint);
+}
+
+TorqueLoopParams board_params(const robot::Robot& robot, int j, double torque_rate_limit_Nm_per_s, bool torque_feedback) {
+  const auto& joint = robot.config.joints.at(static_cast<std::size_t>(j));
+  const double tick_s = 1.0 / robot.config.joint_rate_hz;
+  TorqueLoopParams p = joint.torque_loop;
+  if (!torque_feedback) p.desired_motor_inertia_kgm2 = p.motor_inertia_kgm2;
+  p.joint_torque_limit_Nm = joint.joint_torque_limit_Nm;
+  p.torque_rate_limit_Nm_per_s = torque_rate_limit_Nm_per_s;
+  // Safe stop: local damping ~ critical for the scaled motor on its spring, sqrt(K B_theta).
+  p.safe_stop_damping_Nms_per_rad = std::sqrt(p.stiffness_Nm_per_rad * p.desired_motor_inertia_kgm2);
+  p.speed_limit_rad_per_s = 1.5 * joint.speed_limit_rad_per_s;  // 1.5 x rated
+  // Sensor plausibility. Saturated: the ADC's extreme codes (robot::sensor_params' range).
+  const sim::SensorParams sensor = robot::sensor_params(joint);
+  p.torque_sensor_limit_Nm = sensor.torque_range_Nm > 0 ? sensor.torque_range_Nm - sensor.torque_resolution_Nm : 0.0;
+  // An encoder jump: more than twice the over-speed limit's motion in one tick plus two counts
+  // (a real motion that fast is an over-speed stop already).
+  const double encoder_step_rad = 2.0 * M_PI / (sensor.encoder_counts_per_rev * sensor.gear_ratio);
+  p.encoder_step_limit_rad = 2.0 * p.speed_limit_rad_per_s * tick_s + 2.0 * encoder_step_rad;
+  // The motor residual: 10 % of the joint's rated torque, above what the model leaves out
+  // (Coulomb friction ~0.6 %, viscous at top speed ~2 %, and the residual's noise from the
+  // encoder's counts, < 1 %); K_O = 50 1/s: a 50 % error crosses it in 4.5 ms.
+  p.residual_limit_Nm = 0.1 * joint.joint_torque_limit_Nm;
+  p.residual_bandwidth_rad_per_s = 50.0;
+  return p;
 }
 
 fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
@@ -147,33 +172,12 @@ fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control:
   fw::JointAppConfig c;
   c.joint = j + 1;
   c.classic = !options.bus.fd;
-  c.params = joint.torque_loop;
-  if (!options.torque_feedback) c.params.desired_motor_inertia_kgm2 = c.params.motor_inertia_kgm2;
+  c.params = board_params(robot, j, params.torque_rate_limit_Nm_per_s, options.torque_feedback);
   c.state_period_ticks = per_cycle;
   c.state_phase_ticks = 3 % per_cycle;  // the second tick of every cycle (after the start-up tick)
   c.watchdog_ticks = 3 * per_cycle;     // three node cycles
   c.heartbeat_ticks = 100 * per_cycle;
   c.brake_engage_ticks = static_cast<std::uint32_t>(std::ceil(options.brake_engage_s / tick_s));
-  c.torque_limit_Nm = fw::TorqueQ::from_double(joint.joint_torque_limit_Nm);
-  c.torque_step_limit_Nm = fw::TorqueQ::from_double(params.torque_rate_limit_Nm_per_s * tick_s);
-  // Safe stop: local damping ~ critical for the scaled motor on its spring, sqrt(K B_theta).
-  c.safe_stop_damping_Nms_per_rad =
-      fw::DampingQ::from_double(std::sqrt(joint.torque_loop.stiffness_Nm_per_rad * c.params.desired_motor_inertia_kgm2));
-  c.speed_limit_rad_per_s = protocol::ThetaDotWire::from_double(1.5 * joint.speed_limit_rad_per_s);  // 1.5 x rated
-  // Sensor plausibility. Saturated: the ADC's extreme codes (robot::sensor_params' range).
-  const sim::SensorParams sensor = robot::sensor_params(joint);
-  if (sensor.torque_range_Nm > 0) {
-    c.torque_sensor_limit_Nm = fw::TorqueQ::from_double(sensor.torque_range_Nm - sensor.torque_resolution_Nm);
-  }
-  // An encoder jump: more than twice the over-speed limit's motion in one tick plus two counts
-  // (a real motion that fast is an over-speed stop already).
-  const double encoder_step_rad = 2.0 * M_PI / (sensor.encoder_counts_per_rev * sensor.gear_ratio);
-  c.encoder_step_limit_rad = protocol::ThetaWire::from_double(2.0 * c.speed_limit_rad_per_s.to_double() * tick_s + 2.0 * encoder_step_rad);
-  // The motor residual: 10 % of the joint's rated torque, above what the model leaves out
-  // (Coulomb friction ~0.6 %, viscous at top speed ~2 %, and the residual's noise from the
-  // encoder's counts, < 1 %); K_O = 50 1/s: a 50 % error crosses it in 4.5 ms.
-  c.residual_limit_Nm = fw::TorqueQ::from_double(0.1 * joint.joint_torque_limit_Nm);
-  c.residual_bandwidth_rad_per_s = 50.0;
   c.identity = virtual_board_identity(j + 1);
   fw::JointApp probe;
   if (!fw::JointApp::create(c, probe)) {

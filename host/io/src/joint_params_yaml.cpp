@@ -11,13 +11,14 @@ TorqueLoopParams read_torque_loop_params(const YAML::Node& map, const YamlSource
                                          const std::set<std::string>& other_keys, std::optional<double> rate_hz) {
   std::set<std::string> keys;
   for (const TorqueLoopFieldInfo& k : kTorqueLoopFields) {
-    if (!(rate_hz && k.field == TorqueLoopField::kRate)) keys.insert(key_name(k.field));
+    if (k.in_yaml && !(rate_hz && k.field == TorqueLoopField::kRate)) keys.insert(key_name(k.field));
   }
   std::set<std::string> allowed = keys;
   allowed.insert(other_keys.begin(), other_keys.end());
   check_keys(map, source, path, allowed, keys);
-  TorqueLoopParams params;
+  TorqueLoopParams params;  // the supervision limits (not in YAML) at their defaults: the robot's set-up derives them
   for (const TorqueLoopFieldInfo& k : kTorqueLoopFields) {
+    if (!k.in_yaml) continue;
     params.*k.member = rate_hz && k.field == TorqueLoopField::kRate ? *rate_hz : number_at(map, key_name(k.field), source, path);
   }
   const ParamCheck check = validate(params);

@@ -95,9 +95,9 @@ Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, in
   Outcome out;
   setup(loop, out.onset_s);
   const fw::JointAppConfig board = closedloop::board_config(robot, joint - 1, loop.params(), o);
-  const double tick_s = loop.tick_s(), limit_Nm = board.residual_limit_Nm.to_double();
+  const double tick_s = loop.tick_s(), limit_Nm = fw::TorqueQ::from_double(board.params.residual_limit_Nm).to_double();
   const double margin_Nm = kUnmodeled * robot.config.joints[static_cast<std::size_t>(joint - 1)].joint_torque_limit_Nm;
-  out.forecast.decay = std::exp(-board.residual_bandwidth_rad_per_s * tick_s);
+  out.forecast.decay = std::exp(-board.params.residual_bandwidth_rad_per_s * tick_s);
   out.forecast.limits[0] = limit_Nm - margin_Nm;
   out.forecast.limits[1] = limit_Nm;
   out.forecast.limits[2] = limit_Nm + margin_Nm;

@@ -54,6 +54,7 @@ enum class ImageCheck : std::uint8_t {
   kBadTag,         // the tag does not verify with this robot's key
   kUnreadable,     // the image could not be read back (a flash error in its slot)
   kWrongSlot,      // linked to run from the other slot (or from none): it would jump into the wrong code
+  kRollback,       // older than the newest image this board confirmed (anti-rollback)
 };
 const char* describe(ImageCheck c);  // a fixed English sentence
 

@@ -1,4 +1,4 @@
-// The torque-loop parameters as one record of bytes: what a board keeps in flash
+// The board's parameters (torque loop and supervision) as one record of bytes: what a board keeps in flash
 // (firmware/config_store.hpp) and what its configuration CRC is computed over, so that the node,
 // computing the same record from ROBOT.yaml, can tell whether a board runs exactly the robot's
 // configuration. Every field of kTorqueLoopFields in the list's order, as IEEE-754 binary64,
@@ -12,7 +12,7 @@
 
 namespace flex {
 
-inline constexpr std::uint16_t kJointParamsRecordFormat = 1;  // a new field or encoding: a new format
+inline constexpr std::uint16_t kJointParamsRecordFormat = 2;  // a new field or encoding: a new format (2: the supervision limits)
 inline constexpr int kJointParamsRecordBytes = kTorqueLoopFieldCount * 8;
 
 void write_params_record(const TorqueLoopParams& params, std::uint8_t (&out)[kJointParamsRecordBytes]);

@@ -4,12 +4,14 @@
 //   requests   background -> control interrupt       state changes, new coefficients, scope arm/abort,
 //                                                    applied in order, one per tick, at a tick boundary
 //   command    background -> control interrupt       the node's latest u (double-buffered slot)
+//   committed  background -> control interrupt       a committed parameter set, for its kCoefficients request
 //   events     control interrupt -> background       what must become a frame: an emergency, a scope status
 //   telemetry  control interrupt -> background       the latest tick's sample and state (seqlock)
 #pragma once
 
 #include <cstdint>
 
+#include "flex/firmware/board_limits.hpp"
 #include "flex/firmware/command_slot.hpp"
 #include "flex/firmware/motor_residual.hpp"
 #include "flex/firmware/seqlock.hpp"
@@ -35,9 +37,7 @@ enum class RequestKind : std::uint8_t {
 };
 
 struct ControlRequest {
-  RequestKind kind = RequestKind::kNodeAlive;
-  TorqueLoopCoefficients loop{};         // kCoefficients
-  MotorResidualCoefficients residual{};  // kCoefficients
+  RequestKind kind = RequestKind::kNodeAlive;  // kCoefficients: the set in BoardChannels::committed
   protocol::ScopeTrigger trigger = protocol::ScopeTrigger::kNow;  // kScopeArm
   std::uint16_t scope_ticks = 1;                                  // kScopeArm
 };
@@ -62,6 +62,16 @@ constexpr protocol::JointState after_request(protocol::JointState s, RequestKind
 constexpr bool accepts_parameters(protocol::JointState s) {
   return s == protocol::JointState::kReady || s == protocol::JointState::kBoot;
 }
+
+// A committed parameter set in the control interrupt's formats. One slot, not in every queue entry:
+// the background writes it before it posts the kCoefficients request, the control interrupt reads
+// it when it applies that request, and the background writes no other set before that commit has
+// settled (parameter frames wait meanwhile: JointBackground), so the writer never meets the reader.
+struct CommittedSet {
+  TorqueLoopCoefficients loop{};
+  MotorResidualCoefficients residual{};
+  BoardLimits limits{};
+};
 
 struct Command {
   TorqueQ u_Nm{};                   // already clamped to the board's |u| limit
@@ -95,6 +105,7 @@ struct BoardChannels {
   static constexpr std::uint32_t kEvents = 8;     // a tick's worst: an emergency and three scope statuses
   SpscQueue<protocol::CanFrame, kRxFrames> rx;
   SpscQueue<ControlRequest, kRequests> requests;
+  CommittedSet committed{};  // the set of the kCoefficients request in the queue
   CommandSlot<Command> command;
   SpscQueue<ControlEvent, kEvents> events;
   Seqlock<Telemetry> telemetry;
@@ -102,6 +113,7 @@ struct BoardChannels {
   void clear() {
     rx.clear();
     requests.clear();
+    committed = CommittedSet{};
     command.clear();
     events.clear();
     telemetry.write(Telemetry{});

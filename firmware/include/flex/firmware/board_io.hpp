@@ -2,7 +2,8 @@
 // bit-exact test feeds both the same files and compares what they write.
 //
 // Files (little-endian), each a byte stream:
-//   config   "FJB3", then the JointAppConfig (kConfigBytes; doubles as IEEE-754 bits)
+//   config   "FJB4", then the JointAppConfig (kConfigBytes; doubles as IEEE-754 bits): the joint,
+//            classic, every field of kTorqueLoopFields, the periods, the counter rules
 //   sensors  per tick: theta, theta_dot, tau raw (3 x i32), u8 flags (bit 0: bus-off)
 //   can_rx   per tick: u8 frame count, then that many frame records (flex/protocol/frame_record.hpp)
 //   motor    per tick (written): i32 motor torque raw, u8 brake, u8 state, u8 fault, u8 0
@@ -18,8 +19,8 @@
 
 namespace flex::fw::board_io {
 
-inline constexpr std::uint8_t kConfigMagic[4] = {'F', 'J', 'B', '3'};
-inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * 8 + 5 * 4 + 2 * 4 + 4 * 4 + 3 * 4 + 8;
+inline constexpr std::uint8_t kConfigMagic[4] = {'F', 'J', 'B', '4'};
+inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * kTorqueLoopFieldCount + 5 * 4 + 2 * 4;
 inline constexpr int kMaxFramesPerTick = 8;
 inline constexpr int kSensorBytes = 13;
 inline constexpr int kMotorBytes = 8;

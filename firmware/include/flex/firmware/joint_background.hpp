@@ -24,7 +24,7 @@ namespace flex::fw {
 
 class JointBackground {
  public:
-  void reset(const JointAppConfig& config);
+  void reset(const JointAppConfig& config, TorqueQ torque_limit_Nm);  // the set's clamp on u (BoardLimits)
   // Drains the receive ring. A frame waits in the ring while the request queue is full (it
   // would post a request): backpressure, nothing lost.
   void receive(BoardChannels& ch);
@@ -82,6 +82,7 @@ class JointBackground {
     bool pending = false;
     std::uint32_t request = 0, refused_before = 0;
     protocol::ParamWriteMsg frame{};
+    TorqueQ torque_limit_Nm{};  // the set's clamp on u, for the commands after it
   } commit_{};
   // A save of the active set in progress (parameter frames wait in the receive ring meanwhile).
   struct PendingSave {

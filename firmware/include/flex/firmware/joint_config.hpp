@@ -1,5 +1,6 @@
-// A joint board's configuration: its joint, its torque loop at boot, its periods, limits and
-// sensor checks. Validated by JointApp::create; sent to the M4 image by board_io's config record.
+// A joint board's configuration: its joint, its parameter set at boot (the torque loop, the limits
+// and the sensor checks: TorqueLoopParams), its periods. Validated by JointApp::create; sent to
+// the M4 image by board_io's config record.
 #pragma once
 
 #include <cstdint>
@@ -9,8 +10,6 @@
 #include "flex/protocol/codec.hpp"
 
 namespace flex::fw {
-
-using DampingQ = fx::Q<10, 21>;  // local motor damping, Nms/rad
 
 class ParamsStorage;  // params_storage.hpp
 
@@ -35,7 +34,7 @@ constexpr BoardIdentity numbered_identity(std::uint32_t hardware, std::uint32_t 
 struct JointAppConfig {
   int joint = 1;          // 1 ... protocol::kMaxJoints
   bool classic = false;   // classic CAN 2.0 frames instead of CAN FD
-  TorqueLoopParams params{};  // the torque loop at boot (validated by JointApp::create)
+  TorqueLoopParams params{};  // the parameter set at boot (validated by JointApp::create)
   // Periods and timeouts in ticks of the torque loop.
   std::uint32_t state_period_ticks = 3;     // one state frame per node cycle (3 kHz / 1 kHz)
   std::uint32_t watchdog_ticks = 9;         // 3 ms: three node cycles at 1 kHz (issue: at most 5 ms)
@@ -44,15 +43,6 @@ struct JointAppConfig {
   std::uint32_t state_phase_ticks = 0;      // the state goes out when ticks % state_period_ticks == this
   std::int32_t max_counter_gap = 2;         // frames a stream may lose in a row
   std::int32_t counter_sync_frames = 2;     // in-order frames after a counter jump before a stream is trusted again
-  TorqueQ torque_limit_Nm = TorqueQ::from_raw(176 << 21);               // |u| clamp
-  TorqueQ torque_step_limit_Nm = TorqueQ::from_raw(33 << 21);           // |u[k] - u[k-1]| per tick
-  DampingQ safe_stop_damping_Nms_per_rad = DampingQ::from_raw(20 << 21);  // local damping in safe stop
-  protocol::ThetaDotWire speed_limit_rad_per_s = protocol::ThetaDotWire::from_raw(4 << 15);
-  // Sensor plausibility while enabled, each check off at 0: a failed sensor is a safe stop.
-  TorqueQ torque_sensor_limit_Nm = TorqueQ::zero();                         // |tau| >= this: at full scale (saturated)
-  protocol::ThetaWire encoder_step_limit_rad = protocol::ThetaWire::zero();  // |theta_k - theta_k-1| > this: a jump
-  TorqueQ residual_limit_Nm = TorqueQ::zero();  // |r| of the motor residual (motor_residual.hpp) > this: tau is wrong
-  double residual_bandwidth_rad_per_s = 50.0;   // K_O of that residual
   BoardIdentity identity{};
   ParamsStorage* storage = nullptr;  // where a save goes (the platform's, outliving the app); null: saves refused
 };

@@ -23,7 +23,8 @@ struct MotorOutputs {
 
 class JointControl {
  public:
-  void reset(const JointAppConfig& config, const TorqueLoopCoefficients& loop, const MotorResidualCoefficients& residual);
+  void reset(const JointAppConfig& config, const TorqueLoopCoefficients& loop, const MotorResidualCoefficients& residual,
+             const BoardLimits& limits);
   MotorOutputs tick(const JointInputs& in, BoardChannels& ch);
   // A board that reset after a fault (its watchdog, a processor fault) boots with it latched:
   // motor off, brake on, until the node resets it.
@@ -47,7 +48,7 @@ class JointControl {
   TorqueQ loop_step(TorqueQ u, TorqueQ tau, bool entering, BoardChannels& ch);
 
   std::uint32_t watchdog_ticks_ = 0, brake_engage_ticks_ = 0;
-  TorqueQ torque_limit_Nm_{}, torque_step_limit_Nm_{};
+  TorqueQ torque_limit_Nm_{}, torque_step_limit_Nm_{};  // the set's (BoardLimits)
   DampingQ safe_stop_damping_{};
   StateMachine machine_{};
   TorqueLoop loop_{};

@@ -1,6 +1,6 @@
 // Parameter sets over the bus (background): stage field by field, then commit the whole set, which
-// is validated and designed (software double: background only) and goes to the control interrupt
-// as one request; abort drops the staged set. Only while the motor is off and nothing is latched
+// is validated and designed (software double: background only: the torque loop's coefficients, the
+// residual's and the limits) and goes to the control interrupt as one request; abort drops the staged set. Only while the motor is off and nothing is latched
 // (accepts_parameters), so a set never changes under a running loop. A committed set becomes the
 // active one only when the control interrupt has applied it (settle()): the active set is what
 // the loop runs.
@@ -17,14 +17,15 @@ namespace flex::fw {
 
 class ParamStager {
  public:
-  void reset(const TorqueLoopParams& active, double residual_bandwidth_rad_per_s);
+  void reset(const TorqueLoopParams& active);
 
   struct Result {
     protocol::AckStatus status = protocol::AckStatus::kStaged;
-    bool commit = false;  // kApplied: `request` holds the new coefficients for the control interrupt
+    bool commit = false;  // kApplied: `request` is a kCoefficients request, `set` holds its set
   };
   // One parameter frame, in the state the board will be in when the control interrupt applies it.
-  Result handle(const protocol::ParamWriteMsg& p, protocol::JointState state, ControlRequest& request);
+  // `set` is written only by a valid commit.
+  Result handle(const protocol::ParamWriteMsg& p, protocol::JointState state, ControlRequest& request, CommittedSet& set);
 
   // The last commit's fate (called once for each commit that returned commit = true): applied by
   // the control interrupt (it becomes the active set) or refused there (the state changed before
@@ -41,7 +42,6 @@ class ParamStager {
   TorqueLoopParams active_{}, staged_{};
   std::uint32_t active_crc_ = 0;
   bool staging_ = false;
-  double residual_bandwidth_rad_per_s_ = 0.0;
 };
 
 }  // namespace flex::fw

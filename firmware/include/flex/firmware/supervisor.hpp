@@ -4,40 +4,26 @@
 // tick). Started at enable (the motor was off until then).
 #pragma once
 
-#include <climits>
 #include <cstdint>
 
 #include "flex/firmware/board_channels.hpp"
+#include "flex/firmware/board_limits.hpp"
 #include "flex/firmware/motor_residual.hpp"
 #include "flex/protocol/codec.hpp"
 
 namespace flex::fw {
-
-struct SupervisorLimits {
-  protocol::ThetaDotWire speed_limit_rad_per_s{};   // |theta'| above: over-speed
-  TorqueQ torque_sensor_limit_Nm = TorqueQ::zero();   // |tau| at or above: at full scale; 0: off
-  protocol::ThetaWire encoder_step_limit_rad{};     // per tick; |theta_k - theta_k-1| above: a jump; 0: off
-  TorqueQ residual_limit_Nm = TorqueQ::zero();        // |r| above: tau is wrong; 0: off
-};
-
-// A range a raw value must stay inside, [lo, hi]: the limits turned into 32-bit bounds once, at
-// reset, so that the check tick compares in 32 bits (the control interrupt's worst case).
-struct RawBounds {
-  std::int32_t lo = INT32_MIN, hi = INT32_MAX;  // the default: nothing is outside
-  bool outside(std::int32_t raw) const;
-};
-
-inline bool RawBounds::outside(std::int32_t raw) const {
-  return raw < lo || raw > hi;
-}
 
 class Supervisor {
  public:
   static constexpr std::uint32_t kCheckTicks = 4;  // supervision period (a power of two)
   static_assert(kCheckTicks <= static_cast<std::uint32_t>(MotorResidual::kMaxTicks), "the residual's sum must not overflow");
 
-  void reset(const SupervisorLimits& limits, const MotorResidualCoefficients& residual);
-  void set_residual(const MotorResidualCoefficients& residual) { residual_ = MotorResidual(residual); }
+  void reset(const SupervisorBounds& bounds, const MotorResidualCoefficients& residual);
+  // A committed set's checks and residual (the motor is off: nothing of the running check is kept).
+  void set_limits(const SupervisorBounds& bounds, const MotorResidualCoefficients& residual) {
+    bounds_ = bounds;
+    residual_ = MotorResidual(residual);
+  }
 
   static bool check_due(std::uint32_t now) { return (now & (kCheckTicks - 1)) == 0; }
   // Every check tick, in every state: counts bus-off events (rising edges).
@@ -53,8 +39,7 @@ class Supervisor {
   TorqueQ residual_Nm() const { return residual_.value(); }
 
  private:
-  RawBounds speed_{}, tau_{}, residual_limit_{};  // from the limits (supervisor.cpp)
-  std::int64_t window_step_limit_ = 0;  // encoder_step_limit_rad over kCheckTicks
+  SupervisorBounds bounds_{};  // design_limits (board_limits.hpp)
   MotorResidual residual_{};
   protocol::ThetaWire window_theta_{};  // theta at the start of the window
   std::uint32_t window_start_ = 0;      // the tick of the last check (or of the enable)
@@ -71,12 +56,13 @@ inline protocol::FaultCode Supervisor::check(const JointInputs& in, std::uint32_
   // range is a jump and must never wrap into a small step.
   const std::int64_t step = static_cast<std::int64_t>(in.theta.raw()) - window_theta_.raw();
   window_theta_ = in.theta;
-  if (window_step_limit_ > 0 && (step > window_step_limit_ || step < -window_step_limit_)) return protocol::FaultCode::kEncoder;
-  if (speed_.outside(in.theta_dot.raw())) return protocol::FaultCode::kOverSpeed;
-  if (tau_.outside(in.tau_Nm.raw())) return protocol::FaultCode::kTorqueSensor;
+  const std::int64_t step_limit = bounds_.window_step;
+  if (step_limit > 0 && (step > step_limit || step < -step_limit)) return protocol::FaultCode::kEncoder;
+  if (bounds_.speed.outside(in.theta_dot.raw())) return protocol::FaultCode::kOverSpeed;
+  if (bounds_.tau.outside(in.tau_Nm.raw())) return protocol::FaultCode::kTorqueSensor;
   const auto ticks = static_cast<std::int32_t>(now - window_start_);
   window_start_ = now;
-  if (residual_limit_.outside(residual_.update(in.theta_dot, ticks).raw())) return protocol::FaultCode::kTorqueSensor;
+  if (bounds_.residual.outside(residual_.update(in.theta_dot, ticks).raw())) return protocol::FaultCode::kTorqueSensor;
   return protocol::FaultCode::kNone;
 }
 

@@ -24,4 +24,7 @@ using SecondsQ = fx::Q<3, 28>;
 using PoleQ = fx::Q<0, 31>;
 using PerSecondQ = fx::Q<15, 16>;
 
+// Local motor damping (the safe stop's), Nms/rad: Q10.21, up to 1000 Nms/rad (validated).
+using DampingQ = fx::Q<10, 21>;
+
 }  // namespace flex::fw

@@ -3,8 +3,14 @@
 // whole (transfer CRC, hardware, body CRC, the robot's HMAC tag) and only then given its header
 // (written last: an interrupted update leaves no valid image there, and the running one stands),
 // and a trial boot: the new image must confirm itself, or its second boot returns to the previous
-// image. The boot record (active slot, previous slot, trial) is a ConfigStore record on its own
-// two pages, so that a power cut in its save leaves the old record or the new one.
+// image. The boot record (active slot, previous slot, trial, the anti-rollback floor) is a
+// ConfigStore record on its own two pages, so that a power cut in its save leaves the old record
+// or the new one.
+//
+// Anti-rollback: an image that confirms itself raises the board's floor to its version; an image
+// older than the floor is refused (kRollback) at its first frame and again once verified, and
+// never started (a slot still holding an older image is not fallen back to). A signed image of
+// the same version or newer is taken.
 //
 // A slot holds the 64-byte image header at its start and the body (the application, vector table
 // first) at body_offset, the alignment the processor needs for a relocated vector table. The
@@ -15,8 +21,8 @@
 // flasher run starts its own, and a board in its bootloader may see several): every command is
 // checked against the phase instead, so a stray or replayed one cannot start what was not
 // verified. A sender repeats a command whose answer it lost with the same counter; the board
-// answers such a repeat without doing it again. An old session replayed whole could put an older signed image back (no anti-rollback
-// version check yet).
+// answers such a repeat without doing it again; an old session replayed whole meets the
+// anti-rollback floor.
 #pragma once
 
 #include <cstddef>
@@ -45,12 +51,13 @@ struct BootRecord {
   std::uint8_t previous = kNoSlot;  // where to return when a trial fails
   bool trial = false;               // the active image has not confirmed itself yet
   std::uint8_t trial_boots = 0;     // boots of it while on trial
+  std::uint32_t min_version = 0;    // the newest version that confirmed itself: nothing older is taken or started
 };
 
 template <hal::Flash F>
 class Updater {
  public:
-  static constexpr std::uint16_t kBootRecordFormat = 2;
+  static constexpr std::uint16_t kBootRecordFormat = 3;  // 2: without min_version (read as 0)
   static constexpr std::uint8_t kTransferCrcDetail = protocol::kBootDetailTransferCrc;
   static constexpr std::uint8_t kOutOfOrderDetail = protocol::kBootDetailOutOfOrder;
 
@@ -71,40 +78,45 @@ class Updater {
     BootRecord r = record();
     Boot b;
     if (r.trial && r.trial_boots >= 1 && r.previous != kNoSlot) {  // booted once and never confirmed
-      r = {r.previous, kNoSlot, false, 0};
+      r = {r.previous, kNoSlot, false, 0, r.min_version};
       b.reverted = true;
       save(r);
     } else if (r.trial) {
       r.trial_boots = static_cast<std::uint8_t>(r.trial_boots + 1);
       save(r);
     }
-    b.check = check_slot(r.active, b.info);
+    b.check = check_start(r.active, r.min_version, b.info);
     if (b.check == boot::ImageCheck::kOk) {
       b.start = true;
       b.slot = r.active;
-    } else if (check_slot(1 - r.active, b.info) == boot::ImageCheck::kOk) {
+    } else if (check_start(1 - r.active, r.min_version, b.info) == boot::ImageCheck::kOk) {
       b.start = true;
       b.slot = 1 - r.active;
-      save({static_cast<std::uint8_t>(b.slot), kNoSlot, false, 0});
+      save({static_cast<std::uint8_t>(b.slot), kNoSlot, false, 0, r.min_version});
     }
     return b;
   }
 
   // The running image confirms itself (healthy after its start): the trial ends. False: the
   // record could not be saved.
+  // The floor rises to the running image's version (read from its header: the bootloader
+  // checked the image whole before it started it).
   bool confirm() {
     BootRecord r = record();
-    if (!r.trial) return true;
+    const std::uint32_t version = slot_version(r.active);
+    if (!r.trial && version <= r.min_version) return true;
     r.trial = false;
     r.trial_boots = 0;
+    if (version > r.min_version) r.min_version = version;
     return save(r);
   }
 
   BootRecord record() const {
-    std::uint8_t bytes[4];
+    std::uint8_t bytes[8];
     const auto l = records_.load(bytes, sizeof bytes);
-    if (!l.found || l.format != kBootRecordFormat || l.bytes != 4 || bytes[0] > 1 || (bytes[1] > 1 && bytes[1] != kNoSlot)) return {};
-    return {bytes[0], bytes[1], bytes[2] != 0, bytes[3]};
+    const bool v2 = l.format == 2 && l.bytes == 4, v3 = l.format == kBootRecordFormat && l.bytes == 8;
+    if (!l.found || !(v2 || v3) || bytes[0] > 1 || (bytes[1] > 1 && bytes[1] != kNoSlot)) return {};
+    return {bytes[0], bytes[1], bytes[2] != 0, bytes[3], v3 ? protocol::load_le32(bytes + 4) : 0u};
   }
 
   // A frame of the update: a boot command for this joint (answered with a status into out: true)
@@ -196,13 +208,27 @@ class Updater {
     const boot::ImageCheck c = boot::check_image(source, capacity_bytes(), board_, key_, key_bytes_, info);
     return c == boot::ImageCheck::kOk && !runs_in(slot, info.link_address) ? boot::ImageCheck::kWrongSlot : c;
   }
+  // check_slot, and an image older than the floor is not started.
+  boot::ImageCheck check_start(int slot, std::uint32_t min_version, boot::ImageInfo& info) const {
+    const boot::ImageCheck c = check_slot(slot, info);
+    return c == boot::ImageCheck::kOk && info.version < min_version ? boot::ImageCheck::kRollback : c;
+  }
+  // The version in a slot's header (0: no header there, or none readable: a board started
+  // without an image in its slot, as a simulated one, raises no floor).
+  std::uint32_t slot_version(int slot) const {
+    std::uint8_t h[kVersionAt + 4];
+    if (flash_.read(layout_.slot_offset[slot], h, sizeof h) != hal::FlashStatus::kOk) return 0;
+    return protocol::load_le32(h) == boot::kImageMagic ? protocol::load_le32(h + kVersionAt) : 0;
+  }
+  static constexpr std::uint32_t kVersionAt = 12;  // image_header.hpp: the version at bytes 12-15
   bool runs_in(int slot, std::uint32_t link_address) const {
     const bool addressed = layout_.body_address[0] != 0 || layout_.body_address[1] != 0;
     return !addressed || link_address == layout_.body_address[slot];
   }
 
   bool save(const BootRecord& r) {
-    const std::uint8_t bytes[4] = {r.active, r.previous, static_cast<std::uint8_t>(r.trial ? 1 : 0), r.trial_boots};
+    std::uint8_t bytes[8] = {r.active, r.previous, static_cast<std::uint8_t>(r.trial ? 1 : 0), r.trial_boots};
+    for (int i = 0; i < 4; ++i) bytes[4 + i] = static_cast<std::uint8_t>(r.min_version >> (8 * i));
     return records_.save(bytes, sizeof bytes, kBootRecordFormat) == hal::FlashStatus::kOk;
   }
 
@@ -231,14 +257,16 @@ class Updater {
         phase_ = BootPhase::kIdle;
         detail_ = 0;
         return;
-      case BootOp::kBegin:
+      case BootOp::kBegin: {
         if (phase_ == BootPhase::kErasing || phase_ == BootPhase::kReceiving) return fail(kOutOfOrderDetail);
         if (c.value < boot::kImageHeaderBytes || c.value > capacity_bytes()) {
           phase_ = BootPhase::kRefused;
           detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kTruncated);
           return;
         }
-        target_ = 1 - record().active;  // never the slot that runs (or would run)
+        const BootRecord running = record();
+        target_ = 1 - running.active;  // never the slot that runs (or would run)
+        min_version_ = running.min_version;
         size_ = c.value;
         received_ = erased_ = 0;
         pending_ = ~std::uint64_t{0};
@@ -247,6 +275,7 @@ class Updater {
         detail_ = 0;
         phase_ = BootPhase::kErasing;
         return;
+      }
       case BootOp::kEnd:
         if (phase_ == BootPhase::kRefused) return;  // the refusal stands, with its reason
         return end(c.value);
@@ -256,7 +285,7 @@ class Updater {
         const BootRecord now = record();
         // A start repeated (its answer lost) keeps the record: the previous image stays the one to return to.
         const bool recorded = now.active == target_ && now.trial && now.trial_boots == 0;
-        if (!recorded && !save({static_cast<std::uint8_t>(target_), now.active, true, 0})) {
+        if (!recorded && !save({static_cast<std::uint8_t>(target_), now.active, true, 0, now.min_version})) {
           return fail(static_cast<std::uint8_t>(hal::FlashStatus::kPowerLost));
         }
         start_requested_ = true;
@@ -297,9 +326,14 @@ class Updater {
     received_ += n;
     // The link address as soon as it arrived (an image's first frame): an image for the other
     // slot is refused before its body is written, not at its end.
-    if (header_begun && protocol::load_le32(header_) == boot::kImageMagic && !runs_in(target_, protocol::load_le32(header_ + 28))) {
-      phase_ = protocol::BootPhase::kRefused;
-      detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot);
+    if (header_begun && protocol::load_le32(header_) == boot::kImageMagic) {
+      if (!runs_in(target_, protocol::load_le32(header_ + 28))) {
+        phase_ = protocol::BootPhase::kRefused;
+        detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot);
+      } else if (protocol::load_le32(header_ + kVersionAt) < min_version_) {  // refused early; taken only once verified (end)
+        phase_ = protocol::BootPhase::kRefused;
+        detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kRollback);
+      }
     }
   }
   static constexpr std::uint32_t kLinkAddressEnd = 32;  // image_header.hpp: the link address at bytes 28-31
@@ -315,7 +349,8 @@ class Updater {
     const SlotSource source(flash_, target_offset(), layout_.body_offset, header_);
     boot::ImageInfo info;
     // The link address was checked with the first frame (take): an image here is for this slot.
-    const boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
+    boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
+    if (check == boot::ImageCheck::kOk && info.version < min_version_) check = boot::ImageCheck::kRollback;
     if (check != boot::ImageCheck::kOk) {
       phase_ = BootPhase::kRefused;
       detail_ = static_cast<std::uint8_t>(check);
@@ -349,6 +384,7 @@ class Updater {
   std::uint32_t last_value_ = 0;
   bool have_last_ = false;
   int target_ = 1;
+  std::uint32_t min_version_ = 0;  // the boot record's floor, at the session's begin
   std::uint32_t size_ = 0, received_ = 0, erased_ = 0, rejected_ = 0, skipped_ = 0;
   protocol::Crc32P4 crc_{};
   std::uint64_t pending_ = ~std::uint64_t{0};  // the body's double word being filled

@@ -101,13 +101,21 @@ using NodeBusStats = node::NodeStats;
 control::ImpedanceParams node_params(const robot::Robot& robot);
 
 // The node's options for this robot on a bus of that format: its joints, and with
-// configure_boards the robot's torque-loop parameters written to every board and confirmed at
-// start-up (what flexctl node does; its trace replays use the same).
+// configure_boards every board's parameter set (board_params: the torque loop and the
+// supervision limits) written to it and confirmed at start-up (what flexctl node does; its trace
+// replays use the same).
 node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool configure_boards);
 
+// The parameter set of joint index j's board (0-based): the robot's torque loop (B_theta = B
+// without torque feedback) and the supervision limits derived from the joint's ratings and
+// sensors and the node's torque-rate limit: the |u| clamp, the rate limit, 1.5 x the rated speed,
+// the safe stop's damping sqrt(K B_theta), the torque sensor's saturation, the encoder's jump and
+// the motor residual's limit.
+TorqueLoopParams board_params(const robot::Robot& robot, int j, double torque_rate_limit_Nm_per_s, bool torque_feedback);
+
 // The joint-board application's configuration of joint index j (0-based) in this loop: its
-// torque loop, limits from the config and the params, state frame timing, watchdog (three node
-// cycles), brake and safe-stop damping. Throws std::invalid_argument if the board refuses it.
+// parameter set (board_params), state frame timing, watchdog (three node cycles), brake. Throws
+// std::invalid_argument if the board refuses it.
 fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
                                 const ClosedLoopOptions& options);
 

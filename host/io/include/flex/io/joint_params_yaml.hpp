@@ -11,7 +11,9 @@
 //     motor_torque_limit_Nm: 500
 //
 // Every key is required, no other key is allowed, each value is one finite number, and the set
-// must pass flex::validate. Errors are InputErrors with the file and line.
+// must pass flex::validate. Errors are InputErrors with the file and line. The supervision limits
+// of the set (kTorqueLoopFields without in_yaml) are not in the file: they keep their defaults
+// here, and a robot's set-up derives them from its ratings (closedloop::board_params).
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -30,7 +32,7 @@ TorqueLoopParams load_joint_params(const std::string& path);
 // The same from text; `name` stands for the file in messages.
 TorqueLoopParams parse_joint_params(const std::string& text, const std::string& name);
 
-// The eight torque-loop keys from a YAML map at `path` (e.g. "joints[2]"), validated; the map
+// The torque-loop keys (kTorqueLoopFields with in_yaml) from a YAML map at `path` (e.g. "joints[2]"), validated; the map
 // may also hold `other_keys` (read by the caller). With `rate_hz` given (a robot's joints: the
 // robot's joint_rate_hz), the map has the seven others and no rate_hz of its own.
 TorqueLoopParams read_torque_loop_params(const YAML::Node& map, const YamlSource& source, const std::string& path,
