@@ -65,6 +65,12 @@ target_include_directories(flex_closedloop PUBLIC closedloop/include)
 target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim PRIVATE flex_boards)
 flex_warnings(flex_closedloop)
 
+# The robot as a library (api/robot_session.hpp): a control law of one's own, run by the library.
+add_library(flex_api STATIC api/src/robot_session.cpp)
+target_include_directories(flex_api PUBLIC api/include)
+target_link_libraries(flex_api PUBLIC flex_closedloop flex_node flex_robot)
+flex_warnings(flex_api)
+
 find_package(nlohmann_json 3 REQUIRED)
 add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/run.cpp scenarios/src/output_folder.cpp
                                   scenarios/src/registry.cpp scenarios/src/free_motion.cpp

@@ -41,7 +41,7 @@ flex_test(test_model unit SOURCES unit/test_urdf_loader.cpp unit/test_fast_sinco
 flex_test(test_design unit SOURCES unit/test_design.cpp LIBS flex_robot)
 flex_test(test_robot_checks unit SOURCES unit/test_robot_checks.cpp LIBS flex_robot)
 flex_test(test_stiffness_transition unit SOURCES unit/test_stiffness_transition.cpp LIBS flex_control)
-flex_test(test_no_allocation unit SOURCES unit/test_no_allocation.cpp LIBS flex_robot flex_node)
+flex_test(test_no_allocation unit SOURCES unit/test_no_allocation.cpp LIBS flex_robot flex_node flex_api)
 
 # The command line, run as a user would run it.
 find_program(FLEX_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
@@ -97,6 +97,7 @@ set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
 
 # The node's protocol side against the virtual robot in process (lockstep).
 flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop flex_node)
+flex_test(test_robot_api sim SOURCES node/test_robot_api.cpp LIBS flex_api)
 flex_test(test_board_client unit SOURCES node/test_board_client.cpp LIBS flex_boards flex_firmware flex_hal_sim)
 flex_test(test_board_flasher sim SOURCES node/test_board_flasher.cpp LIBS flex_boards)
 flex_test(test_virtual_update sim SOURCES node/test_virtual_update.cpp LIBS flex_boards flex_closedloop)

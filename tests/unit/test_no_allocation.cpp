@@ -8,9 +8,11 @@
 #include <cstdlib>
 #include <new>
 
+#include "flex/api/robot_session.hpp"
 #include "flex/control/impedance_controller.hpp"
 #include "flex/control/stiffness_transition.hpp"
 #include "flex/node/node_core.hpp"
+#include "flex/model/algorithms.hpp"
 #include "flex/robot/controller_setup.hpp"
 
 namespace {
@@ -195,4 +197,25 @@ TEST_CASE("the node's bus cycle (NodeCore: decode the states, supervise, the law
     CHECK(core.counts().total_rejected() == 0);
     CHECK_FALSE(core.stats().stopped);
   }
+}
+
+TEST_CASE("a user's control callback through the robot API (api::RobotSession, the simulated robot) allocates nothing per cycle", "[alloc]") {
+  FLEX_REQUIRE_COUNTING();
+  const auto robot = flex::robot::load_robot();
+  auto arm = flex::api::RobotSession::simulated(robot);
+  flex::model::Data data(arm->model());
+  const flex::api::Callback law = [&](const flex::node::RobotState& s) {
+    flex::api::Torques t;
+    t.u_Nm = flex::model::gravity(arm->model(), data, s.theta) - 30.0 * s.theta_dot;
+    return t;
+  };
+  flex::api::CallbackLaw adapter(law, robot, arm->impedance_params(), 1.0);
+  flex::api::ControlOptions o;
+  o.duration_s = 10.0;
+  auto session = arm->start(adapter, o);
+  for (int k = 0; k < 50; ++k) REQUIRE(session->step());  // the start-up: configured, enabled, running
+  REQUIRE(session->node().phase() == flex::node::NodePhase::kRunning);
+  const long before = g_allocations.load();
+  for (int k = 0; k < 500; ++k) REQUIRE(session->step());  // the node, the law, the boards and the plant
+  CHECK(g_allocations.load() - before == 0);
 }

@@ -26,7 +26,7 @@ NodeCore::NodeCore(const NodeCoreOptions& options)
   if (options.missing_limit < 1 || options.heartbeat_cycles < 1) {
     throw std::invalid_argument("node: missing_limit and heartbeat_cycles must be at least 1");
   }
-  for (model::VectorJ* v : {&theta_, &theta_dot_, &tau_, &idle_u_}) v->setZero(options.joints);
+  for (model::VectorJ* v : {&theta_, &theta_dot_, &tau_, &idle_u_, &u_}) v->setZero(options.joints);
 }
 
 const char* describe(StopReason reason) {
@@ -36,6 +36,9 @@ const char* describe(StopReason reason) {
     case StopReason::kJointFault: return "a joint reported a fault";
     case StopReason::kLawFailed: return "the control law failed";
     case StopReason::kConfiguration: return "a board's configuration failed";
+    case StopReason::kLawThrew: return "the control law threw an exception";
+    case StopReason::kLawNotFinite: return "the control law returned a torque that is not finite";
+    case StopReason::kLawOverran: return "the control law overran its time budget";
   }
   return "unknown";
 }
@@ -46,7 +49,7 @@ bool NodeCore::all_reported() const {
 
 bool NodeCore::restart() {
   // A board whose configuration failed is not started by a reset: the robot's set must be fixed.
-  if (phase_ != NodePhase::kStopped || stats_.stop_reason == StopReason::kConfiguration) return false;
+  if (phase_ != NodePhase::kStopped || !enabled_) return false;
   if (!send_control(protocol::ControlCommand::kReset, 0)) return false;
   for (int j = 0; j < options_.joints; ++j) {
     reported_[j] = false;
@@ -117,11 +120,30 @@ void NodeCore::ingest(const protocol::CanFrame* rx, int count, bool* seen) {
 
 void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& params,
                      control::ControllerData& controller, const protocol::CanFrame* rx, int count, Output& out) {
+  ImpedanceLaw law(model, params, controller);
+  cycle(law, rx, count, out);
+}
+
+StopReason NodeCore::run_law(ControlLaw& law, std::uint64_t cycle) {
+  const RobotState state{theta_, theta_dot_, tau_, cycle, static_cast<double>(cycle) * period_s_};
+  LawStatus status = LawStatus::kFailed;
+  try {
+    status = law.compute(state, u_);
+  } catch (...) {  // a user's law: whatever it throws stops the arm, nothing escapes the cycle
+    return StopReason::kLawThrew;
+  }
+  if (status == LawStatus::kOverran) return StopReason::kLawOverran;
+  if (status != LawStatus::kOk) return StopReason::kLawFailed;
+  if (u_.size() != options_.joints || !u_.allFinite()) return StopReason::kLawNotFinite;
+  return StopReason::kNone;
+}
+
+void NodeCore::cycle(ControlLaw& law, const protocol::CanFrame* rx, int count, Output& out) {
   bool seen[protocol::kMaxJoints] = {};
   ingest(rx, count, seen);
   if (phase_ == NodePhase::kFinished) return;
   if (phase_ == NodePhase::kConfiguring) return configure_cycle(out);
-  if (phase_ == NodePhase::kStopped && stats_.stop_reason == StopReason::kConfiguration) {
+  if (phase_ == NodePhase::kStopped && !enabled_) {
     if (!silent_ && options_.pace_when_stopped) push_idle_command(out);  // nothing was started: nothing to supervise
     return;
   }
@@ -138,12 +160,18 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
       push_idle_command(out);
       return;
     }
-    if (control::compute(model, params, controller, theta_, theta_dot_) != control::Status::kOk) {
+    const StopReason law_stop = run_law(law, 0);
+    if (law_stop != StopReason::kNone) {
       push_idle_command(out);  // no law yet: stay starting, the boards stay ready
+      if (law_stop != StopReason::kLawFailed) {  // a law that threw, overran or gave no number: nothing is enabled
+        stats_.stop_reason = law_stop;
+        phase_ = NodePhase::kStopped;
+      }
       return;
     }
-    push_command(controller.u, out);
+    push_command(u_, out);
     push_control(protocol::ControlCommand::kEnable, 0, out);
+    enabled_ = true;
     phase_ = NodePhase::kRunning;
     const std::uint64_t starting = stats_.starting_cycles, restarts = stats_.restarts;
     stats_ = {};
@@ -176,10 +204,11 @@ void NodeCore::cycle(const model::Model& model, const control::ImpedanceParams& 
   flush_controls();
   if (stats_.cycles % options_.heartbeat_cycles == 0) push_heartbeat(out);
   if (phase_ == NodePhase::kRunning && !stop_now) {
-    if (control::compute(model, params, controller, theta_, theta_dot_) != control::Status::kOk) {
-      stop_for(0, StopReason::kLawFailed);
+    const StopReason law_stop = run_law(law, stats_.cycles);
+    if (law_stop != StopReason::kNone) {
+      stop_for(0, law_stop);
     } else {
-      push_command(controller.u, out);
+      push_command(u_, out);
     }
   }
   if (stop_now) {  // every joint to its safe state; the node goes quiet

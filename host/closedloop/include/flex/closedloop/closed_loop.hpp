@@ -1,7 +1,7 @@
 // The whole robot closed in simulation: the central node's impedance law at its rate (1 kHz),
 // the 7 joint boards' torque loops (the firmware source, fixed point) at theirs (3 kHz), and the
-// plant (12), with one node cycle of transport delay between the node and the boards (an
-// in-process exchange; the real bus comes with the CAN issue).
+// plant (12). Without can_bus, node and boards exchange in process with one node cycle of
+// transport delay; with it, over the simulated CAN bus (below).
 //
 // One node cycle: the node reads the joint states the boards last reported (theta, theta'),
 // computes u; that u reaches the boards `transport_delay_cycles` cycles later. Each joint tick:
@@ -25,7 +25,8 @@
 // The node's side is flex/node/node_core.hpp, the same code `flexctl node` runs on SocketCAN.
 //
 // At its start-up the simulated node configures its boards as flexctl node does (every board's
-// torque-loop set written, its configuration CRC confirmed, node_core.hpp's configuring phase),
+// parameter set written (board_params: the torque loop and the supervision limits), its
+// configuration CRC confirmed, node_core.hpp's configuring phase),
 // outside the clock: the boards power up with the robot's set as their flash would keep it, and
 // the node's write leaves it as the wire carries it (binary32).
 //

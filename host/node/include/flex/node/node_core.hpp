@@ -1,7 +1,8 @@
 // The central node's side of the CAN protocol, whatever carries the frames (the simulated bus,
 // SocketCAN): one call per node cycle with the frames that arrived since the last, out come the
-// frames to send. It gathers the joints' states, supervises them, computes u by the impedance law
-// (flex/control) and sends it. No allocation after construction; fixed-size frame buffers.
+// frames to send. It gathers the joints' states, supervises them, computes u by a control law
+// (control_law.hpp: the impedance law of flex/control, or a user's) and sends it. No allocation
+// after construction; fixed-size frame buffers.
 //
 // Phases:
 //   configuring (configure_boards only) every joint's torque-loop parameters written and its
@@ -16,8 +17,9 @@
 //   running   heartbeat every heartbeat_cycles, command every cycle. A joint whose state is
 //             missing missing_limit cycles in a row (2: within 3 cycles of its last state), a
 //             joint that reports a safe stop or a fault of its own (a failed sensor, bus-off,
-//             its watchdog), or a failed law (gbar not converged), makes the node order every
-//             joint to a safe stop (control frame kStop) and go quiet: stopped.
+//             its watchdog), or a law that fails (gbar not converged), throws, overruns its budget
+//             or returns a u that is not finite, makes the node order every joint to a safe stop
+//             (control frame kStop) and go quiet: stopped.
 //   restart() from stopped: a reset for every joint (fault -> ready) and the starting phase
 //             again, which waits until every joint reports ready (the operator's recovery).
 //   finished  finish(): disable for every joint (motor off, brake on) and one last command frame,
@@ -28,6 +30,7 @@
 
 #include "flex/control/impedance_controller.hpp"
 #include "flex/node/board_configurator.hpp"
+#include "flex/node/control_law.hpp"
 #include "flex/protocol/codec.hpp"
 
 namespace flex::node {
@@ -48,7 +51,10 @@ struct NodeCoreOptions {
 
 enum class NodePhase : std::uint8_t { kConfiguring, kStarting, kRunning, kStopped, kFinished };
 
-enum class StopReason : std::uint8_t { kNone, kMissingStates, kJointFault, kLawFailed, kConfiguration };
+enum class StopReason : std::uint8_t {
+  kNone, kMissingStates, kJointFault, kLawFailed, kConfiguration,
+  kLawThrew, kLawNotFinite, kLawOverran,
+};
 const char* describe(StopReason reason);
 
 struct NodeStats {
@@ -78,8 +84,11 @@ class NodeCore {
   explicit NodeCore(const NodeCoreOptions& options);
 
   // One node cycle: rx are the frames received since the last cycle. Appends to out.
+  void cycle(ControlLaw& law, const protocol::CanFrame* rx, int count, Output& out);
+  // The same with the impedance law (ImpedanceLaw).
   void cycle(const model::Model& model, const control::ImpedanceParams& params, control::ControllerData& controller,
              const protocol::CanFrame* rx, int count, Output& out);
+  void set_period(double period_s) { period_s_ = period_s; }  // for RobotState::time_s (default 1 ms)
 
   // Ends the session: disable every joint (and a last command frame); finished.
   void finish(Output& out);
@@ -109,13 +118,15 @@ class NodeCore {
   void push_idle_command(Output& out);
   void push_control(protocol::ControlCommand c, int target, Output& out);
   void configure_cycle(Output& out);
+  StopReason run_law(ControlLaw& law, std::uint64_t cycle);  // u_ from the law, or why not
 
   NodeCoreOptions options_;
   protocol::NodeInbox inbox_;
   NodePhase phase_ = NodePhase::kStarting;
   BoardConfigurator configurator_;
   NodeStats stats_;
-  model::VectorJ theta_, theta_dot_, tau_, idle_u_;
+  model::VectorJ theta_, theta_dot_, tau_, idle_u_, u_;
+  double period_s_ = 1e-3;
   int missing_[protocol::kMaxJoints] = {};
   bool reported_[protocol::kMaxJoints] = {};
   protocol::JointState joint_state_[protocol::kMaxJoints] = {};
@@ -123,6 +134,7 @@ class NodeCore {
   protocol::ControlMsg pending_[kMaxPendingControls];
   int pending_count_ = 0;
   bool silent_ = false;
+  bool enabled_ = false;  // the enable went out (a stop before it, as a failed configuration, has nothing to restart)
   std::uint8_t command_counter_ = 0, control_counter_ = 0, heartbeat_counter_ = 0;
 };
 

@@ -1,0 +1,158 @@
+#include "flex/api/robot_session.hpp"
+
+#include <algorithm>
+#include <thread>
+
+namespace flex::api {
+
+namespace {
+
+closedloop::ClosedLoopOptions simulated_robot(bool fd) {
+  closedloop::ClosedLoopOptions o;
+  o.can_bus = true;
+  o.external_node = true;  // the session's node drives it, as flexctl node drives flexctl virtual-robot
+  o.bus.fd = fd;
+  return o;
+}
+
+constexpr int kMaxFramesPerTick = 64;  // every board's frames of one tick (7 boards: a state, acks, an emergency)
+
+}  // namespace
+
+CallbackLaw::CallbackLaw(const Callback& callback, const robot::Robot& robot, const control::ImpedanceParams& params, double budget_s)
+    : callback_(callback), step_Nm_(params.torque_rate_limit_Nm_per_s * params.period_s), budget_s_(budget_s) {
+  const int n = robot.model.n;
+  limit_Nm_.resize(n);
+  previous_.setZero(n);
+  for (int j = 0; j < n; ++j) limit_Nm_[j] = robot.config.joints.at(static_cast<std::size_t>(j)).joint_torque_limit_Nm;
+}
+
+node::LawStatus CallbackLaw::compute(const node::RobotState& state, model::VectorJ& u) {
+  const auto start = std::chrono::steady_clock::now();
+  const Torques t = callback_(state);  // an exception goes to the node, which stops the arm
+  const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  worst_s_ = std::max(worst_s_, took_s);
+  if (took_s > budget_s_) return node::LawStatus::kOverran;
+  if (t.finished) finished_ = true;
+  if (t.u_Nm.size() != u.size()) return node::LawStatus::kFailed;
+  u = t.u_Nm;
+  if (!u.allFinite()) return node::LawStatus::kOk;  // the node stops on it, by name
+  // The library's limits: the rated torque, and from the second cycle on the rate limit.
+  model::VectorJ held = u.cwiseMax(-limit_Nm_).cwiseMin(limit_Nm_);
+  if (have_previous_) held = held.array().max(previous_.array() - step_Nm_).min(previous_.array() + step_Nm_).matrix();
+  if (held != u) ++limited_;
+  u = held;
+  previous_ = u;
+  have_previous_ = true;
+  return node::LawStatus::kOk;
+}
+
+RobotSession::RobotSession(const robot::Robot& description, bool fd)
+    : robot_(description), fd_(fd), params_(closedloop::node_params(description)),
+      loop_(std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulated_robot(fd_))) {}
+
+std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& description, bool fd) {
+  return std::unique_ptr<RobotSession>(new RobotSession(description, fd));
+}
+
+std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const ControlOptions& options) {
+  // Every run but the first on a fresh simulated robot: at rest at the robot file's equilibrium, its boards in boot.
+  if (runs_++ > 0) loop_ = std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulated_robot(fd_));
+  return std::make_unique<ControlSession>(robot_, *loop_, law, options, fd_);
+}
+
+ControlResult RobotSession::control(node::ControlLaw& law, const ControlOptions& options) {
+  const std::unique_ptr<ControlSession> s = start(law, options);
+  while (s->step()) {
+  }
+  return s->result();
+}
+
+ControlResult RobotSession::control(const Callback& callback, const ControlOptions& options) {
+  CallbackLaw law(callback, robot_, params_, options.budget_s);
+  const std::unique_ptr<ControlSession> s = start(law, options);
+  while (s->step() && !law.finished()) {
+  }
+  s->finish();  // finished by the callback: the disable goes out
+  ControlResult r = s->result();
+  r.callback_worst_s = law.worst_s();
+  r.limited_cycles = law.limited_cycles();
+  r.completed = r.completed || (law.finished() && r.stop_reason == node::StopReason::kNone);
+  return r;
+}
+
+ControlSession::ControlSession(const robot::Robot& robot, closedloop::ClosedLoop& loop, node::ControlLaw& law,
+                               const ControlOptions& options, bool fd)
+    : loop_(loop), law_(law), options_(options), core_(closedloop::node_core_options(robot, fd, true)),
+      period_s_(1.0 / robot.config.node_rate_hz), next_(std::chrono::steady_clock::now()) {
+  if (!(options.duration_s >= 0.0) || !(options.budget_s > 0.0)) {
+    throw std::invalid_argument("robot session: duration_s must be >= 0 and budget_s > 0");
+  }
+  core_.set_period(period_s_);
+  back_.reserve(static_cast<std::size_t>(kMaxFramesPerTick * loop.ticks_per_cycle()));
+  cycles_limit_ = static_cast<std::uint64_t>(std::llround(options.duration_s / period_s_));
+}
+
+void ControlSession::exchange(const node::NodeCore::Output& out) {
+  back_.clear();
+  protocol::CanFrame tx[kMaxFramesPerTick];
+  for (int k = 0; k < loop_.ticks_per_cycle(); ++k) {
+    const int sent = k == 0 ? loop_.external_tick(out.frames, out.count, tx, kMaxFramesPerTick) : loop_.external_tick(nullptr, 0, tx, kMaxFramesPerTick);
+    for (int i = 0; i < sent && back_.size() < back_.capacity(); ++i) back_.push_back(tx[i]);
+  }
+}
+
+bool ControlSession::step() {
+  if (done_) return false;
+  if (options_.real_time) {
+    next_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s_));
+    std::this_thread::sleep_until(next_);
+  }
+  node::NodeCore::Output out;
+  core_.cycle(law_, back_.data(), static_cast<int>(back_.size()), out);
+  const node::NodePhase phase = core_.phase();
+  if (phase == node::NodePhase::kRunning) started_ = true;
+  if (phase == node::NodePhase::kStopped) {
+    exchange(out);  // the stop reaches the boards
+    done_ = true;
+    return false;
+  }
+  exchange(out);
+  if (phase == node::NodePhase::kRunning && core_.stats().cycles >= cycles_limit_) {
+    finish();
+    return false;
+  }
+  if (phase == node::NodePhase::kStarting && core_.stats().starting_cycles > kStartCycles) {
+    start_timed_out_ = true;
+    done_ = true;
+    return false;
+  }
+  return true;
+}
+
+void ControlSession::finish() {
+  if (done_) return;
+  node::NodeCore::Output last;
+  core_.finish(last);  // disable: motors off, brakes on
+  exchange(last);
+  completed_ = started_;
+  done_ = true;
+}
+
+ControlResult ControlSession::result() const {
+  ControlResult r;
+  const node::NodeStats& s = core_.stats();
+  r.started = started_;
+  r.completed = completed_;
+  r.stop_reason = s.stop_reason;
+  r.stopped_for_joint = s.stopped_for_joint;
+  if (start_timed_out_) r.reason = "the boards did not all become ready within " + std::to_string(kStartCycles) + " node cycles";
+  if (s.stop_reason != node::StopReason::kNone) {
+    r.reason = std::string(node::describe(s.stop_reason)) + (s.stopped_for_joint > 0 ? " (joint " + std::to_string(s.stopped_for_joint) + ")" : "");
+  }
+  r.cycles = s.cycles;
+  r.robot_time_s = static_cast<double>(s.cycles) * period_s_;
+  return r;
+}
+
+}  // namespace flex::api
