@@ -196,14 +196,24 @@ add_test(NAME "cli: flexctl output files: umask modes, --out and --force, output
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_output_files_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"
                      PROPERTIES LABELS sim)
-# The longest entry (minutes under ASan), in two shards of the scenarios that run side by side;
-# COST makes `ctest -j` start them first, so that the others run beside them rather than after.
-foreach(shard 0 1)
-  add_test(NAME "cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board (scenarios ${shard} mod 2)"
-           COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_replay_cli.py $<TARGET_FILE:flexctl> --shard ${shard}/2)
-  set_tests_properties("cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board (scenarios ${shard} mod 2)"
+# The longest entry, in two shards of the scenarios that run side by side; COST makes `ctest -j`
+# start them first, so that the others run beside them rather than after. Under the sanitizers it
+# took 336 of the tier's 619 s on 2 cores (half of `tools/run test`'s margin to 30 minutes): there
+# a contact run and a fault run go through the same replay code (and test_trace replays a
+# simulator trace in process); every scenario replays in the host build.
+if(CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  add_test(NAME "cli: the CAN logs flexctl sim writes for impact and node-silent replay bit-exactly into the node and every board (the sanitizer build's share)"
+           COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_replay_cli.py $<TARGET_FILE:flexctl> impact node-silent)
+  set_tests_properties("cli: the CAN logs flexctl sim writes for impact and node-silent replay bit-exactly into the node and every board (the sanitizer build's share)"
                        PROPERTIES LABELS sim COST 1000)
-endforeach()
+else()
+  foreach(shard 0 1)
+    add_test(NAME "cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board (scenarios ${shard} mod 2)"
+             COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sim_replay_cli.py $<TARGET_FILE:flexctl> --shard ${shard}/2)
+    set_tests_properties("cli: every CAN log flexctl sim writes replays bit-exactly into the node and every board (scenarios ${shard} mod 2)"
+                         PROPERTIES LABELS sim COST 1000)
+  endforeach()
+endif()
 
 add_test(NAME "cli: config checks: real lines, joints from 1, --set forms, URDF limits, bus load"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_config_checks_cli.py $<TARGET_FILE:flexctl> ${PROJECT_SOURCE_DIR})
