@@ -641,33 +641,66 @@ TEST_CASE("updater: anti-rollback at boot: an image below the floor is not falle
   const auto b = u.decide_boot();
   CHECK_FALSE(b.start);
   CHECK(u.record().min_version == boot::image_version(0, 4, 0));
-  boot::ImageInfo info;
-  CHECK(boot::check_image(
-            [&] {
-              struct Src final : boot::ImageSource {
-                const std::vector<std::uint8_t>& v;
-                explicit Src(const std::vector<std::uint8_t>& image) : v(image) {}
-                bool read(std::size_t o, std::uint8_t* out, std::size_t n) const override {
-                  if (o + n > v.size()) return false;
-                  std::copy(v.begin() + static_cast<std::ptrdiff_t>(o), v.begin() + static_cast<std::ptrdiff_t>(o + n), out);
-                  return true;
-                }
-              };
-              return Src(v1);
-            }(),
-            v1.size(), boot::HardwareType::kStm32G474, kKey.data(), kKey.size(), info) == boot::ImageCheck::kOk);  // valid, but old
+  boot::ImageInfo info;  // slot 0's image is valid in every other way: refused for its age alone
+  CHECK(boot::check_image(v1.data(), v1.size(), boot::HardwareType::kStm32G474, kKey.data(), kKey.size(), info) == boot::ImageCheck::kOk);
 }
 
 TEST_CASE("updater: a boot record of format 2 (before anti-rollback) is still read: its slots stand, its floor is 0", "[updater]") {
   hal::sim::SimFlash flash(kPages);
   factory_program(flash, make_image(1, 3000));
   fw::ConfigStore<hal::sim::SimFlash> records(flash, kLayout.boot_record_offset);
-  const std::uint8_t old_record[4] = {0, fw::kNoSlot, 0, 0};
+  // Slot 1 active on trial with slot 0 to return to: unlike the empty record's defaults.
+  const std::uint8_t old_record[4] = {1, 0, 1, 0};
   REQUIRE(records.save(old_record, sizeof old_record, 2) == hal::FlashStatus::kOk);
   Updater u = board(flash);
   const fw::BootRecord r = u.record();
-  CHECK(r.active == 0);
-  CHECK(r.previous == fw::kNoSlot);
+  CHECK(r.active == 1);
+  CHECK(r.previous == 0);
+  CHECK(r.trial);
   CHECK(r.min_version == 0);
-  CHECK(u.decide_boot().slot == 0);
+  // A record of another length in either format is not a boot record: the defaults.
+  const std::uint8_t short_record[3] = {1, 0, 1};
+  REQUIRE(records.save(short_record, sizeof short_record, 2) == hal::FlashStatus::kOk);
+  CHECK(board(flash).record().active == 0);
+  REQUIRE(records.save(short_record, sizeof short_record, 3) == hal::FlashStatus::kOk);
+  CHECK(board(flash).record().active == 0);
+  const std::uint8_t long_v2[8] = {1, 0, 1, 0, 0, 0, 0, 0};
+  REQUIRE(records.save(long_v2, sizeof long_v2, 2) == hal::FlashStatus::kOk);
+  CHECK(board(flash).record().active == 0);
+  const std::uint8_t new_record[8] = {1, 0, 1, 0, 4, 3, 2, 1};  // format 3: the floor 0x01020304
+  REQUIRE(records.save(new_record, sizeof new_record, 3) == hal::FlashStatus::kOk);
+  CHECK(board(flash).record().active == 1);
+  CHECK(board(flash).record().min_version == 0x01020304u);
+}
+
+TEST_CASE("updater: anti-rollback: the floor keeps every byte of the version, and a slot without a header raises none", "[updater]") {
+  {
+    // 1.2.772 confirmed: 1.2.771 (one patch older, the low byte) is refused, 1.2.772 taken.
+    hal::sim::SimFlash flash(kPages);
+    factory_program(flash, make_image(boot::image_version(1, 2, 772), 2000));
+    Updater u = board(flash);
+    REQUIRE(u.decide_boot().slot == 0);
+    REQUIRE(u.confirm());
+    CHECK(u.record().min_version == 0x01020304u);
+    Updater again = board(flash);  // the floor as read back from the record
+    REQUIRE(again.decide_boot().slot == 0);
+    CHECK(again.record().min_version == 0x01020304u);
+    const auto older = make_image(boot::image_version(1, 2, 771), 2000), older_major = make_image(boot::image_version(0, 2, 772), 2000);
+    CHECK(transfer(again, older, crc_of(older)) == BootPhase::kRefused);
+    CHECK(again.detail() == static_cast<std::uint8_t>(boot::ImageCheck::kRollback));
+    CHECK(transfer(again, older_major, crc_of(older_major)) == BootPhase::kRefused);
+    CHECK(again.detail() == static_cast<std::uint8_t>(boot::ImageCheck::kRollback));
+    const auto same = make_image(boot::image_version(1, 2, 772), 1000);
+    CHECK(transfer(again, same, crc_of(same)) == BootPhase::kVerified);
+  }
+  {
+    // A board whose running slot holds no image (a simulated board started without one): its
+    // confirm raises no floor, and an image of version 0.0.0 is still taken.
+    hal::sim::SimFlash flash(kPages);
+    Updater u = board(flash);
+    REQUIRE(u.confirm());
+    CHECK(u.record().min_version == 0);
+    const auto zero = make_image(boot::image_version(0, 0, 0), 1000);
+    CHECK(transfer(u, zero, crc_of(zero)) == BootPhase::kVerified);
+  }
 }

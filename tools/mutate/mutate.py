@@ -66,7 +66,7 @@ TARGETS = {
     "common/src/protocol/joint_heartbeat.cpp": ["encode_joint_heartbeat", "decode_joint_heartbeat"],
 }
 # The tests that cover it (Catch2 executables of the host build; -a: stop at the first failure).
-TESTS = [["tests/test_firmware_torque_loop", "-a"], ["tests/test_e2e", "-a"], ["tests/test_common", "-a", "[protocol]"],
+TESTS = [["tests/test_firmware_torque_loop", "-a"], ["tests/test_e2e", "-a"], ["tests/test_common", "-a", "[protocol],[params]"],
          ["tests/test_board_info", "-a"], ["tests/test_updater", "-a"], ["tests/test_g474", "-a"]]
 TARGET_NAMES = ["test_firmware_torque_loop", "test_e2e", "test_common", "test_board_info", "test_updater", "test_g474"]
 TEST_TIMEOUT_S = 120

@@ -8,8 +8,8 @@
 // or the new one.
 //
 // Anti-rollback: an image that confirms itself raises the board's floor to its version; an image
-// older than the floor is refused (kRollback) at its first frame and again once verified, and
-// never started (a slot still holding an older image is not fallen back to). A signed image of
+// older than the floor is refused (kRollback) at the first frame that carries its version (the
+// header is taken once, in order: the header end() verifies is that one), and never started (a slot still holding an older image is not fallen back to). A signed image of
 // the same version or newer is taken.
 //
 // A slot holds the 64-byte image header at its start and the body (the application, vector table
@@ -330,7 +330,7 @@ class Updater {
       if (!runs_in(target_, protocol::load_le32(header_ + 28))) {
         phase_ = protocol::BootPhase::kRefused;
         detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kWrongSlot);
-      } else if (protocol::load_le32(header_ + kVersionAt) < min_version_) {  // refused early; taken only once verified (end)
+      } else if (protocol::load_le32(header_ + kVersionAt) < min_version_) {  // refused before its body is written
         phase_ = protocol::BootPhase::kRefused;
         detail_ = static_cast<std::uint8_t>(boot::ImageCheck::kRollback);
       }
@@ -349,8 +349,8 @@ class Updater {
     const SlotSource source(flash_, target_offset(), layout_.body_offset, header_);
     boot::ImageInfo info;
     // The link address was checked with the first frame (take): an image here is for this slot.
-    boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
-    if (check == boot::ImageCheck::kOk && info.version < min_version_) check = boot::ImageCheck::kRollback;
+    // The version was checked with the first frame too (take): the header is taken once, in order.
+    const boot::ImageCheck check = boot::check_image(source, size_, board_, key_, key_bytes_, info);
     if (check != boot::ImageCheck::kOk) {
       phase_ = BootPhase::kRefused;
       detail_ = static_cast<std::uint8_t>(check);
