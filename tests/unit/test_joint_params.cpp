@@ -82,6 +82,11 @@ TEST_CASE("each rule is reported with its field", "[params]") {
       {[](TorqueLoopParams& p) { p.residual_bandwidth_rad_per_s = 0.0; }, ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kResidualBandwidth},
       {[](TorqueLoopParams& p) { p.residual_bandwidth_rad_per_s = 3000.0; }, ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kResidualBandwidth},
       {[](TorqueLoopParams& p) { p.residual_bandwidth_rad_per_s = 4096.0 / 0.5; }, ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kResidualBandwidth},
+      {[](TorqueLoopParams& p) {  // K_O B exactly 4096 with K_O below the rate: the gain's own bound
+         p.motor_inertia_kgm2 = 2.0;
+         p.residual_bandwidth_rad_per_s = 2048.0;
+       },
+       ParamStatus::kResidualGainOutOfRange, TorqueLoopField::kResidualBandwidth},
       {[](TorqueLoopParams& p) { p.residual_limit_Nm = std::numeric_limits<double>::quiet_NaN(); }, ParamStatus::kNotFinite, TorqueLoopField::kResidualLimit},
   };
   for (const auto& c : cases) {
@@ -111,6 +116,10 @@ TEST_CASE("boundary values that are allowed", "[params]") {
   CHECK(check_with([](TorqueLoopParams& p) { p.encoder_step_limit_rad = 7.999; }).ok());
   CHECK(check_with([](TorqueLoopParams& p) { p.residual_limit_Nm = 999.9; }).ok());
   CHECK(check_with([](TorqueLoopParams& p) { p.residual_bandwidth_rad_per_s = 2999.0; }).ok());
+  CHECK(check_with([](TorqueLoopParams& p) {
+          p.motor_inertia_kgm2 = 2.0;
+          p.residual_bandwidth_rad_per_s = 2047.0;  // K_O B = 4094
+        }).ok());
 }
 
 TEST_CASE("the supervision limits are fields of the set: on the wire, in the record, not in JOINT.yaml", "[params]") {
