@@ -15,9 +15,7 @@ void JointControl::reset(const JointAppConfig& config, const TorqueLoopCoefficie
                          const BoardLimits& limits) {
   watchdog_ticks_ = config.watchdog_ticks;
   brake_engage_ticks_ = config.brake_engage_ticks;
-  torque_limit_Nm_ = limits.torque_limit_Nm;
-  torque_step_limit_Nm_ = limits.torque_step_limit_Nm;
-  safe_stop_damping_ = limits.safe_stop_damping_Nms_per_rad;
+  take_limits(limits);
   machine_.reset();
   loop_ = TorqueLoop(loop);
   supervisor_.reset(limits.checks, residual);
@@ -64,9 +62,7 @@ void JointControl::apply(const ControlRequest& r, BoardChannels& ch) {
         const CommittedSet& set = ch.committed;
         loop_.set_coefficients(set.loop);
         supervisor_.set_limits(set.limits.checks, set.residual);
-        torque_limit_Nm_ = set.limits.torque_limit_Nm;
-        torque_step_limit_Nm_ = set.limits.torque_step_limit_Nm;
-        safe_stop_damping_ = set.limits.safe_stop_damping_Nms_per_rad;
+        take_limits(set.limits);
       } else {
         ++coefficients_refused_;
       }

@@ -45,6 +45,12 @@ class JointControl {
   void apply(const ControlRequest& r, BoardChannels& ch);
   void take_command(BoardChannels& ch);
   void enter_safe_stop(protocol::FaultCode why, BoardChannels& ch);
+  // The set's clamps and safe-stop damping (its sensor checks are the supervisor's).
+  void take_limits(const BoardLimits& l) {
+    torque_limit_Nm_ = l.torque_limit_Nm;
+    torque_step_limit_Nm_ = l.torque_step_limit_Nm;
+    safe_stop_damping_ = l.safe_stop_damping_Nms_per_rad;
+  }
   TorqueQ loop_step(TorqueQ u, TorqueQ tau, bool entering, BoardChannels& ch);
 
   std::uint32_t watchdog_ticks_ = 0, brake_engage_ticks_ = 0;

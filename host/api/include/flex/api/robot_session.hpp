@@ -101,7 +101,7 @@ class ControlSession {
   ControlOptions options_;
   node::NodeCore core_;
   std::vector<protocol::CanFrame> back_;  // the boards' frames for the next node cycle (capacity fixed at construction)
-  std::uint64_t cycles_limit_ = 0, started_cycles_ = 0;
+  std::uint64_t cycles_limit_ = 0;
   double period_s_;
   bool done_ = false, started_ = false, completed_ = false, start_timed_out_ = false;
   std::chrono::steady_clock::time_point next_;
