@@ -7,6 +7,7 @@
 
 #include "command.hpp"
 #include "flex/closedloop/closed_loop.hpp"
+#include "flex/control/impedance_controller.hpp"
 #include "flex/design/condition18.hpp"
 #include "flex/design/damping.hpp"
 #include "flex/design/stiffness.hpp"
@@ -44,7 +45,7 @@ nlohmann::json design_report(const robot::Robot& robot) {
   for (const auto& [name, which] : {std::pair{"factorization", design::DampingDesign::kFactorization},
                                     std::pair{"double_diagonalization", design::DampingDesign::kDoubleDiagonalization}}) {
     const model::Matrix6 Dx = design::damping(which, lambda, params.stiffness, params.damping_ratio);
-    const model::MatrixJ joint_damping = J.transpose() * Dx * J + params.nullspace_damping_Nms_per_rad * N;
+    const model::MatrixJ joint_damping = control::joint_damping(J, Dx, params.nullspace_damping_Nms_per_rad, N);
     nlohmann::json d;
     d["damping_Dx"] = json_rows(Dx);
     d["damping_ratios"] = json_vector(design::damping_ratios(lambda, Dx, params.stiffness));
@@ -70,8 +71,7 @@ nlohmann::json design_report(const robot::Robot& robot) {
                             {"velocity_delay_s", loop_delays.velocity_delay_s},
                             {"damping_Dx", json_rows(applied)},
                             {"condition18_margin_Nms_per_rad",
-                             design::condition18_margin(D, Ks, J.transpose() * applied * J +
-                                                                   params.nullspace_damping_Nms_per_rad * N)}};
+                             design::condition18_margin(D, Ks, control::joint_damping(J, applied, params.nullspace_damping_Nms_per_rad, N))}};
   return out;
 }
 

@@ -1,12 +1,10 @@
 #include "flex/control/impedance_controller.hpp"
 
 #include <Eigen/Cholesky>
-#include <algorithm>
 
-#include "flex/control/orientation.hpp"
+#include "flex/control/impedance_law.hpp"
 #include "flex/design/small_spd6.hpp"
 #include "flex/model/algorithms.hpp"
-#include "flex/model/equilibrium.hpp"
 
 namespace flex::control {
 
@@ -52,60 +50,31 @@ void set_reference(const model::Model& model, model::Data& data, ImpedanceParams
   params.reference_projector = nullspace_projector(model::jacobian(model, data, reference_rad));
 }
 
+model::MatrixJ joint_damping(const model::Jacobian& J, const model::Matrix6& Dx, double nullspace_damping_Nms_per_rad,
+                             const model::MatrixJ& N) {
+  const model::Jacobian DJ = Dx * J;
+  return J.transpose().lazyProduct(DJ) + nullspace_damping_Nms_per_rad * N;
+}
+
+namespace {
+
+// flex::model as the law's Dynamics (impedance_law.hpp).
+struct ModelDynamics {
+  const model::Model& model;
+  model::Data& data;
+  const model::VectorJ& gravity(const model::VectorJ& q) { return model::gravity(model, data, q); }
+  double potential(const model::VectorJ& q) { return model::potential_energy(model, data, q); }
+  const model::Jacobian& jacobian(const model::VectorJ& q) { return model::jacobian(model, data, q); }
+  const Eigen::Isometry3d& tip() const { return data.tip; }
+  const model::MatrixJ& mass(const model::VectorJ& q) { return model::crba(model, data, q); }
+};
+
+}  // namespace
+
 Status compute(const model::Model& model, const ImpedanceParams& p, ControllerData& d, const model::VectorJ& theta,
                const model::VectorJ& theta_dot) {
-  model::Data& md = d.model_data;
-  const int n = model.n;
-
-  // gbar(theta): contraction from last cycle's qbar (theta itself on the first cycle).
-  if (!d.has_previous) d.qbar = theta;
-  const model::EquilibriumResult eq = model::link_equilibrium(model, md, p.spring_stiffness_Nm_per_rad, theta, d.qbar,
-                                                              p.gravity_tolerance_rad, p.gravity_max_iterations);
-  d.gravity_iterations = eq.iterations;
-  if (!eq.converged) return Status::kGravityNotConverged;
-  d.gbar = p.spring_stiffness_Nm_per_rad.cwiseProduct(theta - d.qbar);  // = g(qbar) at the fixed point
-  const double v_gbar = model::potential_energy(model, md, d.qbar) +
-                        0.5 * d.gbar.dot(d.gbar.cwiseQuotient(p.spring_stiffness_Nm_per_rad));
-
-  if (p.mode == Mode::kJoint) {
-    const model::VectorJ error = theta - p.joint_target_rad;
-    d.u_unlimited = -p.joint_stiffness_Nm_per_rad.cwiseProduct(error) -
-                    p.joint_damping_Nms_per_rad.cwiseProduct(theta_dot) + d.gbar;
-    d.potential_J = 0.5 * error.dot(p.joint_stiffness_Nm_per_rad.cwiseProduct(error)) - v_gbar;
-    d.joint_damping = p.joint_damping_Nms_per_rad.asDiagonal();
-  } else {
-    const model::Jacobian& J = model::jacobian(model, md, theta);
-    d.pose = md.tip;
-    const PoseError e = pose_error(d.pose, p.desired_position_m, p.desired_orientation);
-    d.pose_error = e.error;
-    d.inverse_lambda = design::inverse_cartesian_mass(model::crba(model, md, theta), p.desired_motor_inertia, J);
-    d.damping = design::damping_from_inverse_mass(p.damping_design, d.inverse_lambda, p.stiffness, p.damping_ratio,
-                                                  &d.damping_workspace, p.loop_correction);
-    const model::Vector6 velocity = J * theta_dot;
-    const model::Vector6 wrench = e.gradient.transpose() * (p.stiffness * e.error) + d.damping * velocity;
-    const model::VectorJ offset = theta - p.reference_rad;
-    const model::MatrixJ N = nullspace_projector(J);
-    d.u_unlimited = -J.transpose() * wrench - p.nullspace_stiffness_Nm_per_rad * (p.reference_projector * offset) -
-                    p.nullspace_damping_Nms_per_rad * (N * theta_dot) + d.gbar;
-    d.potential_J = 0.5 * e.error.dot(p.stiffness * e.error) +
-                    0.5 * p.nullspace_stiffness_Nm_per_rad * offset.dot(p.reference_projector * offset) - v_gbar;
-    const model::Jacobian DJ = d.damping * J;
-    d.joint_damping = J.transpose().lazyProduct(DJ) + p.nullspace_damping_Nms_per_rad * N;
-  }
-
-  // Limits: torque, then torque rate against the last command.
-  d.limited = false;
-  for (int i = 0; i < n; ++i) {
-    double u = std::clamp(d.u_unlimited[i], -p.torque_limit_Nm[i], p.torque_limit_Nm[i]);
-    if (d.has_previous) {
-      const double step = p.torque_rate_limit_Nm_per_s * p.period_s;
-      u = std::clamp(u, d.u[i] - step, d.u[i] + step);
-    }
-    d.limited = d.limited || u != d.u_unlimited[i];
-    d.u[i] = u;
-  }
-  d.has_previous = true;
-  return Status::kOk;
+  ModelDynamics dynamics{model, d.model_data};
+  return compute_with(dynamics, p, d, theta, theta_dot);
 }
 
 }  // namespace flex::control

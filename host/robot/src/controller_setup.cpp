@@ -93,9 +93,7 @@ double condition18_margin_at_equilibrium(const Robot& robot, const control::Impe
   const model::Matrix6 inverse_lambda = design::inverse_cartesian_mass(model::crba(m, data, theta0), p.desired_motor_inertia, J);
   const model::Matrix6 Dx =
       design::damping_from_inverse_mass(p.damping_design, inverse_lambda, p.stiffness, p.damping_ratio, nullptr, p.loop_correction);
-  const model::MatrixJ joint_damping =
-      J.transpose() * Dx * J + p.nullspace_damping_Nms_per_rad * control::nullspace_projector(J);
-  return design::condition18_margin(D, Ks, joint_damping);
+  return design::condition18_margin(D, Ks, control::joint_damping(J, Dx, p.nullspace_damping_Nms_per_rad, control::nullspace_projector(J)));
 }
 
 void check_condition18(const Robot& robot, const control::ImpedanceParams& p) {

@@ -67,6 +67,10 @@ void set_reference(const model::Model& model, model::Data& data, ImpedanceParams
 // N(theta) = I - J^T (J J^T)^-1 J for a 6 x n Jacobian (zero for n <= 6).
 model::MatrixJ nullspace_projector(const model::Jacobian& J);
 
+// The damping the law puts on the joints, J^T D_x J + d_n N (condition (18) checks it).
+model::MatrixJ joint_damping(const model::Jacobian& J, const model::Matrix6& Dx, double nullspace_damping_Nms_per_rad,
+                             const model::MatrixJ& N);
+
 enum class Status { kOk, kGravityNotConverged };
 
 struct ControllerData {
@@ -88,7 +92,7 @@ struct ControllerData {
   double potential_J = 0.0;  // controller part of V: 1/2 x~ K_x x~ + null-space spring - V_gbar
 };
 
-// One cycle at the measured motor position and velocity. On kGravityNotConverged, u holds the
+// One cycle at the measured motor position and velocity (impedance_law.hpp's body on flex::model). On kGravityNotConverged, u holds the
 // last valid command and the caller must bring the joints to their safe state.
 Status compute(const model::Model& model, const ImpedanceParams& params, ControllerData& data,
                const model::VectorJ& theta, const model::VectorJ& theta_dot);
