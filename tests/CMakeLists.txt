@@ -98,6 +98,7 @@ set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
 # The node's protocol side against the virtual robot in process (lockstep).
 flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop flex_node)
 flex_test(test_robot_api sim SOURCES node/test_robot_api.cpp LIBS flex_api)
+flex_test(test_impedance_laws sim SOURCES node/test_impedance_laws.cpp LIBS flex_api)
 flex_test(test_board_client unit SOURCES node/test_board_client.cpp LIBS flex_boards flex_firmware flex_hal_sim)
 flex_test(test_board_flasher sim SOURCES node/test_board_flasher.cpp LIBS flex_boards)
 flex_test(test_virtual_update sim SOURCES node/test_virtual_update.cpp LIBS flex_boards flex_closedloop)
@@ -110,7 +111,7 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
            COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/socketcan/vcan_robot.sh $<TARGET_FILE:flexctl>
                    ${CMAKE_CURRENT_BINARY_DIR}/vcan-run 10)
   set_tests_properties("socketcan: node and virtual-robot over vcan (lockstep, 10 s), trace record, replay and interop"
-                       PROPERTIES LABELS socketcan RUN_SERIAL TRUE TIMEOUT 600)
+                       PROPERTIES LABELS socketcan RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "FLEX_JOINT_HOLD=$<TARGET_FILE:joint_hold>")
 endif()
 add_test(NAME "cli: flexctl node and virtual-robot errors" COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_node_cli.py $<TARGET_FILE:flexctl>)
 set_tests_properties("cli: flexctl node and virtual-robot errors" PROPERTIES LABELS unit)
@@ -242,3 +243,9 @@ add_test(NAME "meta: every ctest entry of a Catch2 executable runs exactly one o
                  --list ${CMAKE_CURRENT_BINARY_DIR}/catch_tests.txt --ctest ${CMAKE_CTEST_COMMAND}
                  --build ${PROJECT_BINARY_DIR})
 set_tests_properties("meta: every ctest entry of a Catch2 executable runs exactly one of its test cases" PROPERTIES LABELS unit)
+
+# A user's own law through the robot API as a user builds it (examples/joint_hold), on the
+# simulated robot; the socketcan tier runs it against flexctl virtual-robot over vcan.
+add_test(NAME "sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" COMMAND joint_hold --duration 2)
+set_tests_properties("sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" PROPERTIES LABELS sim
+                     PASS_REGULAR_EXPRESSION "\"completed\":true,\"reason\":\"\",\"cycles\":2000,\"strayed_rad\":0\\.0(0|1)")

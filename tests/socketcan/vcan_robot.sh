@@ -7,7 +7,10 @@
 # `flexctl sim`, written first). Before the session, check_boards.py checks board management
 # (flexctl boards and params, a save kept across a restart of the robot) on the same interface.
 #
-#   vcan_robot.sh FLEXCTL OUTDIR [DURATION_S] [CONFIG]
+#   FLEX_JOINT_HOLD=JOINT_HOLD vcan_robot.sh FLEXCTL OUTDIR [DURATION_S] [CONFIG]
+#
+# check_user_law.py runs a user's own law through the robot API (JOINT_HOLD: examples/joint_hold's
+# binary) against the virtual robot, first.
 #
 # Where this machine's kernel offers vcan (root, module vcan), it runs here directly; otherwise it
 # boots User-Mode Linux (Debian user-mode-linux; modules can, can-raw, can-dev, vcan from
@@ -43,6 +46,10 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
     BOARDS_RC=0
     /usr/bin/python3 "$FLEX_BOARDS_CHECK" --flexctl "$FLEX_CTL" --iface "$IFACE" --work "$SHM" --out "$OUT/boards.json" \
       > "$OUT/boards.txt" 2>&1 || BOARDS_RC=1
+    # A user's own law through the robot API (examples/joint_hold) against the virtual robot.
+    LAW_RC=0
+    /usr/bin/python3 "$FLEX_LAW_CHECK" --flexctl "$FLEX_CTL" --joint-hold "$FLEX_JOINT_HOLD" --iface "$IFACE" \
+      --out "$OUT/user_law.json" > "$OUT/user_law.txt" 2>&1 || LAW_RC=1
     # A large receive buffer: candump must not drop frames when the guest is busy.
     candump -L -r 134217728 "$IFACE" > "$SHM/trace.log" &
     DUMP=$!
@@ -113,7 +120,9 @@ if [ "${FLEX_VCAN_GUEST:-}" = 1 ]; then
       > "$OUT/trace_tools.txt" 2>&1 || rc=1
     cat "$OUT/trace_tools.txt" >> "$OUT/check.txt"
     cat "$OUT/boards.txt" >> "$OUT/check.txt"
+    cat "$OUT/user_law.txt" >> "$OUT/check.txt"
     [ "$BOARDS_RC" = 0 ] || rc=1
+    [ "$LAW_RC" = 0 ] || rc=1
     echo $rc > "$OUT/check.rc"
   }
   run || echo 99 > "$OUT/check.rc"
@@ -132,10 +141,11 @@ FLEXCTL=$(readlink -f "$1")
 OUT=$(mkdir -p "$2" && readlink -f "$2")
 DURATION=${3:-10}
 CONFIG=${4:-}
+JOINT_HOLD=$(readlink -f "${FLEX_JOINT_HOLD:?set FLEX_JOINT_HOLD to examples/joint_hold\'s binary}")
 [ -n "$CONFIG" ] && CONFIG=$(readlink -f "$CONFIG")
 HERE=$(dirname "$(readlink -f "$0")")
 SELF="$HERE/vcan_robot.sh"
-rm -f "$OUT/check.rc" "$OUT/check.txt" "$OUT/result.json" "$OUT/trace_tools.json" "$OUT/boards.json"
+rm -f "$OUT/check.rc" "$OUT/check.txt" "$OUT/result.json" "$OUT/trace_tools.json" "$OUT/boards.json" "$OUT/user_law.json"
 # A CAN log of the simulator for canplayer (check_trace_tools.py: replayed at its speed), written
 # here: the simulation needs no kernel CAN.
 rm -rf "$OUT/sim-log"
@@ -144,7 +154,8 @@ rm -rf "$OUT/sim-log"
 SIM_LOG=$(find "$OUT/sim-log" -name '*.log' | sort | head -n 1)
 [ -n "$SIM_LOG" ] || { echo "vcan_robot: flexctl sim wrote no CAN log under $OUT/sim-log"; exit 1; }
 export FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" \
-  FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" FLEX_SIM_LOG="$SIM_LOG" FLEX_BOARDS_CHECK="$HERE/check_boards.py"
+  FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" FLEX_SIM_LOG="$SIM_LOG" FLEX_BOARDS_CHECK="$HERE/check_boards.py" \
+  FLEX_LAW_CHECK="$HERE/check_user_law.py" FLEX_JOINT_HOLD="$JOINT_HOLD"
 
 if [ "$(id -u)" = 0 ] && ip link add dev flexvcanprobe type vcan 2>/dev/null; then
   ip link del flexvcanprobe
@@ -159,7 +170,8 @@ else
   timeout $((300 + 3 * ${DURATION%.*})) linux mem=1536M root=/dev/root rootfstype=hostfs rootflags=/ rw \
     init="$SELF" FLEX_VCAN_GUEST=1 FLEX_OUT="$OUT" FLEX_CTL="$FLEXCTL" FLEX_DURATION="$DURATION" \
     FLEX_CONFIG="$CONFIG" FLEX_CHECK="$HERE/check_vcan_run.py" FLEX_TRACE_CHECK="$HERE/check_trace_tools.py" \
-    FLEX_SIM_LOG="$SIM_LOG" FLEX_BOARDS_CHECK="$HERE/check_boards.py" con0=fd:0,fd:1 con=null \
+    FLEX_SIM_LOG="$SIM_LOG" FLEX_BOARDS_CHECK="$HERE/check_boards.py" FLEX_LAW_CHECK="$HERE/check_user_law.py" \
+    FLEX_JOINT_HOLD="$JOINT_HOLD" con0=fd:0,fd:1 con=null \
     < /dev/null > "$OUT/uml-console.log" 2>&1 || true
 fi
 
@@ -171,12 +183,12 @@ fi
 cat "$OUT/check.txt"
 # A check that checked nothing must not pass: every checker must have written its report and its
 # count line (tests/support/checks.py) with something checked and nothing failed.
-for report in result.json trace_tools.json boards.json; do
+for report in result.json trace_tools.json boards.json user_law.json; do
   [ -s "$OUT/$report" ] || { echo "vcan_robot: no $report: a checker produced no result"; exit 1; }
 done
 counted=$(grep -cE '^[1-9][0-9]* passed, 0 failed$' "$OUT/check.txt" || true)
-if [ "$counted" != 3 ]; then
-  echo "vcan_robot: $counted of the 3 checkers reported 'N passed, 0 failed' with N > 0"
+if [ "$counted" != 4 ]; then
+  echo "vcan_robot: $counted of the 4 checkers reported 'N passed, 0 failed' with N > 0"
   exit 1
 fi
 exit "$(cat "$OUT/check.rc")"

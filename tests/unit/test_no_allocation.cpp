@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "flex/api/impedance_laws.hpp"
 #include "flex/api/robot_session.hpp"
 #include "flex/control/impedance_controller.hpp"
 #include "flex/control/stiffness_transition.hpp"
@@ -136,10 +137,38 @@ TEST_CASE("what a cycle may take over allocates nothing: a reloaded parameter se
   transition.request(2.0 * active.stiffness);
   const long before = g_allocations.load();
   for (int k = 0; k < 100; ++k) {
-    active = reloaded;  // node::run_node takes a mailbox's set over like this
+    active = reloaded;  // api::TunableImpedance takes a staged set over like this
     transition.update(data, theta_dot, active);
   }
   CHECK(g_allocations.load() - before == 0);
+}
+
+TEST_CASE("the retunable laws' cycle allocates nothing, a staged set point, stiffness or whole set taken over included", "[alloc]") {
+  FLEX_REQUIRE_COUNTING();
+  const auto robot = flex::robot::load_robot();
+  const auto params = flex::robot::impedance_params(robot);
+  flex::api::CartesianImpedance cartesian(robot, params);
+  flex::api::JointImpedance joint(robot, params, flex::model::VectorJ::Constant(robot.model.n, 2000.0),
+                                  flex::model::VectorJ::Constant(robot.model.n, 30.0));
+  flex::model::VectorJ theta = flex::robot::equilibrium(robot.config), u(robot.model.n);
+  const flex::model::VectorJ theta_dot = flex::model::VectorJ::Constant(robot.model.n, 0.1), tau = flex::model::VectorJ::Zero(robot.model.n);
+  for (flex::api::TunableImpedance* law : {static_cast<flex::api::TunableImpedance*>(&cartesian), static_cast<flex::api::TunableImpedance*>(&joint)}) {
+    const flex::node::RobotState state{theta, theta_dot, tau, 0, 0.0};
+    REQUIRE(law->compute(state, u) == flex::node::LawStatus::kOk);  // warm: first cycle
+    flex::model::Matrix6 softer = flex::robot::requested_link_stiffness(robot.config.controller);
+    softer.topLeftCorner<3, 3>() *= 0.5;
+    cartesian.set_link_stiffness(softer);  // staged outside the cycle (the setter may allocate)
+    cartesian.set_target(params.desired_position_m + Eigen::Vector3d(0, 0, 0.01), params.desired_orientation);
+    joint.set_target(theta);
+    law->set_params(params);
+    const long before = g_allocations.load();
+    for (int k = 0; k < 200; ++k) {
+      theta[0] = 0.01 * std::sin(0.01 * k);
+      REQUIRE(law->compute(state, u) == flex::node::LawStatus::kOk);
+    }
+    CHECK(g_allocations.load() - before == 0);
+    CHECK(law->changes_taken() >= 1);
+  }
 }
 
 TEST_CASE("a plant step allocates nothing", "[alloc]") {
@@ -203,11 +232,15 @@ TEST_CASE("a user's control callback through the robot API (api::RobotSession, t
   FLEX_REQUIRE_COUNTING();
   const auto robot = flex::robot::load_robot();
   auto arm = flex::api::RobotSession::simulated(robot);
-  flex::model::Data data(arm->model());
-  const flex::api::Callback law = [&](const flex::node::RobotState& s) {
-    flex::api::Torques t;
-    t.u_Nm = flex::model::gravity(arm->model(), data, s.theta) - 30.0 * s.theta_dot;
-    return t;
+  // A torque answer with a model quantity asked for, then a Cartesian answer for the built-in law.
+  bool cartesian = false;
+  const flex::api::Callback law = [&](const flex::api::State& s) {
+    if (cartesian) {
+      Eigen::Isometry3d pose = s.tip();
+      pose.translation().z() += 1e-3;
+      return flex::api::Command::cartesian_target(pose);
+    }
+    return flex::api::Command::torques(s.gravity() - 30.0 * s.theta_dot);
   };
   flex::api::CallbackLaw adapter(law, robot, arm->impedance_params(), 1.0);
   flex::api::ControlOptions o;
@@ -215,7 +248,10 @@ TEST_CASE("a user's control callback through the robot API (api::RobotSession, t
   auto session = arm->start(adapter, o);
   for (int k = 0; k < 50; ++k) REQUIRE(session->step());  // the start-up: configured, enabled, running
   REQUIRE(session->node().phase() == flex::node::NodePhase::kRunning);
-  const long before = g_allocations.load();
-  for (int k = 0; k < 500; ++k) REQUIRE(session->step());  // the node, the law, the boards and the plant
-  CHECK(g_allocations.load() - before == 0);
+  for (const bool answer_cartesian : {false, true}) {
+    cartesian = answer_cartesian;
+    const long before = g_allocations.load();
+    for (int k = 0; k < 500; ++k) REQUIRE(session->step());  // the node, the law, the boards and the plant
+    CHECK(g_allocations.load() - before == 0);
+  }
 }

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "flex/api/robot_session.hpp"
 #include "flex/boards/board_client.hpp"
 #include "flex/boards/param_text.hpp"
 #include "flex/closedloop/params_update.hpp"
@@ -41,8 +42,8 @@ void install_signal_handlers() {
 // the running parameters stay.
 class Reloader {
  public:
-  Reloader(const robot::Robot& robot, std::string path, std::vector<std::string> sets, node::ParamsMailbox& box)
-      : robot_(robot), path_(path.empty() ? io::default_robot_config_path() : std::move(path)), sets_(std::move(sets)), box_(box) {
+  Reloader(const robot::Robot& robot, std::string path, std::vector<std::string> sets, api::TunableImpedance& law)
+      : robot_(robot), path_(path.empty() ? io::default_robot_config_path() : std::move(path)), sets_(std::move(sets)), law_(law) {
     std::signal(SIGHUP, on_reload);
     thread_ = std::thread([this] { run(); });
   }
@@ -59,12 +60,10 @@ class Reloader {
     while (!done_) {
       if (g_reload != 0) {
         g_reload = 0;
-        while (box_.ready.load(std::memory_order_acquire) && !done_) std::this_thread::sleep_for(std::chrono::milliseconds(1));
         control::ImpedanceParams candidate;
         const closedloop::ParamsUpdate u = closedloop::update_params(robot_, path_, sets_, candidate);
         if (u.applied) {
-          box_.staged = candidate;
-          box_.ready.store(true, std::memory_order_release);
+          law_.set_params(candidate);
           ++applied_;
           std::cerr << "flexctl node: reload of " << path_ << " applied" << std::endl;
         } else {
@@ -78,7 +77,7 @@ class Reloader {
   const robot::Robot& robot_;
   std::string path_;
   std::vector<std::string> sets_;
-  node::ParamsMailbox& box_;
+  api::TunableImpedance& law_;
   std::atomic<bool> done_{false};
   std::atomic<int> applied_{0}, refused_{0};
   std::thread thread_;
@@ -126,31 +125,30 @@ nlohmann::json configuration_json(const node::ConfigResult& c) {
 
 int run_node_command(const RunOptions& o) {
   const robot::Robot robot = robot::load_robot(o.config, o.sets);
-  const control::ImpedanceParams params = closedloop::node_params(robot);  // as the simulator applies it
   const bool fd = robot.config.bus.format == "fd";
-  hal::socketcan::SocketCanPort port(o.iface, {fd, 0});
+  api::SocketCanOptions bus;
+  bus.realtime = realtime_request(o);
+  bus.lockstep = o.lockstep;
+  bus.stop = &g_stop;
+  const std::unique_ptr<api::RobotSession> arm = api::RobotSession::socketcan(robot, o.iface, bus);
   install_signal_handlers();
-  // The boards get ROBOT.yaml's parameter sets (torque loop, supervision limits) and confirm them by CRC before anything is enabled.
-  node::NodeCoreOptions core = closedloop::node_core_options(robot, fd, true);
-  core.pace_when_stopped = true;  // a lockstep virtual robot keeps its time through the safe stop
-  node::NodeRunOptions run;
-  run.duration_s = o.duration_s;
-  run.realtime = realtime_request(o);
-  run.stop = &g_stop;
-  run.lockstep = o.lockstep;
-  node::ParamsMailbox mailbox;
-  mailbox.staged = params;
-  run.params_update = &mailbox;
+  // The robot file's law as the simulator applies it; the boards get ROBOT.yaml's parameter sets
+  // (torque loop, supervision limits) and confirm them by CRC before anything is enabled.
+  api::TunableImpedance law(robot, arm->impedance_params());
+  api::ControlOptions run;
+  run.duration_s = 1e9;  // --duration is wall time, start-up included
+  run.wall_limit_s = o.duration_s;
   int reloads_applied = 0, reloads_refused = 0;
-  const node::NodeRunSummary s = [&] {
-    Reloader reloader(robot, o.config, o.sets, mailbox);
-    const node::NodeRunSummary summary = node::run_node(robot.model, params, port, core, run);
+  const api::ControlResult r = [&] {
+    Reloader reloader(robot, o.config, o.sets, law);
+    const api::ControlResult result = arm->control(law, run);
     reloads_applied = reloader.applied();
     reloads_refused = reloader.refused();
-    return summary;
+    return result;
   }();
+  const node::NodeRunSummary& s = r.bus;
   print_notices("node", s.realtime);
-  const auto& ps = port.status();
+  const auto& ps = r.port;
   nlohmann::json j = {{"role", "node"},
                       {"iface", o.iface},
                       {"format", fd ? "fd" : "classic"},
@@ -170,13 +168,13 @@ int run_node_command(const RunOptions& o) {
                       {"started", s.started},
                       {"stopped", s.stopped},
                       {"stopped_for_joint", s.stopped_for_joint},
-                      {"tip_error_m", s.tip_error_m},
-                      {"max_tip_error_m", s.max_tip_error_m},
+                      {"tip_error_m", law.tip_error_m()},
+                      {"max_tip_error_m", law.max_tip_error_m()},
                       {"lateness_s", {{"median", s.lateness_median_s}, {"p99", s.lateness_p99_s}, {"max", s.lateness_max_s}}},
                       {"bus", {{"error_frames", ps.error_frames}, {"bus_off_events", ps.bus_off_events}, {"bus_off", ps.bus_off}}},
                       {"realtime", realtime_json(s.realtime)},
                       {"reloads", {{"applied", reloads_applied}, {"refused", reloads_refused},
-                                   {"taken_by_the_loop", mailbox.taken.load()}}}};
+                                   {"taken_by_the_loop", law.changes_taken()}}}};
   if (s.config.failure != node::ConfigFailure::kNone) j["configuration"] = configuration_json(s.config);
   std::cout << j.dump() << std::endl;
   if (s.config.failure != node::ConfigFailure::kNone) {

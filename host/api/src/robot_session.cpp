@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <thread>
 
+#include "flex/model/algorithms.hpp"
+
 namespace flex::api {
 
 namespace {
@@ -19,9 +21,16 @@ constexpr int kMaxFramesPerTick = 64;  // every board's frames of one tick (7 bo
 
 }  // namespace
 
+const model::VectorJ& State::gravity() const { return model::gravity(model_, data_, theta); }
+const model::MatrixJ& State::mass() const { return model::crba(model_, data_, theta); }
+const model::Jacobian& State::jacobian() const { return model::jacobian(model_, data_, theta); }
+const Eigen::Isometry3d& State::tip() const { return model::forward_kinematics(model_, data_, theta); }
+
 CallbackLaw::CallbackLaw(const Callback& callback, const robot::Robot& robot, const control::ImpedanceParams& params, double budget_s)
-    : callback_(callback), step_Nm_(params.torque_rate_limit_Nm_per_s * params.period_s), budget_s_(budget_s) {
+    : callback_(callback), model_(robot.model), data_(robot.model), spring_Nm_per_rad_(params.spring_stiffness_Nm_per_rad),
+      builtin_(robot, params), step_Nm_(params.torque_rate_limit_Nm_per_s * params.period_s), budget_s_(budget_s) {
   const int n = robot.model.n;
+  q_.setZero(n);
   limit_Nm_.resize(n);
   previous_.setZero(n);
   for (int j = 0; j < n; ++j) limit_Nm_[j] = robot.config.joints.at(static_cast<std::size_t>(j)).joint_torque_limit_Nm;
@@ -29,13 +38,21 @@ CallbackLaw::CallbackLaw(const Callback& callback, const robot::Robot& robot, co
 
 node::LawStatus CallbackLaw::compute(const node::RobotState& state, model::VectorJ& u) {
   const auto start = std::chrono::steady_clock::now();
-  const Torques t = callback_(state);  // an exception goes to the node, which stops the arm
+  q_ = state.theta - state.tau.cwiseQuotient(spring_Nm_per_rad_);
+  const Command t = callback_(State(state, q_, model_, data_));  // an exception goes to the node, which stops the arm
+  if (t.cartesian) {
+    builtin_.set_target(t.target);  // a target that is not finite throws: the node stops the arm
+    const node::LawStatus s = builtin_.compute(state, u);
+    if (s != node::LawStatus::kOk) return s;
+  }
   const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   worst_s_ = std::max(worst_s_, took_s);
   if (took_s > budget_s_) return node::LawStatus::kOverran;
   if (t.finished) finished_ = true;
-  if (t.u_Nm.size() != u.size()) return node::LawStatus::kFailed;
-  u = t.u_Nm;
+  if (!t.cartesian) {
+    if (t.u_Nm.size() != u.size()) return node::LawStatus::kFailed;
+    u = t.u_Nm;
+  }
   if (!u.allFinite()) return node::LawStatus::kOk;  // the node stops on it, by name
   // The library's limits: the rated torque, and from the second cycle on the rate limit.
   model::VectorJ held = u.cwiseMax(-limit_Nm_).cwiseMin(limit_Nm_);
@@ -55,13 +72,30 @@ std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& descri
   return std::unique_ptr<RobotSession>(new RobotSession(description, fd));
 }
 
+std::unique_ptr<RobotSession> RobotSession::socketcan(const robot::Robot& description, const std::string& iface,
+                                                      const SocketCanOptions& options) {
+  const bool fd = description.config.bus.format == "fd";
+  std::unique_ptr<RobotSession> s(new RobotSession(description, fd));
+  s->loop_.reset();
+  s->port_ = std::make_unique<hal::socketcan::SocketCanPort>(iface, hal::socketcan::PortOptions{fd, 0});
+  s->can_ = options;
+  return s;
+}
+
+const closedloop::ClosedLoop& RobotSession::simulation() const {
+  if (!loop_) throw std::logic_error("robot session: a robot on a bus has no simulation");
+  return *loop_;
+}
+
 std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const ControlOptions& options) {
+  if (!loop_) throw std::logic_error("robot session: a run cycle by cycle is for the simulated robot (on a bus the library keeps the clock)");
   // Every run but the first on a fresh simulated robot: at rest at the robot file's equilibrium, its boards in boot.
   if (runs_++ > 0) loop_ = std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulated_robot(fd_));
   return std::make_unique<ControlSession>(robot_, *loop_, law, options, fd_);
 }
 
 ControlResult RobotSession::control(node::ControlLaw& law, const ControlOptions& options) {
+  if (port_) return run_on_bus(law, options);
   const std::unique_ptr<ControlSession> s = start(law, options);
   while (s->step()) {
   }
@@ -70,14 +104,9 @@ ControlResult RobotSession::control(node::ControlLaw& law, const ControlOptions&
 
 ControlResult RobotSession::control(const Callback& callback, const ControlOptions& options) {
   CallbackLaw law(callback, robot_, params_, options.budget_s);
-  const std::unique_ptr<ControlSession> s = start(law, options);
-  while (s->step() && !law.finished()) {
-  }
-  s->finish();  // finished by the callback: the disable goes out
-  ControlResult r = s->result();
+  ControlResult r = control(static_cast<node::ControlLaw&>(law), options);
   r.callback_worst_s = law.worst_s();
   r.limited_cycles = law.limited_cycles();
-  r.completed = r.completed || (law.finished() && r.stop_reason == node::StopReason::kNone);
   return r;
 }
 
@@ -118,7 +147,7 @@ bool ControlSession::step() {
     return false;
   }
   exchange(out);
-  if (phase == node::NodePhase::kRunning && core_.stats().cycles >= cycles_limit_) {
+  if (phase == node::NodePhase::kRunning && (core_.stats().cycles >= cycles_limit_ || law_.finished())) {
     finish();
     return false;
   }

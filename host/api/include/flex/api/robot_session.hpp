@@ -20,12 +20,16 @@
 #pragma once
 
 #include <chrono>
+#include <csignal>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "flex/api/impedance_laws.hpp"
 #include "flex/closedloop/closed_loop.hpp"
+#include "flex/hal/socketcan/socketcan_port.hpp"
+#include "flex/node/node_runner.hpp"
 #include "flex/node/control_law.hpp"
 #include "flex/node/node_core.hpp"
 #include "flex/robot/robot.hpp"
@@ -35,16 +39,62 @@ namespace flex::api {
 struct ControlOptions {
   double duration_s = 1.0;   // robot time from the enable; then every joint disabled, brakes on
   double budget_s = 0.5e-3;  // a callback that takes longer stops the arm (half a 1 kHz cycle)
-  bool real_time = false;    // each cycle paced to the wall clock; else as fast as the CPU allows
+  bool real_time = false;    // simulated: each cycle paced to the wall clock; else as fast as the CPU allows
+  // A real interface: the run also ends after this much wall time, start-up included (0: the
+  // duration plus the start timeout).
+  double wall_limit_s = 0.0;
 };
 
-// A callback's answer: the joint torques u (one per joint, Nm), held to the library's limits
-// (the joint's rated torque, the controller's torque rate limit); finished ends the run there.
-struct Torques {
-  model::VectorJ u_Nm;
-  bool finished = false;
+// A robot on a real CAN interface (SocketCAN): the node's loop at the robot file's rate on
+// absolute deadlines (node/node_runner.hpp).
+struct SocketCanOptions {
+  node::RealtimeRequest realtime{};  // SCHED_FIFO and mlockall when permitted (a notice if not)
+  bool lockstep = false;             // against `flexctl virtual-robot --lockstep`: each cycle waits for every state
+  double start_timeout_s = 5.0;      // no state from every joint within this: nothing is enabled
+  const volatile std::sig_atomic_t* stop = nullptr;  // set by a signal handler: end early (boards disabled)
 };
-using Callback = std::function<Torques(const node::RobotState&)>;
+
+// What a callback sees: the boards' latest reports (node::RobotState: theta, theta', tau, cycle,
+// time), the link positions they imply, and the model's quantities at theta on request (each
+// computed when asked, into the session's buffers: no allocation).
+struct State : node::RobotState {
+  State(const node::RobotState& reported, const model::VectorJ& q, const model::Model& model, model::Data& data)
+      : node::RobotState(reported), q_rad(q), model_(model), data_(data) {}
+  const model::VectorJ& q_rad;  // link positions, estimated from the joint torque sensors: theta - K^-1 tau
+  const model::VectorJ& gravity() const;   // g(theta), Nm
+  const model::MatrixJ& mass() const;      // M(theta), kg m^2
+  const model::Jacobian& jacobian() const; // J(theta), 6 x n, rows [linear; angular], base frame
+  const Eigen::Isometry3d& tip() const;    // f(theta), the tip's pose in the base frame
+  const model::Model& model() const { return model_; }
+
+ private:
+  const model::Model& model_;
+  model::Data& data_;
+};
+
+// A callback's answer: the joint torques u (one per joint, Nm), or a Cartesian set point for the
+// built-in impedance law (the robot file's, CartesianImpedance) which then computes u. Either
+// way u is held to the library's limits (the joint's rated torque, the controller's torque rate
+// limit); finished ends the run there.
+struct Command {
+  model::VectorJ u_Nm;
+  bool cartesian = false;  // true: u from the built-in law towards `target`; u_Nm is not used
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  bool finished = false;
+  static Command torques(const model::VectorJ& u_Nm) {
+    Command c;
+    c.u_Nm = u_Nm;
+    return c;
+  }
+  static Command cartesian_target(const Eigen::Isometry3d& pose) {
+    Command c;
+    c.cartesian = true;
+    c.target = pose;
+    return c;
+  }
+};
+using Torques = Command;  // the name of the torque answer
+using Callback = std::function<Command(const State&)>;
 
 struct ControlResult {
   bool started = false;     // every board configured and enabled
@@ -56,6 +106,9 @@ struct ControlResult {
   double robot_time_s = 0.0;
   double callback_worst_s = 0.0;  // the callback's longest call (wall clock)
   std::uint64_t limited_cycles = 0;  // cycles whose u the library's limits changed
+  // A real interface only: the bus side of the run (frames, deadlines, lateness) and the port's counts.
+  node::NodeRunSummary bus{};
+  hal::socketcan::PortStatus port{};
 };
 
 class ControlSession;
@@ -64,23 +117,32 @@ class RobotSession {
  public:
   // The simulated robot: fd false runs classic CAN.
   static std::unique_ptr<RobotSession> simulated(const robot::Robot& description, bool fd = true);
+  // The robot on a SocketCAN interface (vcan0, can0), in the robot file's bus format. Throws
+  // std::runtime_error if the interface cannot be opened.
+  static std::unique_ptr<RobotSession> socketcan(const robot::Robot& description, const std::string& iface,
+                                                 const SocketCanOptions& options = {});
 
   ControlResult control(const Callback& callback, const ControlOptions& options);
   ControlResult control(node::ControlLaw& law, const ControlOptions& options);
   // A run cycle by cycle (the caller steps it); control() is start() and step() to the end.
+  // The simulated robot only (on a bus the library keeps the clock): std::logic_error otherwise.
   std::unique_ptr<ControlSession> start(node::ControlLaw& law, const ControlOptions& options);
 
   const robot::Robot& description() const { return robot_; }
   const model::Model& model() const { return robot_.model; }
   const control::ImpedanceParams& impedance_params() const { return params_; }  // the robot file's law
-  const closedloop::ClosedLoop& simulation() const { return *loop_; }  // the simulated robot's plant and boards
+  const closedloop::ClosedLoop& simulation() const;  // the simulated robot's plant and boards (std::logic_error on a bus)
+  bool on_bus() const { return port_ != nullptr; }
 
  private:
   RobotSession(const robot::Robot& description, bool fd);
+  ControlResult run_on_bus(node::ControlLaw& law, const ControlOptions& options);
   robot::Robot robot_;
   bool fd_;
   control::ImpedanceParams params_;
   std::unique_ptr<closedloop::ClosedLoop> loop_;  // the simulated robot at rest, until a run starts
+  std::unique_ptr<hal::socketcan::SocketCanPort> port_;  // a real interface instead
+  SocketCanOptions can_;
   int runs_ = 0;
 };
 
@@ -112,13 +174,16 @@ class CallbackLaw final : public node::ControlLaw {
  public:
   CallbackLaw(const Callback& callback, const robot::Robot& robot, const control::ImpedanceParams& params, double budget_s);
   node::LawStatus compute(const node::RobotState& state, model::VectorJ& u) override;
-  bool finished() const { return finished_; }
+  bool finished() const override { return finished_; }
   double worst_s() const { return worst_s_; }
   std::uint64_t limited_cycles() const { return limited_; }
 
  private:
   const Callback& callback_;
-  model::VectorJ limit_Nm_, previous_;
+  const model::Model& model_;
+  model::Data data_;
+  model::VectorJ spring_Nm_per_rad_, limit_Nm_, previous_, q_;
+  CartesianImpedance builtin_;  // for Cartesian answers
   double step_Nm_, budget_s_;
   bool have_previous_ = false, finished_ = false;
   double worst_s_ = 0.0;

@@ -37,6 +37,7 @@ class StiffnessTransition {
   void update(const ControllerData& data, const model::VectorJ& theta_dot, ImpedanceParams& params);
 
   const model::Matrix6& applied() const { return applied_; }
+  const model::Matrix6& target() const { return to_; }
   double progress() const { return s_; }  // 1: at the target
   bool done() const { return s_ >= 1.0; }
   double tank_J() const { return tank_J_; }

@@ -32,6 +32,8 @@ class ControlLaw {
   virtual ~ControlLaw() = default;
   // u (one value per joint, Nm, sized on entry) for this cycle; allocation-free.
   virtual LawStatus compute(const RobotState& state, model::VectorJ& u) = 0;
+  // True once the law has nothing more to do: the runner ends the run (every joint disabled).
+  virtual bool finished() const { return false; }
 };
 
 // The paper's law (control::compute: Cartesian (5) or joint (9) by params.mode) on the robot's model.

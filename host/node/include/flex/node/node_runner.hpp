@@ -1,7 +1,8 @@
 // The central node on a real CAN port at its rate: absolute-deadline wake-ups (Pacer), SCHED_FIFO
 // and mlockall when permitted, per cycle: read every frame that arrived, wait for missing states
 // until the gather deadline, run NodeCore (states, supervision, the law), send. At the end the
-// boards are disabled (brakes on) and a summary is returned. A template over the port
+// boards are disabled (brakes on) and a summary is returned. The law is any node::ControlLaw
+// (api/impedance_laws.hpp: the paper's, retunable while it runs; a user's own). A template over the port
 // (hal::CanPort plus wait_readable(timeout_s)): SocketCAN on Linux.
 #pragma once
 
@@ -17,18 +18,12 @@
 
 namespace flex::node {
 
-// A new parameter set handed to the running loop from another thread (a validated reload: the
-// writer has checked it whole, closedloop::update_params). One slot: the writer fills `staged`
-// only while `ready` is false, then sets it; the loop copies it at its next cycle start (a copy of
-// fixed-size data: no allocation in the cycle) and clears `ready`.
-struct ParamsMailbox {
-  control::ImpedanceParams staged;
-  std::atomic<bool> ready{false};
-  std::atomic<std::uint64_t> taken{0};  // sets the loop has taken over
-};
-
 struct NodeRunOptions {
   double duration_s = 10.0;  // wall time, starting phase included
+  std::uint64_t running_cycles = 0;  // also ends the run after this many running cycles (0: no such limit)
+  // After a safe stop the node keeps pacing (idle commands: a lockstep robot runs its safe
+  // reaction); this many cycles after it, the run ends (0: it runs on to the duration).
+  std::uint64_t cycles_after_stop = 0;
   RealtimeRequest realtime{};
   // After its wake-up the node waits at most this fraction of a period for states not yet in
   // (a late joint); then it uses what it has (one missing state is tolerated by NodeCore).
@@ -41,7 +36,6 @@ struct NodeRunOptions {
   bool lockstep = false;
   double lockstep_timeout_s = 1.0;
   const volatile std::sig_atomic_t* stop = nullptr;  // set by a signal handler: end early
-  ParamsMailbox* params_update = nullptr;             // new parameter sets while running; null: none
 };
 
 struct NodeRunSummary {
@@ -51,8 +45,9 @@ struct NodeRunSummary {
   int max_consecutive_missing = 0;
   bool started = false, stopped = false;
   int stopped_for_joint = 0;
+  std::uint64_t stop_cycle = 0;  // the running cycle of the safe stop
+  StopReason stop_reason = StopReason::kNone;
   ConfigResult config{};  // a failed configuration of the boards (nothing was enabled)
-  double tip_error_m = 0.0, max_tip_error_m = 0.0;  // |x(theta) - x_d| while running
   double lateness_median_s = 0.0, lateness_p99_s = 0.0, lateness_max_s = 0.0;
   RealtimeResult realtime;
 };
@@ -93,15 +88,15 @@ bool wait_for_frames(Port& port, double timeout_s, const NodeRunOptions& options
   }
 }
 
+// The law is asked for u every running cycle (and once at the start-up); a law whose finished()
+// turns true ends the run after that cycle (the boards disabled as at the end of the duration).
 template <typename Port>
-NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParams& initial_params, Port& port,
-                        const NodeCoreOptions& core_options, const NodeRunOptions& options) {
+NodeRunSummary run_node(ControlLaw& law, double period_s, Port& port, const NodeCoreOptions& core_options,
+                        const NodeRunOptions& options) {
   constexpr int kMaxRx = 64;
   NodeRunSummary s;
-  control::ImpedanceParams params = initial_params;
   NodeCore core(core_options);
-  control::ControllerData controller(model);
-  const double period_s = params.period_s;
+  core.set_period(period_s);
   const auto total_cycles = static_cast<std::uint64_t>(std::llround(options.duration_s / period_s));
   LatenessStats lateness(static_cast<std::size_t>(total_cycles) + 16);
   s.realtime = enter_realtime(options.realtime);
@@ -119,11 +114,6 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
   for (std::uint64_t k = 0; k < total_cycles; ++k) {
     if (options.stop != nullptr && *options.stop) break;
     lateness.add(pacer.wait());
-    if (options.params_update != nullptr && options.params_update->ready.load(std::memory_order_acquire)) {
-      params = options.params_update->staged;  // the period stays (update_params keeps the robot's rates)
-      options.params_update->ready.store(false, std::memory_order_release);
-      options.params_update->taken.fetch_add(1, std::memory_order_relaxed);
-    }
     int count = port.receive(rx, kMaxRx);
     if (options.lockstep && core.phase() == NodePhase::kConfiguring && k > 0) {
       // The answers to last cycle's requests (a lockstep robot sent them when it took that cycle's command).
@@ -145,14 +135,13 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
       }
     }
     s.frames_received += static_cast<std::uint64_t>(count);
-    core.cycle(model, params, controller, rx, count, out);
+    core.cycle(law, rx, count, out);
     send_all();
-    if (core.phase() == NodePhase::kRunning) {
-      s.started = true;
-      s.tip_error_m = controller.pose_error.head<3>().norm();
-      s.max_tip_error_m = std::max(s.max_tip_error_m, s.tip_error_m);
-    }
+    if (core.phase() == NodePhase::kRunning) s.started = true;
+    if (core.phase() == NodePhase::kRunning && (law.finished() || (options.running_cycles > 0 && core.stats().cycles >= options.running_cycles))) break;
     if (core.phase() == NodePhase::kStopped && core.stats().stop_reason == StopReason::kConfiguration) break;  // nothing enabled
+    if (core.phase() == NodePhase::kStopped && options.cycles_after_stop > 0 &&
+        core.stats().cycles >= core.stats().stop_cycle + options.cycles_after_stop) break;
     const bool before_running = core.phase() == NodePhase::kStarting || core.phase() == NodePhase::kConfiguring;
     if (before_running && monotonic_now_s() - started_at_s > options.start_timeout_s) break;
   }
@@ -180,6 +169,8 @@ NodeRunSummary run_node(const model::Model& model, const control::ImpedanceParam
   s.max_consecutive_missing = st.max_consecutive_missing;
   s.stopped = st.stopped;
   s.stopped_for_joint = st.stopped_for_joint;
+  s.stop_reason = st.stop_reason;
+  s.stop_cycle = st.stop_cycle;
   s.config = st.config;
   s.frames_sent = port.status().sent;
   s.frames_rejected = core.counts().total_rejected();
