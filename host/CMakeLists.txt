@@ -66,7 +66,7 @@ target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_contr
 flex_warnings(flex_closedloop)
 
 # The robot as a library (api/robot_session.hpp): a control law of one's own, run by the library.
-add_library(flex_api STATIC api/src/robot_session.cpp api/src/robot_session_bus.cpp api/src/impedance_laws.cpp)
+add_library(flex_api STATIC api/src/robot_session.cpp api/src/robot_session_bus.cpp api/src/impedance_laws.cpp api/src/config_reloader.cpp)
 target_include_directories(flex_api PUBLIC api/include)
 target_link_libraries(flex_api PUBLIC flex_closedloop flex_node flex_robot flex_hal_socketcan)
 flex_warnings(flex_api)
@@ -90,7 +90,7 @@ target_link_libraries(flex_canbus PUBLIC flex_common)
 flex_warnings(flex_canbus)
 
 # CAN traces: candump -L logs, decoding by the protocol, replay into the node.
-add_library(flex_trace STATIC trace/src/candump_log.cpp trace/src/decode.cpp trace/src/node_replay.cpp trace/src/joint_replay.cpp
+add_library(flex_trace STATIC trace/src/candump_log.cpp trace/src/scope_session.cpp trace/src/decode.cpp trace/src/node_replay.cpp trace/src/joint_replay.cpp
                        trace/src/node_inputs.cpp
                        trace/src/scope.cpp)
 target_include_directories(flex_trace PUBLIC trace/include)

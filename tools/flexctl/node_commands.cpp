@@ -2,20 +2,18 @@
 // flexctl virtual-robot: the plant and the joint boards (the firmware code) behind a real interface.
 // Together they are the whole robot, simulated, across a kernel CAN stack. Each prints one JSON
 // summary line on stdout at the end; notices (real-time permissions) go to stderr.
-#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <thread>
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "flex/api/config_reloader.hpp"
 #include "flex/api/robot_session.hpp"
 #include "flex/boards/board_client.hpp"
 #include "flex/boards/param_text.hpp"
-#include "flex/closedloop/params_update.hpp"
 #include "flex/closedloop/virtual_robot.hpp"
 #include "flex/hal/socketcan/socketcan_port.hpp"
 #include "flex/io/image_file.hpp"
@@ -36,52 +34,6 @@ void install_signal_handlers() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
 }
-
-// SIGHUP: re-read --config (with the same --set overrides) off the control thread; a set that
-// passes every check goes to the running loop through the mailbox, a violation is reported and
-// the running parameters stay.
-class Reloader {
- public:
-  Reloader(const robot::Robot& robot, std::string path, std::vector<std::string> sets, api::TunableImpedance& law)
-      : robot_(robot), path_(path.empty() ? io::default_robot_config_path() : std::move(path)), sets_(std::move(sets)), law_(law) {
-    std::signal(SIGHUP, on_reload);
-    thread_ = std::thread([this] { run(); });
-  }
-  ~Reloader() {
-    done_ = true;
-    thread_.join();
-    std::signal(SIGHUP, SIG_DFL);
-  }
-  int applied() const { return applied_; }
-  int refused() const { return refused_; }
-
- private:
-  void run() {
-    while (!done_) {
-      if (g_reload != 0) {
-        g_reload = 0;
-        control::ImpedanceParams candidate;
-        const closedloop::ParamsUpdate u = closedloop::update_params(robot_, path_, sets_, candidate);
-        if (u.applied) {
-          law_.set_params(candidate);
-          ++applied_;
-          std::cerr << "flexctl node: reload of " << path_ << " applied" << std::endl;
-        } else {
-          ++refused_;
-          std::cerr << "flexctl node: reload of " << path_ << " refused, the running parameters stay: " << u.error << std::endl;
-        }
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  }
-  const robot::Robot& robot_;
-  std::string path_;
-  std::vector<std::string> sets_;
-  api::TunableImpedance& law_;
-  std::atomic<bool> done_{false};
-  std::atomic<int> applied_{0}, refused_{0};
-  std::thread thread_;
-};
 
 struct RunOptions {
   std::string iface, config;
@@ -140,10 +92,20 @@ int run_node_command(const RunOptions& o) {
   run.wall_limit_s = o.duration_s;
   int reloads_applied = 0, reloads_refused = 0;
   const api::ControlResult r = [&] {
-    Reloader reloader(robot, o.config, o.sets, law);
+    // SIGHUP: re-read --config (with the same --set overrides) off the control thread.
+    const std::string path = o.config.empty() ? io::default_robot_config_path() : o.config;
+    std::signal(SIGHUP, on_reload);
+    api::ConfigReloader reloader(robot, path, o.sets, law, &g_reload, [&path](bool applied, const std::string& error) {
+      if (applied) {
+        std::cerr << "flexctl node: reload of " << path << " applied" << std::endl;
+      } else {
+        std::cerr << "flexctl node: reload of " << path << " refused, the running parameters stay: " << error << std::endl;
+      }
+    });
     const api::ControlResult result = arm->control(law, run);
     reloads_applied = reloader.applied();
     reloads_refused = reloader.refused();
+    std::signal(SIGHUP, SIG_DFL);
     return result;
   }();
   const node::NodeRunSummary& s = r.bus;

@@ -15,11 +15,13 @@
 #include "flex/io/atomic_file.hpp"
 #include "flex/node/realtime.hpp"
 #include "flex/robot/robot.hpp"
+#include "flex/trace/bus_replay.hpp"
 #include "flex/trace/candump_log.hpp"
 #include "flex/trace/decode.hpp"
 #include "flex/trace/joint_replay.hpp"
 #include "flex/trace/node_replay.hpp"
 #include "flex/trace/scope.hpp"
+#include "flex/trace/scope_session.hpp"
 #include "flex/io/joint_params_yaml.hpp"
 #include "flex/protocol/messages.hpp"
 
@@ -136,37 +138,19 @@ int replay_onto_bus(const ReplayOptions& o) {
   }
   std::signal(SIGINT, on_trace_signal);
   std::signal(SIGTERM, on_trace_signal);
-  const std::int64_t first = log.frames.front().t_ns, last = log.frames.back().t_ns;
-  // A loop starts one mean frame gap after the previous one ended.
-  const double span_s = 1e-9 * static_cast<double>(last - first);
-  const double gap_s = log.frames.size() > 1 ? span_s / static_cast<double>(log.frames.size() - 1) : 0.0;
-  const double start = node::monotonic_now_s() + 0.01;
-  std::uint64_t sent = 0, failed = 0, skipped = 0, late = 0, loops = 0;
-  double max_late_s = 0.0;
-  for (double offset = 0.0; g_trace_stop == 0; offset += (span_s + gap_s) / o.speed) {
-    for (const auto& f : log.frames) {
-      if (g_trace_stop != 0) break;
-      if (f.remote || f.error || f.extended) {  // the protocol's ports send 11-bit data frames only
-        ++skipped;
-        continue;
-      }
-      const double due = start + offset + 1e-9 * static_cast<double>(f.t_ns - first) / o.speed;  // absolute: no drift
-      node::sleep_until(due);
-      const double lateness = node::monotonic_now_s() - due;
-      max_late_s = std::max(max_late_s, lateness);
-      if (lateness > 1e-3) ++late;
-      auto& port = *ports[target(f.iface)];
-      bool ok = port.send(f.frame);
-      for (int retry = 0; !ok && retry < 100; ++retry) {  // the kernel's queue is full: wait for it
-        port.wait_readable(0.0);
-        node::sleep_until(node::monotonic_now_s() + 1e-4);
-        ok = port.send(f.frame);
-      }
-      ok ? ++sent : ++failed;
-    }
-    ++loops;
-    if (!o.loop) break;
-  }
+  struct WallClock {
+    double now_s() const { return node::monotonic_now_s(); }
+    void sleep_until(double t_s) const { node::sleep_until(t_s); }
+  } clock;
+  trace::BusReplayOptions options;
+  options.speed = o.speed;
+  options.loop = o.loop;
+  options.stop = &g_trace_stop;
+  const trace::BusReplayStats r = trace::replay_onto_bus(log.frames, options, clock, [&](const trace::TraceFrame& f) {
+    return ports[target(f.iface)]->send(f.frame);
+  });
+  const std::uint64_t sent = r.sent, failed = r.failed, skipped = r.skipped, late = r.late, loops = r.loops;
+  const double max_late_s = r.max_lateness_s;
   std::cout << nlohmann::json{{"file", o.file}, {"frames_sent", sent}, {"send_failures", failed}, {"skipped", skipped},
                               {"loops", loops}, {"late_frames", late}, {"max_lateness_s", max_late_s}, {"speed", o.speed}}.dump()
             << std::endl;
@@ -252,63 +236,36 @@ int scope(const ScopeOptions& o) {
   if (!port->fd()) throw std::runtime_error("the scope needs CAN FD (its frames are FD frames); " + o.iface + " is classic");
   std::signal(SIGINT, on_trace_signal);
   std::signal(SIGTERM, on_trace_signal);
-  protocol::NodeInbox inbox(protocol::kMaxJoints, false);
-  trace::ScopeAssembler assembler(o.joint);
-  std::uint8_t counter = 0;
-  const auto send = [&](protocol::ScopeOp op) {
-    const protocol::ScopeRequestMsg r{op, static_cast<std::uint16_t>(o.ticks), triggers.at(o.trigger), counter++};
-    if (!port->send(protocol::encode_scope_request(r, o.joint))) throw std::runtime_error("cannot send on " + o.iface);
-  };
-  // An abort first: it resynchronizes the board's counter of scope requests (a new session).
-  send(protocol::ScopeOp::kAbort);
-  send(protocol::ScopeOp::kArm);
+  trace::ScopeSession session(o.joint, o.ticks, triggers.at(o.trigger));
   const double end = node::monotonic_now_s() + o.timeout_s;
-  protocol::ScopePhase phase = protocol::ScopePhase::kIdle;
-  bool uploading = false;
-  int upload_requests = 0;
-  double last_request = 0.0;
-  protocol::CanFrame rx[64];
-  while (!assembler.complete()) {
+  protocol::CanFrame rx[64], tx[trace::ScopeSession::kMaxRequests];
+  bool told_waiting = false;
+  while (!session.complete()) {
     if (g_trace_stop != 0) throw std::runtime_error("interrupted");
     const double now = node::monotonic_now_s();
     if (now > end) {
       throw std::runtime_error("no complete capture from joint " + std::to_string(o.joint) + " within " + std::to_string(o.timeout_s) +
-                               " s (last phase " + std::to_string(static_cast<int>(phase)) +
+                               " s (last phase " + std::to_string(static_cast<int>(session.phase())) +
                                "; a capture needs the joint's torque loop running, its upload the joint not enabled)");
     }
-    // Ask for the upload once captured, again when refused (enabled) or stalled.
-    if (phase == protocol::ScopePhase::kComplete && !uploading) {
-      send(protocol::ScopeOp::kUpload);
-      uploading = true;
-      ++upload_requests;
-      last_request = now;
-    } else if (uploading && now - last_request > 0.25) {
-      send(protocol::ScopeOp::kUpload);
-      ++upload_requests;
-      last_request = now;
+    const int requests = session.requests(now, tx);
+    for (int i = 0; i < requests; ++i) {
+      if (!port->send(tx[i])) throw std::runtime_error("cannot send on " + o.iface);
+    }
+    if (session.refused_while_enabled() > 0 && !told_waiting) {
+      told_waiting = true;
+      std::cerr << "flexctl scope: captured; the upload waits until joint " << o.joint << " is not enabled\n";
     }
     if (!port->wait_readable(0.05)) continue;
     const int n = port->receive(rx, 64);
-    for (int i = 0; i < n; ++i) {
-      const auto m = inbox.receive(rx[i]);
-      if (m.joint != o.joint) continue;
-      if (m.kind == protocol::NodeInbox::Kind::kScopeStatus) {
-        if (m.scope_status.phase == protocol::ScopePhase::kRefusedEnabled) {
-          if (upload_requests == 1) std::cerr << "flexctl scope: captured; the upload waits until joint " << o.joint << " is not enabled\n";
-        } else if (m.scope_status.phase != phase) {
-          phase = m.scope_status.phase;
-        }
-      }
-      if (m.kind == protocol::NodeInbox::Kind::kScopeData) last_request = node::monotonic_now_s();  // progressing
-      assembler.feed(m);
-    }
+    for (int i = 0; i < n; ++i) session.take(rx[i], node::monotonic_now_s());
   }
-  trace::ScopeCapture c = assembler.capture();
+  trace::ScopeCapture c = session.capture();
   c.trigger = o.trigger;
   trace::write_scope_file(o.out, c);
   std::cout << nlohmann::json{{"file", o.out}, {"joint", o.joint}, {"ticks", c.records.size()}, {"trigger", o.trigger},
-                              {"upload_requests", upload_requests}, {"frames_sent", port->status().sent},
-                              {"frames_rejected", inbox.counts().total_rejected()}}.dump()
+                              {"upload_requests", session.upload_requests()}, {"frames_sent", port->status().sent},
+                              {"frames_rejected", session.frames_rejected()}}.dump()
             << std::endl;
   return 0;
 }
