@@ -5,13 +5,16 @@
 
 #include "command.hpp"
 #include "flex/common/joint_params.hpp"
-#include "json_matrix.hpp"
+#include "flex/scenarios/json_matrix.hpp"
 #include "flex/io/numbers.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/model/urdf_loader.hpp"
 #include "flex/robot/robot.hpp"
 
 namespace flex::cli {
+
+using scenarios::json_rows;
+using scenarios::json_vector;
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-namespace flex::cli {
+namespace flex::scenarios {
 
 template <typename Matrix>
 nlohmann::json json_rows(const Eigen::MatrixBase<Matrix>& m) {
@@ -24,4 +24,4 @@ nlohmann::json json_vector(const Eigen::MatrixBase<Vector>& v) {
   return out;
 }
 
-}  // namespace flex::cli
+}  // namespace flex::scenarios
