@@ -25,6 +25,7 @@
 
 #include "flex/closedloop/closed_loop.hpp"
 #include "flex/firmware/board_io.hpp"
+#include "flex/hal/file_can_port.hpp"
 #include "flex/protocol/joint_heartbeat.hpp"
 #include "flex/robot/controller_setup.hpp"
 
@@ -300,7 +301,7 @@ int replay(const std::string& dir, const std::string& prefix) {
   File motor(dir + "/" + prefix + "motor.bin", "wb"), can_tx(dir + "/" + prefix + "can_tx.bin", "wb");
   fw::JointApp app;
   std::uint32_t ticks = 0;
-  fw::board_io::FileCanPort<File, File> port(can_rx, can_tx);
+  hal::FileCanPort<File, File> port(can_rx, can_tx);
   const auto status = fw::board_io::run(config, sensors, port, motor, [] {}, app, ticks);
   std::cout << "{\"status\":" << static_cast<int>(status) << ",\"ticks\":" << ticks << "}\n";
   return status == fw::board_io::RunStatus::kOk ? 0 : 1;

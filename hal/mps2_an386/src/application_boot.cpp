@@ -2,6 +2,7 @@
 
 #include "flex/common/version.hpp"
 #include "flex/firmware/board_io.hpp"
+#include "flex/hal/file_can_port.hpp"
 #include "flex/firmware/params_storage.hpp"
 #include "flex/firmware/updater.hpp"
 #include "flex/hal/armv7m.hpp"
@@ -56,7 +57,7 @@ int run_started_by_bootloader(const char* frames_in, int joint, fw::JointApp& ap
   if (!started_by_bootloader() || h.magic != kHandoverMagic) return 0;  // nothing handed over: done
   if (!rx.open(frames_in, OpenMode::kReadBinary) || !rx.seek(h.frames_offset)) return 1;
   NoSink none;
-  fw::board_io::FileCanPort<SemihostingFile, NoSink> port(rx, none);
+  hal::FileCanPort<SemihostingFile, NoSink> port(rx, none);
   bool confirmed = false;
   for (std::uint32_t tick = 0;; ++tick) {
     protocol::CanFrame frames[fw::board_io::kMaxFramesPerTick];

@@ -18,6 +18,7 @@
 #include <cstdint>
 
 #include "flex/firmware/board_io.hpp"
+#include "flex/hal/file_can_port.hpp"
 #include "flex/firmware/boot_session.hpp"
 #include "flex/firmware/updater.hpp"
 #include "flex/hal/armv7m.hpp"
@@ -68,7 +69,7 @@ std::uint32_t provisioned_key(const std::uint8_t*& key) {
 
 // The recorded bus as the boot session's port: a tick's frames in, the answers out.
 struct RecordedPort {
-  fw::board_io::FileCanPort<SemihostingFile, SemihostingFile> in{g_rx, g_tx};
+  hal::FileCanPort<SemihostingFile, SemihostingFile> in{g_rx, g_tx};
   template <typename Deliver>
   int receive(Deliver&& d) { return in.receive(d); }
   bool send(const protocol::CanFrame* frames, int n) { return fw::board_io::write_frames(g_tx, frames, n); }

@@ -1,6 +1,7 @@
 #include "flex/hal/mps2_an386/replay.hpp"
 
 #include "flex/hal/mps2_an386/board.hpp"
+#include "flex/hal/file_can_port.hpp"
 #include "flex/hal/mps2_an386/console.hpp"
 #include "flex/hal/mps2_an386/semihosting.hpp"
 
@@ -11,7 +12,7 @@ namespace {
 using fw::board_io::RunStatus;
 
 SemihostingFile g_config, g_sensors, g_can_rx, g_motor, g_can_tx;
-fw::board_io::FileCanPort<SemihostingFile, SemihostingFile> g_port(g_can_rx, g_can_tx);
+hal::FileCanPort<SemihostingFile, SemihostingFile> g_port(g_can_rx, g_can_tx);
 protocol::CanFrame g_frames[fw::board_io::kMaxFramesPerTick];
 std::uint32_t g_delays[fw::board_io::kMaxFramesPerTick];
 
@@ -77,7 +78,7 @@ ReplayResult replay_vector(const char* in, const char* out, std::uint32_t tick_r
   }
   std::uint32_t random = seed;
   const int first = r.status == RunStatus::kOk ? load_next(tick_reload, random, app.joint()) : 0;
-  if (first < 0) r.status = g_port.status() != RunStatus::kOk ? g_port.status() : RunStatus::kBadFrame;
+  if (first < 0) r.status = g_port.status() != protocol::FrameStreamStatus::kOk ? fw::board_io::run_status(g_port.status()) : RunStatus::kBadFrame;
   if (first > 0) {
     // Three ticks of watchdog: a background pass takes a fraction of one.
     runtime_start(app, tick_reload, 3 * (tick_reload + 1));
@@ -107,7 +108,7 @@ ReplayResult replay_vector(const char* in, const char* out, std::uint32_t tick_r
       ++r.ticks;
       const int next = load_next(tick_reload, random, app.joint());
       if (next <= 0) {
-        if (next < 0) r.status = g_port.status() != RunStatus::kOk ? g_port.status() : RunStatus::kBadFrame;
+        if (next < 0) r.status = g_port.status() != protocol::FrameStreamStatus::kOk ? fw::board_io::run_status(g_port.status()) : RunStatus::kBadFrame;
         break;
       }
     }

@@ -11,6 +11,10 @@ namespace flex::protocol {
 
 inline constexpr int kFrameRecordHeaderBytes = 4;
 inline constexpr int kMaxFrameRecordBytes = kFrameRecordHeaderBytes + kMaxPayload;
+// A stream of frame groups (one per tick: u8 count, then the records): a group's largest count
+// (a board's receive ring holds 8 frames, BoardChannels::kRxFrames).
+inline constexpr int kMaxFrameRecordsPerTick = 8;
+enum class FrameStreamStatus : std::uint8_t { kOk, kTruncated, kTooManyFrames, kBadFrame, kWriteFailed };
 
 // Writes the record of f to out (kMaxFrameRecordBytes at most); returns its length.
 constexpr int encode_frame_record(const CanFrame& f, std::uint8_t* out) {

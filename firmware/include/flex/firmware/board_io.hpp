@@ -9,7 +9,9 @@
 //   motor    per tick (written): i32 motor torque raw, u8 brake, u8 state, u8 fault, u8 0
 //   can_tx   per tick (written): u8 frame count, then the frame records the board sent
 // A Source has `int read(std::uint8_t* out, int n)` (bytes read), a Sink `bool write(const
-// std::uint8_t*, int n)`; on the M4 they are semihosting files, on the host stdio files.
+// std::uint8_t*, int n)`; on the M4 they are semihosting files, on the host stdio files. The CAN
+// port on the can_rx and can_tx streams is hal::FileCanPort (flex/hal/file_can_port.hpp): run()
+// takes any port with receive(deliver), end_tick(queue) and a protocol::FrameStreamStatus status().
 #pragma once
 
 #include <cstdint>
@@ -21,7 +23,7 @@ namespace flex::fw::board_io {
 
 inline constexpr std::uint8_t kConfigMagic[4] = {'F', 'J', 'B', '4'};
 inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * kTorqueLoopFieldCount + 5 * 4 + 2 * 4;
-inline constexpr int kMaxFramesPerTick = 8;
+inline constexpr int kMaxFramesPerTick = protocol::kMaxFrameRecordsPerTick;
 inline constexpr int kSensorBytes = 13;
 inline constexpr int kMotorBytes = 8;
 
@@ -29,6 +31,18 @@ int encode_config(const JointAppConfig& c, std::uint8_t* out);  // -> kConfigByt
 bool decode_config(const std::uint8_t* in, JointAppConfig& c);    // false: not a config record
 
 enum class RunStatus : std::uint8_t { kOk, kBadConfig, kRefusedConfig, kBadFrame, kTooManyFrames, kTruncated, kWriteFailed };
+
+// A frame-record stream's status (the port's) as the run's.
+constexpr RunStatus run_status(protocol::FrameStreamStatus s) {
+  switch (s) {
+    case protocol::FrameStreamStatus::kOk: return RunStatus::kOk;
+    case protocol::FrameStreamStatus::kTruncated: return RunStatus::kTruncated;
+    case protocol::FrameStreamStatus::kTooManyFrames: return RunStatus::kTooManyFrames;
+    case protocol::FrameStreamStatus::kBadFrame: return RunStatus::kBadFrame;
+    case protocol::FrameStreamStatus::kWriteFailed: return RunStatus::kWriteFailed;
+  }
+  return RunStatus::kBadFrame;
+}
 
 inline std::int32_t get_i32(const std::uint8_t* p) {
   return static_cast<std::int32_t>(static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
@@ -67,55 +81,6 @@ bool write_frames(Sink& sink, const protocol::CanFrame* frames, int count) {
   return true;
 }
 
-// A CAN port on two byte streams: receive() hands the next tick's group of can_rx to the board's
-// receive ring one frame at a time (what the CAN receive interrupt does on a board), end_tick()
-// writes the board's transmit queue as one can_tx group and empties it. On the M4 the streams are
-// semihosting files (the board has no CAN controller in QEMU), on the host stdio files.
-template <typename Source, typename Sink>
-class FileCanPort {
- public:
-  FileCanPort(Source& rx, Sink& tx) : rx_(rx), tx_(tx) {}
-  // The frames of one tick, each handed to deliver(const CanFrame&) (the board's receive ring, or
-  // a controller's mailbox); -1 and status() set at the end of the stream or on a bad record.
-  template <typename Deliver>
-  int receive(Deliver&& deliver) {
-    std::uint8_t count = 0;
-    if (rx_.read(&count, 1) != 1) return fail(RunStatus::kTruncated);
-    if (count > kMaxFramesPerTick) return fail(RunStatus::kTooManyFrames);
-    for (int i = 0; i < count; ++i) {
-      std::uint8_t header[protocol::kFrameRecordHeaderBytes];
-      if (rx_.read(header, protocol::kFrameRecordHeaderBytes) != protocol::kFrameRecordHeaderBytes ||
-          !protocol::decode_frame_record_header(header, frame_) || rx_.read(frame_.data, frame_.len) != frame_.len) {
-        return fail(RunStatus::kBadFrame);
-      }
-      deliver(frame_);
-    }
-    return count;
-  }
-  bool end_tick(TxQueue& tx) {
-    const auto n = static_cast<std::uint8_t>(tx.size());
-    bool ok = tx_.write(&n, 1);
-    for (int i = 0; ok && i < tx.size(); ++i) {
-      std::uint8_t record[protocol::kMaxFrameRecordBytes];
-      ok = tx_.write(record, protocol::encode_frame_record(tx.at(i), record));
-    }
-    tx.clear();
-    if (!ok) status_ = RunStatus::kWriteFailed;
-    return ok;
-  }
-  RunStatus status() const { return status_; }
-
- private:
-  int fail(RunStatus s) {
-    status_ = s;
-    return -1;
-  }
-  Source& rx_;
-  Sink& tx_;
-  protocol::CanFrame frame_{};
-  RunStatus status_ = RunStatus::kOk;
-};
-
 // One motor record (kMotorBytes).
 inline void encode_motor(const MotorOutputs& m, const JointApp& app, std::uint8_t* out) {
   put_i32(m.motor_torque_Nm.raw(), out);
@@ -142,7 +107,7 @@ RunStatus run(Config& config, Sensors& sensors, Port& port, Motor& motor, Wait&&
     if (got != kSensorBytes) return RunStatus::kTruncated;
     JointInputs in;
     if (!decode_inputs(s, in)) return RunStatus::kBadFrame;
-    if (port.receive([&](const protocol::CanFrame& f) { app.receive(f); }) < 0) return port.status();  // a full ring counts a frame lost
+    if (port.receive([&](const protocol::CanFrame& f) { app.receive(f); }) < 0) return run_status(port.status());  // a full ring counts a frame lost
     app.background_receive();
     wait();
     const MotorOutputs out = app.control_tick(in);
