@@ -150,7 +150,7 @@ MotorOutputs JointControl::tick(const JointInputs& in, BoardChannels& ch) {
         m.hold_from_tau = false;
       }
       // The torque measured at the stop, with local damping on the motor, through the torque loop, while the brake engages.
-      const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(safe_stop_damping_, in.theta_dot);
+      const TorqueQ damping = damping_torque(safe_stop_damping_, in.theta_dot);
       out.motor_torque_Nm = loop_step(m.u_applied - damping, in.tau_Nm, entering, ch);
       out.brake = true;
       break;

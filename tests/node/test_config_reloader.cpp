@@ -80,10 +80,10 @@ TEST_CASE("config reloader: a good file reaches the running law, a broken one is
   take(law, robot, 1);
   CHECK(law.changes_taken() == 1);
   CHECK(law.running().torque_rate_limit_Nm_per_s == 50000.0);
-  const model::Matrix6 target = closedloop::node_params(robot::load_robot(copy.file.string())).stiffness;
-  CHECK(law.running().stiffness != target);  // on its way: the transition's rate limit
+  const model::Matrix6 target = closedloop::node_params(robot::load_robot(copy.file.string())).cartesian_stiffness;
+  CHECK(law.running().cartesian_stiffness != target);  // on its way: the transition's rate limit
   take(law, robot, 1200);
-  CHECK((law.running().stiffness - target).norm() < 1e-9 * target.norm());
+  CHECK((law.running().cartesian_stiffness - target).norm() < 1e-9 * target.norm());
   CHECK(reloader.applied() == 1);
   CHECK(reloader.refused() == 1);
   REQUIRE(reports.size() == 2);

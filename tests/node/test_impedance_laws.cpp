@@ -62,7 +62,7 @@ TEST_CASE("impedance laws: a stiffness change goes through the rate limit, set f
   slow.max_rate_per_s = 2.0;  // K0 -> K1 in at least 0.5 s
   slow.tank_capacity_J = 1.0;
   api::CartesianImpedance law(lwr7(), arm->impedance_params(), slow);
-  const model::Matrix6 k0 = arm->impedance_params().stiffness;
+  const model::Matrix6 k0 = arm->impedance_params().cartesian_stiffness;
   model::Matrix6 link = robot::requested_link_stiffness(lwr7().config.controller);
   link.topLeftCorner<3, 3>() *= 0.5;  // softer: the tank takes energy back, only the rate limits
   const auto s = arm->start(law, seconds(2.0));
@@ -75,7 +75,7 @@ TEST_CASE("impedance laws: a stiffness change goes through the rate limit, set f
   tuner.join();
   REQUIRE(set);
   run_cycles(*s, 1);  // taken at this cycle's start
-  const model::Matrix6 k1 = law.running().stiffness;
+  const model::Matrix6 k1 = law.running().cartesian_stiffness;
   CHECK(k1 != k0);
   model::Data data(lwr7().model);
   const model::Matrix6 target = design::cartesian_stiffness_for_link_stiffness(
@@ -83,7 +83,7 @@ TEST_CASE("impedance laws: a stiffness change goes through the rate limit, set f
   // One cycle moved s by at most the rate x the period.
   CHECK((k1 - k0).norm() <= 2.0 * 1e-3 * (target - k0).norm() * (1.0 + 1e-9));
   run_cycles(*s, 1000);
-  CHECK((law.running().stiffness - target).norm() < 1e-9 * target.norm());
+  CHECK((law.running().cartesian_stiffness - target).norm() < 1e-9 * target.norm());
   s->finish();
   CHECK(s->result().completed);
 }
@@ -106,7 +106,7 @@ TEST_CASE("impedance laws: a bad set point, stiffness or damping is refused whol
   }
   CHECK(s->result().completed);
   CHECK(law.changes_taken() == 0);
-  CHECK(law.running().stiffness == arm->impedance_params().stiffness);
+  CHECK(law.running().cartesian_stiffness == arm->impedance_params().cartesian_stiffness);
 }
 
 TEST_CASE("impedance laws: the joint law holds a new joint target", "[impedance-laws]") {

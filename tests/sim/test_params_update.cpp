@@ -14,7 +14,7 @@ using namespace flex;
 namespace {
 
 bool same(const control::ImpedanceParams& a, const control::ImpedanceParams& b) {
-  return a.stiffness == b.stiffness && a.damping_ratio == b.damping_ratio && a.desired_position_m == b.desired_position_m &&
+  return a.cartesian_stiffness == b.cartesian_stiffness && a.damping_ratio == b.damping_ratio && a.desired_position_m == b.desired_position_m &&
          a.torque_limit_Nm == b.torque_limit_Nm && a.torque_rate_limit_Nm_per_s == b.torque_rate_limit_Nm_per_s &&
          a.nullspace_damping_Nms_per_rad == b.nullspace_damping_Nms_per_rad && a.damping_design == b.damping_design;
 }

@@ -87,14 +87,14 @@ TEST_CASE("design: double diagonalization gives exactly the commanded ratios, fa
   for (const double xi : {0.3, 0.7, 0.95}) {
     const flex::model::Vector6 ratios = flex::model::Vector6::Constant(xi);
     INFO("xi " << xi);
-    const Matrix6 dd = flex::design::damping(flex::design::DampingDesign::kDoubleDiagonalization, lambda, params.stiffness, ratios);
+    const Matrix6 dd = flex::design::damping(flex::design::DampingDesign::kDoubleDiagonalization, lambda, params.cartesian_stiffness, ratios);
     // (35) promises exactly xi in every mode: equal up to the rounding of two eigensolvers.
-    const auto measured = independent_damping_ratios(lambda, dd, params.stiffness);
+    const auto measured = independent_damping_ratios(lambda, dd, params.cartesian_stiffness);
     for (int i = 0; i < 6; ++i) CHECK(measured[i] == Approx(xi).margin(1e-9));
     // And the module's own measurement agrees with this one.
-    CHECK((flex::design::damping_ratios(lambda, dd, params.stiffness) - measured).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((flex::design::damping_ratios(lambda, dd, params.cartesian_stiffness) - measured).cwiseAbs().maxCoeff() < 1e-9);
     // In the modes of (Lambda, K_x) (V^T Lambda V = I, V^T K_x V = diag(omega^2)), D_x is diag(2 xi omega).
-    const Eigen::GeneralizedSelfAdjointEigenSolver<Matrix6> modes(params.stiffness, lambda);
+    const Eigen::GeneralizedSelfAdjointEigenSolver<Matrix6> modes(params.cartesian_stiffness, lambda);
     const Matrix6 v = modes.eigenvectors();
     const flex::model::Vector6 omega = modes.eigenvalues().cwiseSqrt();
     const Matrix6 modal = v.transpose() * dd * v;
@@ -106,10 +106,10 @@ TEST_CASE("design: double diagonalization gives exactly the commanded ratios, fa
     // A = Lambda^1/2, K1 = K_x^1/2), so zeta <= xi. How far below: each mode's own share,
     // xi cos(angle(A v_i, K1 v_i)), computed here from the roots of Lambda and K_x; the coupled
     // roots stay between the worst of these and xi.
-    const Matrix6 f = flex::design::damping(flex::design::DampingDesign::kFactorization, lambda, params.stiffness, ratios);
-    const auto measured_f = independent_damping_ratios(lambda, f, params.stiffness);
+    const Matrix6 f = flex::design::damping(flex::design::DampingDesign::kFactorization, lambda, params.cartesian_stiffness, ratios);
+    const auto measured_f = independent_damping_ratios(lambda, f, params.cartesian_stiffness);
     const Matrix6 root_lambda = Eigen::SelfAdjointEigenSolver<Matrix6>(lambda).operatorSqrt();
-    const Matrix6 root_stiffness = Eigen::SelfAdjointEigenSolver<Matrix6>(params.stiffness).operatorSqrt();
+    const Matrix6 root_stiffness = Eigen::SelfAdjointEigenSolver<Matrix6>(params.cartesian_stiffness).operatorSqrt();
     std::vector<double> predicted;
     for (int i = 0; i < 6; ++i) {
       const flex::model::Vector6 a = root_lambda * v.col(i), k = root_stiffness * v.col(i);
@@ -132,9 +132,9 @@ TEST_CASE("design: double diagonalization gives exactly the commanded ratios, fa
     for (int i = 0; i < 6; ++i) CHECK(measured_f[i] == Approx(0.7).margin(1e-9));
   }
   // The modal basis decouples both matrices.
-  const auto basis = flex::design::modal_basis(lambda, params.stiffness);
+  const auto basis = flex::design::modal_basis(lambda, params.cartesian_stiffness);
   CHECK((basis.Q * basis.Q.transpose() - lambda).norm() < 1e-9 * lambda.norm());
-  CHECK((basis.Q * basis.stiffness.asDiagonal() * basis.Q.transpose() - params.stiffness).norm() < 1e-9 * params.stiffness.norm());
+  CHECK((basis.Q * basis.stiffness.asDiagonal() * basis.Q.transpose() - params.cartesian_stiffness).norm() < 1e-9 * params.cartesian_stiffness.norm());
 }
 
 TEST_CASE("design: condition (18) margin", "[design]") {
@@ -206,8 +206,8 @@ TEST_CASE("design: warm-started Jacobi agrees with Eigen's solver, and so does t
     const auto J = flex::model::jacobian(robot.model, data, theta);
     const Matrix6 lambda = flex::design::cartesian_mass(flex::model::crba(robot.model, data, theta), params.desired_motor_inertia, J);
     for (const auto d : {flex::design::DampingDesign::kDoubleDiagonalization, flex::design::DampingDesign::kFactorization}) {
-      const Matrix6 warm = flex::design::damping(d, lambda, params.stiffness, params.damping_ratio, &workspace);
-      const Matrix6 cold = flex::design::damping(d, lambda, params.stiffness, params.damping_ratio);
+      const Matrix6 warm = flex::design::damping(d, lambda, params.cartesian_stiffness, params.damping_ratio, &workspace);
+      const Matrix6 cold = flex::design::damping(d, lambda, params.cartesian_stiffness, params.damping_ratio);
       CHECK((warm - cold).norm() < 1e-9 * cold.norm());
     }
   }

@@ -26,7 +26,7 @@ TEST_CASE("design report: its figures are the design's and the simulated loop's 
   const robot::Robot robot = robot::load_robot();
   const nlohmann::json r = scenarios::design_report(robot);
   CHECK(r["robot"] == robot.config.name);
-  CHECK(matrix6(r["cartesian_stiffness_Kx"]) == robot::impedance_params(robot).stiffness);
+  CHECK(matrix6(r["cartesian_stiffness_Kx"]) == robot::impedance_params(robot).cartesian_stiffness);
   CHECK(matrix6(r["requested_link_stiffness"]) == robot::requested_link_stiffness(robot.config.controller));
   const control::ImpedanceParams applied = closedloop::node_params(robot);
   model::Data data(robot.model);
@@ -34,7 +34,7 @@ TEST_CASE("design report: its figures are the design's and the simulated loop's 
   const model::Jacobian J = model::jacobian(robot.model, data, theta0);
   const model::Matrix6 dx = design::damping_from_inverse_mass(
       applied.damping_design, design::inverse_cartesian_mass(model::crba(robot.model, data, theta0), applied.desired_motor_inertia, J),
-      applied.stiffness, applied.damping_ratio, nullptr, applied.loop_correction);
+      applied.cartesian_stiffness, applied.damping_ratio, nullptr, applied.loop_correction);
   CHECK((matrix6(r["applied_in_loop"]["damping_Dx"]) - dx).norm() <= 1e-9 * dx.norm());
   CHECK(r["applied_in_loop"]["condition18_margin_Nms_per_rad"].get<double>() ==
         Approx(robot::condition18_margin_at_equilibrium(robot, applied)).epsilon(1e-9));
@@ -49,5 +49,5 @@ TEST_CASE("design report: another robot (the iiwa14) reports its own chain", "[d
   const nlohmann::json r = scenarios::design_report(robot);
   CHECK(r["robot"] == robot.config.name);
   CHECK(r["equilibrium_rad"].size() == static_cast<std::size_t>(robot.model.n));
-  CHECK(matrix6(r["cartesian_stiffness_Kx"]) == robot::impedance_params(robot).stiffness);
+  CHECK(matrix6(r["cartesian_stiffness_Kx"]) == robot::impedance_params(robot).cartesian_stiffness);
 }

@@ -76,7 +76,7 @@ TEST_CASE("joint safety: the safe stop holds the measured tau (not the last u) w
   REQUIRE(b.app.state() == JointState::kSafeStop);
   CHECK(b.app.fault() == FaultCode::kNodeRequest);
   const std::uint32_t since = b.app.now_ticks();
-  const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(fw::design_limits(kDefaults.params).safe_stop_damping_Nms_per_rad, in.theta_dot);
+  const TorqueQ damping = fw::damping_torque(fw::design_limits(kDefaults.params).safe_stop_damping_Nms_per_rad, in.theta_dot);
   const TorqueQ expected = loop_output(b.app.params(), in.tau_Nm - damping, in.tau_Nm);
   // a = 5, u = 12 - 20 x 0.5 = 2 Nm: tau_m = 5 (2 - 12) + 12 = -38 Nm.
   CHECK(expected.to_double() == Approx(-38.0).margin(1e-4));
@@ -266,7 +266,7 @@ TEST_CASE("joint safety: design_limits turns a set's limits into the fixed point
   const fw::BoardLimits l = fw::design_limits(p);
   CHECK(l.torque_limit_Nm.raw() == 100 * (1 << 21));
   CHECK(l.torque_step_limit_Nm.raw() == 20 * (1 << 21));
-  CHECK(l.safe_stop_damping_Nms_per_rad.raw() == 25 * (1 << 20));
+  CHECK(l.safe_stop_damping_Nms_per_rad.value().raw() == 25 * (1 << 20));
   CHECK(l.checks.speed.lo == -2 * (1 << 15));
   CHECK(l.checks.speed.hi == 2 * (1 << 15));
   CHECK(l.checks.tau.hi == 300 * (1 << 21) - 1);  // at the limit: outside
@@ -316,7 +316,7 @@ TEST_CASE("joint safety: the supervision limits are bus parameters: a committed 
   // The safe stop damps with the new 8 Nms/rad: u = tau - 8 theta'.
   const JointInputs moving = past;
   b.tick({}, moving);
-  const TorqueQ damping = fx::mul<TorqueQ::kFracBits>(fw::DampingQ::from_double(8.0), moving.theta_dot);
+  const TorqueQ damping = fw::damping_torque(fw::DampingQ::from_double(8.0), moving.theta_dot);
   CHECK(b.last.motor_torque_Nm == loop_output(b.app.params(), moving.tau_Nm - damping, moving.tau_Nm));
 }
 

@@ -133,8 +133,8 @@ TEST_CASE("what a cycle may take over allocates nothing: a reloaded parameter se
   const flex::model::VectorJ theta = flex::robot::equilibrium(robot.config);
   const flex::model::VectorJ theta_dot = flex::model::VectorJ::Constant(robot.model.n, 0.1);
   flex::control::compute(robot.model, active, data, theta, theta_dot);
-  flex::control::StiffnessTransition transition(active.stiffness);
-  transition.request(2.0 * active.stiffness);
+  flex::control::StiffnessTransition transition(active.cartesian_stiffness);
+  transition.request(2.0 * active.cartesian_stiffness);
   const long before = g_allocations.load();
   for (int k = 0; k < 100; ++k) {
     active = reloaded;  // api::TunableImpedance takes a staged set over like this

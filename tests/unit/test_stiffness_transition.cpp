@@ -57,7 +57,7 @@ TEST_CASE("stiffness transition: s moves at most max_rate_per_s, a full tank pay
     ++cycles;
   }
   CHECK(cycles == 1000);  // 1 s at the rate limit
-  CHECK(p.stiffness(2, 2) == Approx(2000.0));
+  CHECK(p.cartesian_stiffness(2, 2) == Approx(2000.0));
   // The energy: 1/2 x~^T (K1 - K0) x~ = 1/2 1000 0.01^2 = 0.05 J drawn.
   CHECK(t.injected_J() == Approx(0.05).epsilon(1e-9));
   CHECK(t.tank_J() == Approx(10.0 - 0.05).epsilon(1e-9));
@@ -73,11 +73,11 @@ TEST_CASE("stiffness transition: an empty tank holds a stiffening in static cont
   t.request(2.0 * k0);
   for (int k = 0; k < 2000; ++k) t.update(data_with(m, 0.01, 1.0), still, p);
   CHECK(t.progress() == 0.0);  // nothing dissipated, nothing to pay with
-  CHECK(p.stiffness(2, 2) == Approx(1000.0));
+  CHECK(p.cartesian_stiffness(2, 2) == Approx(1000.0));
   t.request(0.5 * k0);
   for (int k = 0; k < 2000; ++k) t.update(data_with(m, 0.01, 1.0), still, p);
   CHECK(t.done());
-  CHECK(p.stiffness(2, 2) == Approx(500.0));
+  CHECK(p.cartesian_stiffness(2, 2) == Approx(500.0));
   CHECK(t.tank_J() == Approx(0.5 * 500.0 * 0.01 * 0.01).epsilon(1e-9));  // what the softening released
 }
 

@@ -34,7 +34,7 @@ control::ImpedanceParams in_mode(control::ImpedanceParams p, control::Mode mode)
 
 TunableImpedance::TunableImpedance(const robot::Robot& robot, const control::ImpedanceParams& params, control::Mode mode,
                                    control::StiffnessTransitionOptions options)
-    : robot_(robot), params_(in_mode(params, mode)), data_(robot.model), transition_(params.stiffness, options), staged_(params_) {}
+    : robot_(robot), params_(in_mode(params, mode)), data_(robot.model), transition_(params.cartesian_stiffness, options), staged_(params_) {}
 
 control::ImpedanceParams TunableImpedance::staged() const {
   const std::lock_guard<std::mutex> lock(mutex_);
@@ -54,10 +54,10 @@ node::LawStatus TunableImpedance::compute(const node::RobotState& state, model::
   {
     std::unique_lock<std::mutex> lock(mutex_, std::try_to_lock);
     if (lock.owns_lock() && pending_) {
-      const model::Matrix6 applied = params_.stiffness;
-      const model::Matrix6 target = staged_.stiffness;
+      const model::Matrix6 applied = params_.cartesian_stiffness;
+      const model::Matrix6 target = staged_.cartesian_stiffness;
       params_ = staged_;  // fixed-size members only: a copy without allocation
-      params_.stiffness = applied;
+      params_.cartesian_stiffness = applied;
       pending_ = false;
       lock.unlock();
       if (target != transition_.target()) transition_.request(target);
@@ -96,7 +96,7 @@ void CartesianImpedance::set_link_stiffness(const model::Matrix6& link_stiffness
   control::ImpedanceParams next = staged();
   model::Data data(robot_.model);
   const model::Jacobian J = model::jacobian(robot_.model, data, robot::equilibrium(robot_.config));
-  next.stiffness = design::cartesian_stiffness_for_link_stiffness(link_stiffness, J, next.spring_stiffness_Nm_per_rad);  // (27), throws
+  next.cartesian_stiffness = design::cartesian_stiffness_for_link_stiffness(link_stiffness, J, next.spring_stiffness_Nm_per_rad);  // (27), throws
   robot::check_condition18(robot_, next);
   stage(next);
 }

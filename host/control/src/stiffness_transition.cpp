@@ -40,7 +40,7 @@ void StiffnessTransition::update(const ControllerData& data, const model::Vector
   }
   s_ = ds >= 1.0 - s_ ? 1.0 : s_ + ds;
   applied_ = s_ >= 1.0 ? to_ : model::Matrix6(from_ + s_ * (to_ - from_));
-  params.stiffness = applied_;
+  params.cartesian_stiffness = applied_;
 }
 
 }  // namespace flex::control

@@ -48,7 +48,7 @@ control::ImpedanceParams impedance_params(const Robot& robot, const model::Matri
   p.desired_position_m = pose.translation();
   p.desired_orientation = Eigen::Quaterniond(pose.linear());
   p.spring_stiffness_Nm_per_rad = stiffness(robot.config);
-  p.stiffness = design::cartesian_stiffness_for_link_stiffness(link_stiffness, model::jacobian(m, data, theta0),
+  p.cartesian_stiffness = design::cartesian_stiffness_for_link_stiffness(link_stiffness, model::jacobian(m, data, theta0),
                                                                p.spring_stiffness_Nm_per_rad);
   p.damping_design = damping_design;
   p.damping_ratio = damping_ratio;
@@ -92,7 +92,7 @@ double condition18_margin_at_equilibrium(const Robot& robot, const control::Impe
   const model::Jacobian J = model::jacobian(m, data, theta0);
   const model::Matrix6 inverse_lambda = design::inverse_cartesian_mass(model::crba(m, data, theta0), p.desired_motor_inertia, J);
   const model::Matrix6 Dx =
-      design::damping_from_inverse_mass(p.damping_design, inverse_lambda, p.stiffness, p.damping_ratio, nullptr, p.loop_correction);
+      design::damping_from_inverse_mass(p.damping_design, inverse_lambda, p.cartesian_stiffness, p.damping_ratio, nullptr, p.loop_correction);
   return design::condition18_margin(D, Ks, control::joint_damping(J, Dx, p.nullspace_damping_Nms_per_rad, control::nullspace_projector(J)));
 }
 

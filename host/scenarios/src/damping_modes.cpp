@@ -37,7 +37,7 @@ ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::Closed
     model::Data data(robot.model);
     const model::Jacobian J = model::jacobian(robot.model, data, theta0);
     const model::Matrix6 lambda = design::cartesian_mass(model::crba(robot.model, data, theta0), params.desired_motor_inertia, J);
-    const design::ModalBasis basis = design::modal_basis(lambda, params.stiffness);
+    const design::ModalBasis basis = design::modal_basis(lambda, params.cartesian_stiffness);
     const model::Matrix6 to_x = basis.Q.transpose().inverse();  // x~ = Q^-T w
     for (int mode = 0; mode < 6; ++mode) {
       const model::Vector6 x0 = kAmplitude * to_x.col(mode) / to_x.col(mode).norm();

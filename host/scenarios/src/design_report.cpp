@@ -29,18 +29,18 @@ nlohmann::json design_report(const robot::Robot& robot) {
   out["robot"] = robot.config.name;
   out["equilibrium_rad"] = json_vector(theta0);
   out["requested_link_stiffness"] = json_rows(requested);
-  out["cartesian_stiffness_Kx"] = json_rows(params.stiffness);
+  out["cartesian_stiffness_Kx"] = json_rows(params.cartesian_stiffness);
   out["predicted_link_stiffness_without_correction"] = json_rows(design::link_stiffness_of(requested, J, params.spring_stiffness_Nm_per_rad));
   out["cartesian_mass_Lambda"] = json_rows(lambda);
   out["damping_ratio_commanded"] = json_vector(params.damping_ratio);
   out["selected_design"] = robot.config.controller.damping_design;
   for (const auto& [name, which] : {std::pair{"factorization", design::DampingDesign::kFactorization},
                                     std::pair{"double_diagonalization", design::DampingDesign::kDoubleDiagonalization}}) {
-    const model::Matrix6 Dx = design::damping(which, lambda, params.stiffness, params.damping_ratio);
+    const model::Matrix6 Dx = design::damping(which, lambda, params.cartesian_stiffness, params.damping_ratio);
     const model::MatrixJ joint_damping = control::joint_damping(J, Dx, params.nullspace_damping_Nms_per_rad, N);
     nlohmann::json d;
     d["damping_Dx"] = json_rows(Dx);
-    d["damping_ratios"] = json_vector(design::damping_ratios(lambda, Dx, params.stiffness));
+    d["damping_ratios"] = json_vector(design::damping_ratios(lambda, Dx, params.cartesian_stiffness));
     d["condition18_margin_Nms_per_rad"] = design::condition18_margin(D, Ks, joint_damping);
     out["designs"][name] = d;
   }
@@ -55,7 +55,7 @@ nlohmann::json design_report(const robot::Robot& robot) {
   design::DampingWorkspace workspace;
   const model::Matrix6 applied = design::damping_from_inverse_mass(
       params.damping_design, design::inverse_cartesian_mass(model::crba(m, data, theta0), params.desired_motor_inertia, J),
-      params.stiffness, params.damping_ratio, &workspace, correction);
+      params.cartesian_stiffness, params.damping_ratio, &workspace, correction);
   out["applied_in_loop"] = {{"damping_loop_correction", robot.config.controller.damping_loop_correction},
                             {"corrected_for_delays", params.loop_correction_mode == design::LoopCorrectionMode::kDelay},
                             {"transport_delay_cycles", sim_options.transport_delay_cycles},

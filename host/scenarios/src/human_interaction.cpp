@@ -114,7 +114,7 @@ ScenarioResult human_interaction(const robot::Robot& robot, const closedloop::Cl
   r.summary["commanded_y_N_per_m"] = stiffness(1, 1);
   // For the plots: the ideal impedance Lambda x'' + D_x x' + K_ex x = F driven by the same force.
   r.summary["ideal_impedance"] = {{"lambda", matrix_json(lambda)},
-                                  {"damping", matrix_json(design::damping(params.damping_design, lambda, params.stiffness,
+                                  {"damping", matrix_json(design::damping(params.damping_design, lambda, params.cartesian_stiffness,
                                                                           params.damping_ratio))},
                                   {"stiffness", matrix_json(stiffness)}};
   r.summary["start_position_m"] = {run.trace.at(0, run.trace.column("x")), run.trace.at(0, run.trace.column("y")),

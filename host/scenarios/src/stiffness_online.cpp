@@ -34,8 +34,8 @@ nlohmann::json stiffness_online(const robot::Robot& robot, Run& run) {
   sim::StiffSurface board(Eigen::Vector3d(0, 0, surface_z), Eigen::Vector3d::UnitZ(), 1e6, 3500.0);
   loop.set_tip_force(&board);
   const control::StiffnessTransitionOptions options{};
-  control::StiffnessTransition transition(loop.params().stiffness, options);
-  const model::Matrix6 original = loop.params().stiffness;
+  control::StiffnessTransition transition(loop.params().cartesian_stiffness, options);
+  const model::Matrix6 original = loop.params().cartesian_stiffness;
   model::Matrix6 stiffer = original;
   stiffer.topLeftCorner<3, 3>() *= 2.0;
   const double span = (stiffer - original).norm();  // |K1 - K0|: s of the applied K_x is |K - K0| / span
@@ -60,13 +60,13 @@ nlohmann::json stiffness_online(const robot::Robot& robot, Run& run) {
     }
     if (started && !softened && t >= kSoftenAt_s - 1e-9) {
       softened = true;
-      reached = (l.params().stiffness - original).norm() / span;
+      reached = (l.params().cartesian_stiffness - original).norm() / span;
       transition.request(original);
     }
-    const model::Matrix6 before = l.params().stiffness;
+    const model::Matrix6 before = l.params().cartesian_stiffness;
     const double v_before = started ? l.energy().total() : 0.0;
     transition.update(l.controller(), l.plant().state().theta_d, l.params());
-    const model::Matrix6& after = l.params().stiffness;
+    const model::Matrix6& after = l.params().cartesian_stiffness;
     max_step = std::max(max_step, (after - before).norm() / span);
     if (softened && softened_after_s < 0.0 && after == original) softened_after_s = t - kSoftenAt_s;
     if (!started) {

@@ -64,7 +64,7 @@ ScenarioResult stiffness_probe(const robot::Robot& robot, const closedloop::Clos
   const control::ImpedanceParams corrected = robot::impedance_params(robot);
   control::ImpedanceParams uncorrected = corrected;
   const model::Matrix6 commanded = robot::requested_link_stiffness(robot.config.controller);
-  uncorrected.stiffness = commanded;
+  uncorrected.cartesian_stiffness = commanded;
   model::Data data(robot.model);
   const model::Jacobian J = model::jacobian(robot.model, data, robot::equilibrium(robot.config));
   const model::Matrix6 measured = measure(robot, corrected, options, r, "corrected");
@@ -74,7 +74,7 @@ ScenarioResult stiffness_probe(const robot::Robot& robot, const closedloop::Clos
   r.summary["measured_stiffness"] = matrix_json(measured);
   r.summary["measured_stiffness_uncorrected"] = matrix_json(measured_uncorrected);
   r.summary["predicted_stiffness_uncorrected"] = matrix_json(predicted);
-  r.summary["cartesian_stiffness_Kx"] = matrix_json(corrected.stiffness);
+  r.summary["cartesian_stiffness_Kx"] = matrix_json(corrected.cartesian_stiffness);
   model::Vector6 error, error_uncorrected;
   for (int i = 0; i < 6; ++i) {
     error[i] = measured(i, i) / commanded(i, i) - 1.0;

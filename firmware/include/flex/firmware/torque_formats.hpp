@@ -24,7 +24,28 @@ using SecondsQ = fx::Q<3, 28>;
 using PoleQ = fx::Q<0, 31>;
 using PerSecondQ = fx::Q<15, 16>;
 
-// Local motor damping (the safe stop's), Nms/rad: Q10.21, up to 1000 Nms/rad (validated).
-using DampingQ = fx::Q<10, 21>;
+// Local motor damping (the safe stop's), Nms/rad: Q10.21, up to 1000 Nms/rad (validated). A type
+// of its own, although TorqueQ's format: a damping becomes a torque only through a speed
+// (damping_torque), never by being added to one.
+class DampingQ {
+ public:
+  using Format = fx::Q<10, 21>;
+  constexpr DampingQ() = default;
+  static constexpr DampingQ from_double(double v) { return DampingQ(Format::from_double(v)); }
+  static constexpr bool representable(double v) { return Format::representable(v); }
+  constexpr Format value() const { return value_; }
+  constexpr double to_double() const { return value_.to_double(); }
+  friend constexpr bool operator==(DampingQ a, DampingQ b) { return a.value_ == b.value_; }
+
+ private:
+  constexpr explicit DampingQ(Format v) : value_(v) {}
+  Format value_{};
+};
+
+// d theta': the torque of a damping at a speed (exact product, one rounding, saturation).
+template <int SpeedFrac>
+constexpr TorqueQ damping_torque(DampingQ d, fx::Fixed<SpeedFrac> speed) {
+  return fx::mul<TorqueQ::kFracBits>(d.value(), speed);
+}
 
 }  // namespace flex::fw

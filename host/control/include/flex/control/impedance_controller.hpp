@@ -33,7 +33,7 @@ struct ImpedanceParams {
   // Cartesian impedance: set point, motor-side stiffness K_x (designed with (27)), damping.
   Eigen::Vector3d desired_position_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond desired_orientation = Eigen::Quaterniond::Identity();
-  model::Matrix6 stiffness = model::Matrix6::Identity();
+  model::Matrix6 cartesian_stiffness = model::Matrix6::Identity();  // K_x (motor side; not K of the joints, K_theta or k_n below)
   design::DampingDesign damping_design = design::DampingDesign::kDoubleDiagonalization;
   model::Vector6 damping_ratio = model::Vector6::Ones();
   model::VectorJ desired_motor_inertia;  // B_theta, for Lambda

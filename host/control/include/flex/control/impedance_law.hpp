@@ -44,15 +44,15 @@ Status compute_with(Dynamics& dynamics, const ImpedanceParams& p, ControllerData
     const PoseError e = pose_error(d.pose, p.desired_position_m, p.desired_orientation);
     d.pose_error = e.error;
     d.inverse_lambda = design::inverse_cartesian_mass(dynamics.mass(theta), p.desired_motor_inertia, J);
-    d.damping = design::damping_from_inverse_mass(p.damping_design, d.inverse_lambda, p.stiffness, p.damping_ratio,
+    d.damping = design::damping_from_inverse_mass(p.damping_design, d.inverse_lambda, p.cartesian_stiffness, p.damping_ratio,
                                                   &d.damping_workspace, p.loop_correction);
     const model::Vector6 velocity = J * theta_dot;
-    const model::Vector6 wrench = e.gradient.transpose() * (p.stiffness * e.error) + d.damping * velocity;
+    const model::Vector6 wrench = e.gradient.transpose() * (p.cartesian_stiffness * e.error) + d.damping * velocity;
     const model::VectorJ offset = theta - p.reference_rad;
     const model::MatrixJ N = nullspace_projector(J);
     d.u_unlimited = -J.transpose() * wrench - p.nullspace_stiffness_Nm_per_rad * (p.reference_projector * offset) -
                     p.nullspace_damping_Nms_per_rad * (N * theta_dot) + d.gbar;
-    d.potential_J = 0.5 * e.error.dot(p.stiffness * e.error) +
+    d.potential_J = 0.5 * e.error.dot(p.cartesian_stiffness * e.error) +
                     0.5 * p.nullspace_stiffness_Nm_per_rad * offset.dot(p.reference_projector * offset) - v_gbar;
     d.joint_damping = joint_damping(J, d.damping, p.nullspace_damping_Nms_per_rad, N);
   }

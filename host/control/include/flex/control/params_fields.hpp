@@ -15,7 +15,7 @@ void for_each_param(Visit&& visit, P&... p) {
   visit("period_s", p.period_s...);
   visit("desired_position_m", p.desired_position_m...);
   visit("desired_orientation_wxyz", p.desired_orientation...);
-  visit("stiffness", p.stiffness...);
+  visit("stiffness", p.cartesian_stiffness...);
   visit("damping_design", p.damping_design...);
   visit("damping_ratio", p.damping_ratio...);
   visit("desired_motor_inertia_kgm2", p.desired_motor_inertia...);

@@ -33,7 +33,7 @@ class StiffnessTransition {
   void request(const model::Matrix6& target);
 
   // After control::compute of this cycle (its x~ and damping, at the period params.period_s):
-  // fills the tank, advances s and writes the new K_x to params.stiffness for the next cycle.
+  // fills the tank, advances s and writes the new K_x to params.cartesian_stiffness for the next cycle.
   void update(const ControllerData& data, const model::VectorJ& theta_dot, ImpedanceParams& params);
 
   const model::Matrix6& applied() const { return applied_; }
