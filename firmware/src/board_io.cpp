@@ -45,11 +45,8 @@ int encode_config(const JointAppConfig& c, std::uint8_t* out) {
   w.i32(c.joint);
   w.u8(c.classic ? 1 : 0);
   for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) w.f64(c.params.*f.member);
-  const std::uint32_t periods[] = {c.state_period_ticks, c.watchdog_ticks, c.brake_engage_ticks, c.heartbeat_ticks,
-                                   c.state_phase_ticks};
-  for (const std::uint32_t v : periods) w.u32(v);
-  w.i32(c.max_counter_gap);
-  w.i32(c.counter_sync_frames);
+  for (const TickSetting& t : kTickSettings) w.u32(c.*t.member);
+  for (const CounterSetting& t : kCounterSettings) w.i32(c.*t.member);
   return static_cast<int>(w.p - out);
 }
 
@@ -64,11 +61,8 @@ bool decode_config(const std::uint8_t* in, JointAppConfig& c) {
   if (classic > 1) return false;
   d.classic = classic == 1;
   for (const TorqueLoopFieldInfo& f : kTorqueLoopFields) d.params.*f.member = r.f64();
-  std::uint32_t* const periods[] = {&d.state_period_ticks, &d.watchdog_ticks, &d.brake_engage_ticks, &d.heartbeat_ticks,
-                                    &d.state_phase_ticks};
-  for (std::uint32_t* v : periods) *v = r.u32();
-  d.max_counter_gap = r.i32();
-  d.counter_sync_frames = r.i32();
+  for (const TickSetting& t : kTickSettings) d.*t.member = r.u32();
+  for (const CounterSetting& t : kCounterSettings) d.*t.member = r.i32();
   c = d;
   return true;
 }

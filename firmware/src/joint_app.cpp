@@ -5,10 +5,12 @@
 namespace flex::fw {
 
 bool JointApp::create(const JointAppConfig& config, JointApp& app) {
-  if (config.joint < 1 || config.joint > protocol::kMaxJoints || config.state_period_ticks < 1 ||
-      config.watchdog_ticks < 1 || config.heartbeat_ticks < 1 || config.max_counter_gap < 0 ||
-      config.counter_sync_frames < 1) {
-    return false;
+  if (config.joint < 1 || config.joint > protocol::kMaxJoints) return false;
+  for (const TickSetting& t : kTickSettings) {
+    if (config.*t.member < t.least) return false;
+  }
+  for (const CounterSetting& t : kCounterSettings) {
+    if (config.*t.member < t.least) return false;
   }
   TorqueLoopCoefficients c;
   if (!design_torque_loop(config.params, c).ok()) return false;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "flex/firmware/board_io.hpp"
 #include "flex/firmware/joint_app.hpp"
 #include "flex/protocol/joint_heartbeat.hpp"
 #include "joint_bench.hpp"
@@ -624,6 +625,53 @@ TEST_CASE("joint safety: create refuses every configuration outside its rules, a
     CHECK(app.state() == JointState::kReady);
     CHECK(own_state);
   }
+}
+
+TEST_CASE("joint safety: every setting of the configuration's lists is checked by create and carried by the config record", "[joint-app]") {
+  // A setting added to kTickSettings or kCounterSettings travels: its least value is taken and one
+  // below refused, and board_io's record carries a value of its own without touching another field.
+  const auto record_of = [](const fw::JointAppConfig& c) {
+    std::vector<std::uint8_t> bytes(fw::board_io::kConfigBytes);
+    REQUIRE(fw::board_io::encode_config(c, bytes.data()) == fw::board_io::kConfigBytes);
+    return bytes;
+  };
+  int checked = 0;
+  std::uint32_t mark = 1000;
+  for (const fw::TickSetting& t : fw::kTickSettings) {
+    INFO(t.name);
+    JointApp app;
+    fw::JointAppConfig c;
+    c.*t.member = t.least;
+    CHECK(JointApp::create(c, app));
+    if (t.least > 0) {
+      c.*t.member = t.least - 1;
+      CHECK_FALSE(JointApp::create(c, app));
+    }
+    fw::JointAppConfig marked, back;
+    marked.*t.member = ++mark;
+    REQUIRE(fw::board_io::decode_config(record_of(marked).data(), back));
+    CHECK(back.*t.member == mark);
+    back.*t.member = fw::JointAppConfig{}.*t.member;
+    CHECK(record_of(back) == record_of(fw::JointAppConfig{}));  // nothing else moved
+    ++checked;
+  }
+  for (const fw::CounterSetting& t : fw::kCounterSettings) {
+    INFO(t.name);
+    JointApp app;
+    fw::JointAppConfig c;
+    c.*t.member = t.least;
+    CHECK(JointApp::create(c, app));
+    c.*t.member = t.least - 1;
+    CHECK_FALSE(JointApp::create(c, app));
+    fw::JointAppConfig marked, back;
+    marked.*t.member = static_cast<std::int32_t>(++mark);
+    REQUIRE(fw::board_io::decode_config(record_of(marked).data(), back));
+    CHECK(back.*t.member == static_cast<std::int32_t>(mark));
+    back.*t.member = fw::JointAppConfig{}.*t.member;
+    CHECK(record_of(back) == record_of(fw::JointAppConfig{}));
+    ++checked;
+  }
+  CHECK(checked == 7);  // the board's five periods and two counter rules
 }
 
 TEST_CASE("joint safety: create on a used board starts it afresh: the same outputs as a new board", "[joint-app]") {

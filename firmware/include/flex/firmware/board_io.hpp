@@ -3,7 +3,7 @@
 //
 // Files (little-endian), each a byte stream:
 //   config   "FJB4", then the JointAppConfig (kConfigBytes; doubles as IEEE-754 bits): the joint,
-//            classic, every field of kTorqueLoopFields, the periods, the counter rules
+//            classic, every field of kTorqueLoopFields, kTickSettings (u32), kCounterSettings (i32)
 //   sensors  per tick: theta, theta_dot, tau raw (3 x i32), u8 flags (bit 0: bus-off)
 //   can_rx   per tick: u8 frame count, then that many frame records (flex/protocol/frame_record.hpp)
 //   motor    per tick (written): i32 motor torque raw, u8 brake, u8 state, u8 fault, u8 0
@@ -22,7 +22,9 @@
 namespace flex::fw::board_io {
 
 inline constexpr std::uint8_t kConfigMagic[4] = {'F', 'J', 'B', '4'};
-inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * kTorqueLoopFieldCount + 5 * 4 + 2 * 4;
+inline constexpr int kConfigBytes = 4 + 4 + 1 + 8 * kTorqueLoopFieldCount +
+                                    4 * static_cast<int>(sizeof kTickSettings / sizeof kTickSettings[0]) +
+                                    4 * static_cast<int>(sizeof kCounterSettings / sizeof kCounterSettings[0]);
 inline constexpr int kMaxFramesPerTick = protocol::kMaxFrameRecordsPerTick;
 inline constexpr int kSensorBytes = 13;
 inline constexpr int kMotorBytes = 8;
