@@ -77,7 +77,7 @@ design::LoopCorrection loop_correction_for(const robot::Robot& robot, const cont
 }
 
 control::ImpedanceParams node_params(const robot::Robot& robot) {
-  control::ImpedanceParams params = robot::impedance_params(robot);
+  control::ImpedanceParams params = robot::design_impedance(robot);  // condition (18) once, below, with the applied damping
   ClosedLoopOptions options;
   options.can_bus = true;
   params.loop_correction = loop_correction_for(robot, params, options);

@@ -36,8 +36,8 @@ model::VectorJ desired_motor_inertia(const io::RobotConfig& config) {
   return b;
 }
 
-control::ImpedanceParams impedance_params(const Robot& robot, const model::Matrix6& link_stiffness,
-                                          const model::Vector6& damping_ratio, design::DampingDesign damping_design) {
+control::ImpedanceParams design_impedance(const Robot& robot, const model::Matrix6& link_stiffness, const model::Vector6& damping_ratio,
+                                          design::DampingDesign damping_design) {
   const auto& c = robot.config.controller;
   const model::Model& m = robot.model;
   model::Data data(m);
@@ -73,6 +73,12 @@ control::ImpedanceParams impedance_params(const Robot& robot, const model::Matri
                                                                               p.spring_stiffness_Nm_per_rad);
     p.joint_damping_Nms_per_rad = from(c.joint_damping_Nms_per_rad);
   }
+  return p;
+}
+
+control::ImpedanceParams impedance_params(const Robot& robot, const model::Matrix6& link_stiffness,
+                                          const model::Vector6& damping_ratio, design::DampingDesign damping_design) {
+  control::ImpedanceParams p = design_impedance(robot, link_stiffness, damping_ratio, damping_design);
   check_condition18(robot, p);
   return p;
 }
@@ -106,13 +112,19 @@ void check_condition18(const Robot& robot, const control::ImpedanceParams& p) {
   }
 }
 
-control::ImpedanceParams impedance_params(const Robot& robot) {
+control::ImpedanceParams design_impedance(const Robot& robot) {
   const auto& c = robot.config.controller;
   model::Vector6 xi;
   for (int i = 0; i < 6; ++i) xi[i] = c.damping_ratio[static_cast<std::size_t>(i)];
-  return impedance_params(robot, requested_link_stiffness(c), xi,
+  return design_impedance(robot, requested_link_stiffness(c), xi,
                           c.damping_design == "factorization" ? design::DampingDesign::kFactorization
                                                               : design::DampingDesign::kDoubleDiagonalization);
+}
+
+control::ImpedanceParams impedance_params(const Robot& robot) {
+  control::ImpedanceParams p = design_impedance(robot);
+  check_condition18(robot, p);
+  return p;
 }
 
 }  // namespace flex::robot

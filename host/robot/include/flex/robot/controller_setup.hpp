@@ -18,6 +18,12 @@ control::ImpedanceParams impedance_params(const Robot& robot);
 control::ImpedanceParams impedance_params(const Robot& robot, const model::Matrix6& link_stiffness,
                                           const model::Vector6& damping_ratio, design::DampingDesign design);
 
+// The same designs without condition (18): for a caller that checks it once its damping is final
+// (closedloop::node_params, after the loop's delay correction). Everything else is checked.
+control::ImpedanceParams design_impedance(const Robot& robot);
+control::ImpedanceParams design_impedance(const Robot& robot, const model::Matrix6& link_stiffness,
+                                          const model::Vector6& damping_ratio, design::DampingDesign design);
+
 // Condition (18) at the equilibrium for the params' damping (with its loop correction), with the
 // null-space damping: the margin (Nms/rad, > 0 holds). check_condition18 throws
 // design::DesignError naming the condition and the margin when it does not hold; impedance_params
