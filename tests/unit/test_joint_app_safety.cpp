@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "flex/firmware/board_io.hpp"
@@ -635,42 +637,28 @@ TEST_CASE("joint safety: every setting of the configuration's lists is checked b
     REQUIRE(fw::board_io::encode_config(c, bytes.data()) == fw::board_io::kConfigBytes);
     return bytes;
   };
-  int checked = 0;
-  std::uint32_t mark = 1000;
-  for (const fw::TickSetting& t : fw::kTickSettings) {
+  int checked = 0, mark = 1000;
+  const auto check_setting = [&](const auto& t) {
+    using T = std::remove_reference_t<decltype(fw::JointAppConfig{}.*t.member)>;
     INFO(t.name);
     JointApp app;
     fw::JointAppConfig c;
     c.*t.member = t.least;
     CHECK(JointApp::create(c, app));
-    if (t.least > 0) {
-      c.*t.member = t.least - 1;
+    if (t.least > std::numeric_limits<T>::min()) {
+      c.*t.member = static_cast<T>(t.least - 1);
       CHECK_FALSE(JointApp::create(c, app));
     }
     fw::JointAppConfig marked, back;
-    marked.*t.member = ++mark;
+    marked.*t.member = static_cast<T>(++mark);
     REQUIRE(fw::board_io::decode_config(record_of(marked).data(), back));
-    CHECK(back.*t.member == mark);
+    CHECK(back.*t.member == static_cast<T>(mark));
     back.*t.member = fw::JointAppConfig{}.*t.member;
     CHECK(record_of(back) == record_of(fw::JointAppConfig{}));  // nothing else moved
     ++checked;
-  }
-  for (const fw::CounterSetting& t : fw::kCounterSettings) {
-    INFO(t.name);
-    JointApp app;
-    fw::JointAppConfig c;
-    c.*t.member = t.least;
-    CHECK(JointApp::create(c, app));
-    c.*t.member = t.least - 1;
-    CHECK_FALSE(JointApp::create(c, app));
-    fw::JointAppConfig marked, back;
-    marked.*t.member = static_cast<std::int32_t>(++mark);
-    REQUIRE(fw::board_io::decode_config(record_of(marked).data(), back));
-    CHECK(back.*t.member == static_cast<std::int32_t>(mark));
-    back.*t.member = fw::JointAppConfig{}.*t.member;
-    CHECK(record_of(back) == record_of(fw::JointAppConfig{}));
-    ++checked;
-  }
+  };
+  for (const fw::TickSetting& t : fw::kTickSettings) check_setting(t);
+  for (const fw::CounterSetting& t : fw::kCounterSettings) check_setting(t);
   CHECK(checked == 7);  // the board's five periods and two counter rules
 }
 

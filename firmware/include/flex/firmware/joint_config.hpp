@@ -50,22 +50,20 @@ struct JointAppConfig {
 // The configuration's whole-number settings, one list per type: its name, its member, its least
 // allowed value. JointApp::create checks them and board_io's config record carries them from these
 // lists (a setting added here is checked and carried; test_joint_app_safety walks every entry).
-struct TickSetting {
+template <typename T>
+struct Setting {
   const char* name;
-  std::uint32_t JointAppConfig::*member;
-  std::uint32_t least;
+  T JointAppConfig::*member;
+  T least;
 };
+using TickSetting = Setting<std::uint32_t>;
+using CounterSetting = Setting<std::int32_t>;
 inline constexpr TickSetting kTickSettings[] = {
     {"state_period_ticks", &JointAppConfig::state_period_ticks, 1},
     {"watchdog_ticks", &JointAppConfig::watchdog_ticks, 1},
     {"brake_engage_ticks", &JointAppConfig::brake_engage_ticks, 0},
     {"heartbeat_ticks", &JointAppConfig::heartbeat_ticks, 1},
     {"state_phase_ticks", &JointAppConfig::state_phase_ticks, 0},  // reduced modulo the period
-};
-struct CounterSetting {
-  const char* name;
-  std::int32_t JointAppConfig::*member;
-  std::int32_t least;
 };
 inline constexpr CounterSetting kCounterSettings[] = {
     {"max_counter_gap", &JointAppConfig::max_counter_gap, 0},
