@@ -68,7 +68,7 @@ flex_warnings(flex_closedloop)
 # The robot as a library (api/robot_session.hpp): a control law of one's own, run by the library.
 add_library(flex_api STATIC api/src/robot_session.cpp api/src/robot_session_bus.cpp api/src/impedance_laws.cpp api/src/config_reloader.cpp)
 target_include_directories(flex_api PUBLIC api/include)
-target_link_libraries(flex_api PUBLIC flex_closedloop flex_node flex_robot flex_hal_socketcan)
+target_link_libraries(flex_api PUBLIC flex_closedloop flex_node flex_robot flex_hal_socketcan flex_trace)
 flex_warnings(flex_api)
 
 find_package(nlohmann_json 3 REQUIRED)

@@ -194,6 +194,7 @@ set_tests_properties("firmware: the stack and image checkers catch a deep frame,
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
 flex_test(test_node_inputs unit SOURCES trace/test_node_inputs.cpp LIBS flex_trace flex_closedloop)
 flex_test(test_bus_replay unit SOURCES unit/test_bus_replay.cpp LIBS flex_trace)
+flex_test(test_law_replay sim SOURCES trace/test_law_replay.cpp LIBS flex_api)
 flex_test(test_scope_session unit SOURCES trace/test_scope_session.cpp LIBS flex_trace flex_firmware)
 flex_test(test_atomic_file unit SOURCES unit/test_atomic_file.cpp LIBS flex_io)
 add_test(NAME "cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"

@@ -7,7 +7,6 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <thread>
 #include <unistd.h>
@@ -39,8 +38,15 @@ struct RobotCopy {
     std::stringstream text;
     text << in.rdbuf();
     in.close();
-    const std::string edited = std::regex_replace(text.str(), std::regex("(\\n  " + key + ":)[^\\n#]*"), "$1 " + value + " ");
-    REQUIRE(edited != text.str());
+    // The line "  key: value   # comment": its value replaced, the comment kept. (Plain string search:
+    // std::regex trips GCC 12's maybe-uninitialized warning in the sanitizer build.)
+    std::string edited = text.str();
+    const std::string head = "\n  " + key + ":";
+    const std::size_t at = edited.find(head);
+    REQUIRE(at != std::string::npos);
+    const std::size_t from = at + head.size();
+    const std::size_t to = edited.find_first_of("#\n", from);
+    edited.replace(from, to - from, " " + value + " ");
     std::ofstream(file) << edited;
   }
 };

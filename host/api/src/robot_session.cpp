@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <thread>
 
+#include "flex/io/input_error.hpp"
 #include "flex/model/algorithms.hpp"
+#include "flex/trace/candump_log.hpp"
 
 namespace flex::api {
 
@@ -82,13 +84,39 @@ std::unique_ptr<RobotSession> RobotSession::socketcan(const robot::Robot& descri
   return s;
 }
 
+std::unique_ptr<RobotSession> RobotSession::replay(const robot::Robot& description, const std::string& trace_path) {
+  std::unique_ptr<RobotSession> s(new RobotSession(description, description.config.bus.format == "fd"));
+  s->loop_.reset();
+  s->trace_ = trace::read_log_file(trace_path).frames;
+  if (s->trace_.empty()) throw io::InputError(trace_path, 0, "the trace holds no frame");
+  return s;
+}
+
+ControlResult RobotSession::run_replay(node::ControlLaw& law, const ControlOptions& options) {
+  if (!(options.budget_s > 0.0)) throw std::invalid_argument("robot session: budget_s must be > 0");
+  ++runs_;
+  ControlResult r;
+  r.replay = trace::replay_law_into_node(robot_, trace_, fd_, law);
+  if (!r.replay.problem.empty()) {
+    r.reason = r.replay.problem;
+    return r;
+  }
+  r.started = r.replay.commands_compared > 0;
+  r.stop_reason = r.replay.stop_reason;
+  r.cycles = r.replay.commands_compared;
+  r.robot_time_s = static_cast<double>(r.cycles) / robot_.config.node_rate_hz;
+  r.completed = r.started && !r.replay.stopped;
+  if (r.replay.stopped) r.reason = node::describe(r.stop_reason);
+  return r;
+}
+
 const closedloop::ClosedLoop& RobotSession::simulation() const {
   if (!loop_) throw std::logic_error("robot session: a robot on a bus has no simulation");
   return *loop_;
 }
 
 std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const ControlOptions& options) {
-  if (!loop_) throw std::logic_error("robot session: a run cycle by cycle is for the simulated robot (on a bus the library keeps the clock)");
+  if (!loop_) throw std::logic_error("robot session: a run cycle by cycle is for the simulated robot (on a bus or a replay the library keeps the clock)");
   // Every run but the first on a fresh simulated robot: at rest at the robot file's equilibrium, its boards in boot.
   if (runs_++ > 0) loop_ = std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulated_robot(fd_));
   return std::make_unique<ControlSession>(robot_, *loop_, law, options, fd_);
@@ -96,6 +124,7 @@ std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const
 
 ControlResult RobotSession::control(node::ControlLaw& law, const ControlOptions& options) {
   if (port_) return run_on_bus(law, options);
+  if (!trace_.empty()) return run_replay(law, options);
   const std::unique_ptr<ControlSession> s = start(law, options);
   while (s->step()) {
   }

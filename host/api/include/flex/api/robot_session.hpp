@@ -16,7 +16,7 @@
 //
 // Backends: the simulated robot (its boards are the joint-board application behind the
 // simulated CAN bus, the flexible-joint plant behind them), as fast as the CPU allows or paced to
-// real time. One run's state is a ControlSession: step() is one node cycle and allocates nothing.
+// real time; a robot on a SocketCAN interface; a recorded trace (the law against the recording). One run's state is a ControlSession: step() is one node cycle and allocates nothing.
 #pragma once
 
 #include <chrono>
@@ -33,6 +33,7 @@
 #include "flex/node/control_law.hpp"
 #include "flex/node/node_core.hpp"
 #include "flex/robot/robot.hpp"
+#include "flex/trace/node_replay.hpp"
 
 namespace flex::api {
 
@@ -109,6 +110,8 @@ struct ControlResult {
   // A real interface only: the bus side of the run (frames, deadlines, lateness) and the port's counts.
   node::NodeRunSummary bus{};
   hal::socketcan::PortStatus port{};
+  // A trace replay only: the law's torques against the recorded node's (trace/node_replay.hpp).
+  trace::LawReplayResult replay{};
 };
 
 class ControlSession;
@@ -121,6 +124,11 @@ class RobotSession {
   // std::runtime_error if the interface cannot be opened.
   static std::unique_ptr<RobotSession> socketcan(const robot::Robot& description, const std::string& iface,
                                                  const SocketCanOptions& options = {});
+  // A recorded trace (a candump -L log of flexctl node, or one flexctl sim wrote): the law runs on
+  // the recorded joints' frames, cycle by cycle as fast as the CPU allows, and its torques are
+  // compared with those the recorded node sent (ControlResult::replay). Nothing moves: the
+  // recording's states come whatever the law commands. Throws io::InputError for a bad log.
+  static std::unique_ptr<RobotSession> replay(const robot::Robot& description, const std::string& trace_path);
 
   ControlResult control(const Callback& callback, const ControlOptions& options);
   ControlResult control(node::ControlLaw& law, const ControlOptions& options);
@@ -133,16 +141,19 @@ class RobotSession {
   const control::ImpedanceParams& impedance_params() const { return params_; }  // the robot file's law
   const closedloop::ClosedLoop& simulation() const;  // the simulated robot's plant and boards (std::logic_error on a bus)
   bool on_bus() const { return port_ != nullptr; }
+  bool replaying() const { return !trace_.empty(); }
 
  private:
   RobotSession(const robot::Robot& description, bool fd);
   ControlResult run_on_bus(node::ControlLaw& law, const ControlOptions& options);
+  ControlResult run_replay(node::ControlLaw& law, const ControlOptions& options);
   robot::Robot robot_;
   bool fd_;
   control::ImpedanceParams params_;
   std::unique_ptr<closedloop::ClosedLoop> loop_;  // the simulated robot at rest, until a run starts
   std::unique_ptr<hal::socketcan::SocketCanPort> port_;  // a real interface instead
   SocketCanOptions can_;
+  std::vector<trace::TraceFrame> trace_;  // a replay's recording instead
   int runs_ = 0;
 };
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "flex/node/node_core.hpp"
 #include "flex/robot/robot.hpp"
 #include "flex/trace/candump_log.hpp"
 #include "flex/trace/node_inputs.hpp"
@@ -47,6 +48,22 @@ bool sim_startup_cycle_ahead(const std::vector<TraceFrame>& frames, std::size_t 
 // nullptr: the config's (closedloop::node_params).
 NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd,
                                   const NodeInputs* inputs = nullptr);
+
+// A law of one's own over a recorded trace (the robot API's replay): the node (NodeCore, its
+// supervision) runs `law` on the trace's joint frames cycle by cycle, as replay_into_node runs the
+// node's own, but its frames need not match the recording: only the torques it commands are
+// compared with those the recorded node sent. It ends at the trace's end or where the node stops.
+struct LawReplayResult {
+  std::uint64_t cycles = 0;             // node cycles replayed (the start-up's included)
+  std::uint64_t commands_compared = 0;  // running cycles in which both the law and the recording commanded u
+  double max_u_difference_Nm = 0.0;     // the largest |u_law - u_recorded| over them, every joint
+  int max_u_difference_joint = 0;
+  bool stopped = false;  // the node stopped the arm (the law failed, threw, overran; a joint's fault)
+  node::StopReason stop_reason = node::StopReason::kNone;
+  std::string problem;  // the trace could not be replayed (empty: it was)
+};
+LawReplayResult replay_law_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd, node::ControlLaw& law,
+                                     const NodeInputs* inputs = nullptr);
 
 // A frame that fails its end-to-end check (CRC, padding): what the trace holds is not what was
 // sent, so it cannot be compared with a recomputation.
