@@ -97,9 +97,9 @@ set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
 
 # The node's protocol side against the virtual robot in process (lockstep).
 flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop flex_node)
-flex_test(test_robot_api sim SOURCES node/test_robot_api.cpp LIBS flex_api)
-flex_test(test_impedance_laws sim SOURCES node/test_impedance_laws.cpp LIBS flex_api)
-flex_test(test_config_reloader unit SOURCES node/test_config_reloader.cpp LIBS flex_api)
+# The robot API in one executable (one link of the host libraries per build: CI time).
+flex_test(test_robot_api sim SOURCES node/test_robot_api.cpp node/test_impedance_laws.cpp node/test_config_reloader.cpp
+          trace/test_law_replay.cpp LIBS flex_api)
 flex_test(test_board_client unit SOURCES node/test_board_client.cpp LIBS flex_boards flex_firmware flex_hal_sim)
 flex_test(test_board_flasher sim SOURCES node/test_board_flasher.cpp LIBS flex_boards)
 flex_test(test_virtual_update sim SOURCES node/test_virtual_update.cpp LIBS flex_boards flex_closedloop)
@@ -193,9 +193,7 @@ set_tests_properties("firmware: the stack and image checkers catch a deep frame,
                      PROPERTIES LABELS firmware)
 flex_test(test_trace sim SOURCES trace/test_trace.cpp LIBS flex_trace flex_closedloop flex_node)
 flex_test(test_node_inputs unit SOURCES trace/test_node_inputs.cpp LIBS flex_trace flex_closedloop)
-flex_test(test_bus_replay unit SOURCES unit/test_bus_replay.cpp LIBS flex_trace)
-flex_test(test_law_replay sim SOURCES trace/test_law_replay.cpp LIBS flex_api)
-flex_test(test_scope_session unit SOURCES trace/test_scope_session.cpp LIBS flex_trace flex_firmware)
+flex_test(test_trace_tools unit SOURCES unit/test_bus_replay.cpp trace/test_scope_session.cpp LIBS flex_trace flex_firmware)
 flex_test(test_atomic_file unit SOURCES unit/test_atomic_file.cpp LIBS flex_io)
 add_test(NAME "cli: flexctl output files: umask modes, --out and --force, output over input, plot paths, log timestamps"
          COMMAND ${FLEX_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_output_files_cli.py $<TARGET_FILE:flexctl>)
@@ -253,6 +251,5 @@ set_tests_properties("meta: every ctest entry of a Catch2 executable runs exactl
 add_test(NAME "sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" COMMAND joint_hold --duration 2)
 set_tests_properties("sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "\"completed\":true,\"reason\":\"\",\"cycles\":2000,\"strayed_rad\":0\\.0(0|1)")
-flex_test(test_design_report unit SOURCES unit/test_design_report.cpp LIBS flex_scenarios)
-target_compile_definitions(test_design_report PRIVATE FLEX_TEST_IIWA14_CONFIG="${PROJECT_SOURCE_DIR}/tests/data/iiwa14_robot.yaml")
-flex_test(test_scenario_file unit SOURCES unit/test_scenario_file.cpp LIBS flex_scenarios flex_io)
+flex_test(test_scenarios_lib unit SOURCES unit/test_design_report.cpp unit/test_scenario_file.cpp LIBS flex_scenarios flex_io)
+target_compile_definitions(test_scenarios_lib PRIVATE FLEX_TEST_IIWA14_CONFIG="${PROJECT_SOURCE_DIR}/tests/data/iiwa14_robot.yaml")
