@@ -1,6 +1,5 @@
 #include "flex/api/impedance_laws.hpp"
 
-#include <Eigen/Cholesky>
 #include <stdexcept>
 #include <string>
 
@@ -48,7 +47,9 @@ void TunableImpedance::stage(const control::ImpedanceParams& next) {
   pending_ = true;
 }
 
-void TunableImpedance::set_params(const control::ImpedanceParams& params) { stage(params); }
+void TunableImpedance::set_params(const control::ImpedanceParams& params) {
+  edit([&](control::ImpedanceParams& next) { next = params; });
+}
 
 node::LawStatus TunableImpedance::compute(const node::RobotState& state, model::VectorJ& u) {
   {
@@ -84,30 +85,30 @@ void CartesianImpedance::set_target(const Eigen::Vector3d& position_m, const Eig
   if (!position_m.allFinite() || !orientation.coeffs().allFinite() || !(orientation.norm() > 1e-9)) {
     throw std::invalid_argument("Cartesian target: a finite position and a finite, non-zero quaternion");
   }
-  control::ImpedanceParams next = staged();
-  next.desired_position_m = position_m;
-  next.desired_orientation = orientation.normalized();
-  stage(next);
+  edit([&](control::ImpedanceParams& next) {
+    next.desired_position_m = position_m;
+    next.desired_orientation = orientation.normalized();
+  });
 }
 
 void CartesianImpedance::set_link_stiffness(const model::Matrix6& link_stiffness) {
   require_finite(link_stiffness.reshaped(), 36, "link stiffness K_ex");
   if (!link_stiffness.isApprox(link_stiffness.transpose(), 1e-12)) throw design::DesignError("link stiffness K_ex must be symmetric");
-  control::ImpedanceParams next = staged();
-  model::Data data(robot_.model);
-  const model::Jacobian J = model::jacobian(robot_.model, data, robot::equilibrium(robot_.config));
-  next.cartesian_stiffness = design::cartesian_stiffness_for_link_stiffness(link_stiffness, J, next.spring_stiffness_Nm_per_rad);  // (27), throws
-  robot::check_condition18(robot_, next);
-  stage(next);
+  edit([&](control::ImpedanceParams& next) {
+    model::Data data(robot_.model);
+    const model::Jacobian J = model::jacobian(robot_.model, data, robot::equilibrium(robot_.config));
+    next.cartesian_stiffness = design::cartesian_stiffness_for_link_stiffness(link_stiffness, J, next.spring_stiffness_Nm_per_rad);  // (27), throws
+    robot::check_condition18(robot_, next);
+  });
 }
 
 void CartesianImpedance::set_damping_ratio(const model::Vector6& damping_ratio) {
   require_finite(damping_ratio, 6, "damping ratio");
   if (!(damping_ratio.minCoeff() > 0.0)) throw std::invalid_argument("damping ratio must be > 0 in every direction");
-  control::ImpedanceParams next = staged();
-  next.damping_ratio = damping_ratio;
-  robot::check_condition18(robot_, next);
-  stage(next);
+  edit([&](control::ImpedanceParams& next) {
+    next.damping_ratio = damping_ratio;
+    robot::check_condition18(robot_, next);
+  });
 }
 
 JointImpedance::JointImpedance(const robot::Robot& robot, const control::ImpedanceParams& params,
@@ -116,36 +117,36 @@ JointImpedance::JointImpedance(const robot::Robot& robot, const control::Impedan
   const Eigen::Index n = robot.model.n;
   require_positive(link_stiffness_Nm_per_rad, n, "joint link stiffness");
   require_finite(damping_Nms_per_rad, n, "joint damping");
-  control::ImpedanceParams p = staged();
-  p.joint_target_rad = robot::equilibrium(robot.config);
-  p.joint_stiffness_Nm_per_rad = design::joint_stiffness_for_link_stiffness(link_stiffness_Nm_per_rad, p.spring_stiffness_Nm_per_rad);
-  p.joint_damping_Nms_per_rad = damping_Nms_per_rad;
-  robot::check_condition18(robot, p);
-  stage(p);
+  edit([&](control::ImpedanceParams& p) {
+    p.joint_target_rad = robot::equilibrium(robot.config);
+    p.joint_stiffness_Nm_per_rad = design::joint_stiffness_for_link_stiffness(link_stiffness_Nm_per_rad, p.spring_stiffness_Nm_per_rad);
+    p.joint_damping_Nms_per_rad = damping_Nms_per_rad;
+    robot::check_condition18(robot, p);
+  });
 }
 
 void JointImpedance::set_target(const model::VectorJ& theta_rad) {
   require_finite(theta_rad, robot_.model.n, "joint target");
-  control::ImpedanceParams next = staged();
-  next.joint_target_rad = theta_rad;
-  stage(next);
+  edit([&](control::ImpedanceParams& next) {
+    next.joint_target_rad = theta_rad;
+  });
 }
 
 void JointImpedance::set_link_stiffness(const model::VectorJ& link_stiffness_Nm_per_rad) {
   require_positive(link_stiffness_Nm_per_rad, robot_.model.n, "joint link stiffness");
-  control::ImpedanceParams next = staged();
-  next.joint_stiffness_Nm_per_rad = design::joint_stiffness_for_link_stiffness(link_stiffness_Nm_per_rad, next.spring_stiffness_Nm_per_rad);
-  robot::check_condition18(robot_, next);
-  stage(next);
+  edit([&](control::ImpedanceParams& next) {
+    next.joint_stiffness_Nm_per_rad = design::joint_stiffness_for_link_stiffness(link_stiffness_Nm_per_rad, next.spring_stiffness_Nm_per_rad);
+    robot::check_condition18(robot_, next);
+  });
 }
 
 void JointImpedance::set_damping(const model::VectorJ& damping_Nms_per_rad) {
   require_finite(damping_Nms_per_rad, robot_.model.n, "joint damping");
   if (!(damping_Nms_per_rad.minCoeff() >= 0.0)) throw std::invalid_argument("joint damping must be >= 0 for every joint");
-  control::ImpedanceParams next = staged();
-  next.joint_damping_Nms_per_rad = damping_Nms_per_rad;
-  robot::check_condition18(robot_, next);
-  stage(next);
+  edit([&](control::ImpedanceParams& next) {
+    next.joint_damping_Nms_per_rad = damping_Nms_per_rad;
+    robot::check_condition18(robot_, next);
+  });
 }
 
 }  // namespace flex::api

@@ -23,6 +23,11 @@ constexpr int kMaxFramesPerTick = 64;  // every board's frames of one tick (7 bo
 
 }  // namespace
 
+std::string stop_text(node::StopReason reason, int joint) {
+  if (reason == node::StopReason::kNone) return "";
+  return std::string(node::describe(reason)) + (joint > 0 ? " (joint " + std::to_string(joint) + ")" : "");
+}
+
 const model::VectorJ& State::gravity() const { return model::gravity(model_, data_, theta); }
 const model::MatrixJ& State::mass() const { return model::crba(model_, data_, theta); }
 const model::Jacobian& State::jacobian() const { return model::jacobian(model_, data_, theta); }
@@ -106,7 +111,7 @@ ControlResult RobotSession::run_replay(node::ControlLaw& law, const ControlOptio
   r.cycles = r.replay.commands_compared;
   r.robot_time_s = static_cast<double>(r.cycles) / robot_.config.node_rate_hz;
   r.completed = r.started && !r.replay.stopped;
-  if (r.replay.stopped) r.reason = node::describe(r.stop_reason);
+  if (r.replay.stopped) r.reason = stop_text(r.stop_reason, 0);
   return r;
 }
 
@@ -206,7 +211,7 @@ ControlResult ControlSession::result() const {
   r.stopped_for_joint = s.stopped_for_joint;
   if (start_timed_out_) r.reason = "the boards did not all become ready within " + std::to_string(kStartCycles) + " node cycles";
   if (s.stop_reason != node::StopReason::kNone) {
-    r.reason = std::string(node::describe(s.stop_reason)) + (s.stopped_for_joint > 0 ? " (joint " + std::to_string(s.stopped_for_joint) + ")" : "");
+    r.reason = stop_text(s.stop_reason, s.stopped_for_joint);
   }
   r.cycles = s.cycles;
   r.robot_time_s = static_cast<double>(s.cycles) * period_s_;

@@ -32,8 +32,7 @@ ControlResult RobotSession::run_on_bus(node::ControlLaw& law, const ControlOptio
   r.robot_time_s = static_cast<double>(r.cycles) * period_s;
   r.completed = r.started && r.stop_reason == node::StopReason::kNone;
   if (r.stop_reason != node::StopReason::kNone) {
-    r.reason = std::string(node::describe(r.stop_reason)) +
-               (r.stopped_for_joint > 0 ? " (joint " + std::to_string(r.stopped_for_joint) + ")" : "");
+    r.reason = stop_text(r.stop_reason, r.stopped_for_joint);
   } else if (!r.started) {
     r.reason = "no state from every joint within the start timeout: nothing was enabled";
   }

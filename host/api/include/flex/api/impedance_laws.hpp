@@ -45,15 +45,24 @@ class TunableImpedance : public node::ControlLaw {
  protected:
   TunableImpedance(const robot::Robot& robot, const control::ImpedanceParams& params, control::Mode mode,
                    control::StiffnessTransitionOptions options);
-  // A copy of the staged set for the caller to change and check, then stage().
-  control::ImpedanceParams staged() const;
-  void stage(const control::ImpedanceParams& next);
+  // One change of the staged set: change(next) edits a copy and checks it (throwing changes
+  // nothing); setters run one at a time, so two concurrent changes both land.
+  template <typename Change>
+  void edit(Change&& change) {
+    const std::lock_guard<std::mutex> one_setter(edit_mutex_);
+    control::ImpedanceParams next = staged();
+    change(next);
+    stage(next);
+  }
   const robot::Robot& robot_;
 
  private:
   control::ImpedanceParams params_;  // the cycle's (its stiffness: the transition's applied K_x)
   control::ControllerData data_;
   control::StiffnessTransition transition_;
+  control::ImpedanceParams staged() const;
+  void stage(const control::ImpedanceParams& next);
+  std::mutex edit_mutex_;  // setters' read-check-stage, one at a time (the cycle never takes it)
   mutable std::mutex mutex_;
   control::ImpedanceParams staged_;  // under mutex_; its stiffness: the target K_x
   bool pending_ = false;             // under mutex_

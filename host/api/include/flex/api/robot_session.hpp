@@ -116,6 +116,9 @@ struct ControlResult {
 
 class ControlSession;
 
+// Why a run stopped, for people: the reason and the joint it names ("... (joint 3)"), or "".
+std::string stop_text(node::StopReason reason, int joint);
+
 class RobotSession {
  public:
   // The simulated robot: fd false runs classic CAN.
