@@ -49,13 +49,12 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
     const auto& joint = robot.config.joints[static_cast<std::size_t>(i)];
     TorqueLoopParams tl = joint.torque_loop;
     if (!options_.torque_feedback) tl.desired_motor_inertia_kgm2 = tl.motor_inertia_kgm2;
-    fw::TorqueLoopCoefficients c;
+    fw::TorqueLoopCoefficients c;  // checked here for a message naming the field; the boards design their own
     const ParamCheck check = fw::design_torque_loop(tl, c);
     if (!check.ok()) {
       throw std::invalid_argument("closed loop: joint " + joint.name + ": " + key_name(check.field) + ": " +
                                   describe(check.status));
     }
-    loops_.emplace_back(c);
     sensors_.emplace_back(robot::sensor_params(joint), options_.seed * 1000003ULL + static_cast<std::uint64_t>(i));
   }
   velocity_filter_ = fw::design_tau_dot(robot.config.joint_rate_hz, options_.velocity_cutoff_hz);
@@ -99,19 +98,13 @@ void ClosedLoop::reset_at_rest(const model::VectorJ& theta) {
   plant_.reset(s);
   controller_ = control::ControllerData(robot_.model);
   faulted_ = false;
-  for (auto& loop : loops_) loop.reset();
   sample_boards();
   theta_previous_ = theta_measured_;
   theta_dot_estimate_.setZero(n);
-  // The node's first command, gbar(theta), fills the transport delay as if it had run before.
-  control::compute(robot_.model, params_, controller_, theta_measured_, theta_dot_estimate_);
-  in_flight_.assign(static_cast<std::size_t>(options_.transport_delay_cycles), controller_.u);
-  u_applied_ = controller_.u;
-  if (options_.can_bus) start_boards();
+  start_boards();
 }
 
 void ClosedLoop::set_bus_off(int joint, double from_s, double until_s) {
-  if (!options_.can_bus) throw std::logic_error("closed loop: bus-off needs can_bus");
   const auto j = static_cast<std::size_t>(joint - 1);
   bus_off_from_s_.at(j) = from_s;
   bus_off_until_s_.at(j) = until_s;
@@ -174,7 +167,12 @@ fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control:
   c.classic = !options.bus.fd;
   c.params = board_params(robot, j, params.torque_rate_limit_Nm_per_s, options.torque_feedback);
   c.state_period_ticks = per_cycle;
-  c.state_phase_ticks = 3 % per_cycle;  // the second tick of every cycle (after the start-up tick)
+  // The tick of every node cycle the state goes out in: over CAN the second (its frames cross the
+  // bus before the node's next cycle), on the ideal bus the last (the freshest theta the node's
+  // next cycle can have). The start-up ends with the tick that takes the enable (delivery_tick):
+  // over CAN and without delay one tick into a cycle, else at a cycle's end.
+  const bool ends_on_cycle = !options.can_bus && options.transport_delay_cycles > 0;
+  c.state_phase_ticks = (options.can_bus ? 3 : ends_on_cycle ? 0 : 1) % per_cycle;
   c.watchdog_ticks = 3 * per_cycle;     // three node cycles
   c.heartbeat_ticks = 100 * per_cycle;
   c.brake_engage_ticks = static_cast<std::uint32_t>(std::ceil(options.brake_engage_s / tick_s));
@@ -196,17 +194,15 @@ void ClosedLoop::power_up_board(int joint) {
 }
 
 void ClosedLoop::reset_board(int joint) {
-  if (!options_.can_bus) throw std::logic_error("closed loop: reset_board needs can_bus");
   power_up_board(joint);
 }
 
 void ClosedLoop::start_boards() {
   const int n = robot_.model.n;
   if (n > protocol::kMaxJoints) {
-    throw std::invalid_argument("closed loop over CAN: the protocol carries at most " + std::to_string(protocol::kMaxJoints) +
-                                " joints");
+    throw std::invalid_argument("closed loop: the protocol carries at most " + std::to_string(protocol::kMaxJoints) + " joints");
   }
-  bus_ = std::make_unique<hal::sim::SimBus>(options_.bus, n + 1);
+  if (options_.can_bus) bus_ = std::make_unique<hal::sim::SimBus>(options_.bus, n + 1);
   apps_.assign(static_cast<std::size_t>(n), fw::JointApp{});
   for (int j = 1; j <= n; ++j) power_up_board(j);
   node::NodeCoreOptions node_options{n, options_.bus.fd};
@@ -219,6 +215,13 @@ void ClosedLoop::start_boards() {
   bus_off_until_s_.assign(static_cast<std::size_t>(n), 0.0);
   brake_request_.assign(static_cast<std::size_t>(n), false);
   brake_since_s_.assign(static_cast<std::size_t>(n), 0.0);
+  // The node's frames in flight (see delivery_tick): over CAN the bus carries them (the
+  // start-up's reach the boards at once); on the ideal bus they take transport_delay_cycles, the
+  // start-up's too.
+  const int delay = options_.can_bus ? 0 : options_.transport_delay_cycles;
+  in_flight_.assign(static_cast<std::size_t>(std::max(delay, 1)), node::NodeCore::Output{});
+  to_node_.clear();
+  to_node_.reserve(hal::sim::SimBus::kQueueDepth);
   external_ticks_ = 0;
   if (options_.external_node) {
     // The boards wait in boot for the real node; their spring-applied brakes hold from power-on.
@@ -233,13 +236,14 @@ void ClosedLoop::start_boards() {
   // the node writes every board's set and reads its CRC back, one request per joint and cycle;
   // then its heartbeat and an idle command take the boards from boot to ready; in three ticks
   // their first states fall due; the node computes u = gbar(theta) from them and sends it with
-  // enable; the boards enable on it (bumpless: the springs carry gravity). The plant does not move
-  // meanwhile. Each node cycle is followed by one node cycle's ticks of the boards.
+  // enable; the boards enable on it (bumpless: the springs carry gravity) when it reaches them.
+  // The plant does not move meanwhile. Each node cycle is followed by one node cycle's ticks of
+  // the boards, the last by the one tick that takes the enable.
   if (options_.bus_power_up) options_.bus_power_up();
   if (options_.node_boards_monitor) options_.node_boards_monitor(node_options.board_params);
-  bus_->set_monitor(options_.bus_monitor);
+  if (bus_) bus_->set_monitor(options_.bus_monitor);
   const auto log = [&](const protocol::CanFrame* frames, int count) {
-    if (options_.bus_monitor) {
+    if (options_.can_bus && options_.bus_monitor) {
       for (int i = 0; i < count; ++i) options_.bus_monitor(frames[i], 0.0);
     }
   };
@@ -258,37 +262,77 @@ void ClosedLoop::start_boards() {
   };
   controller_ = control::ControllerData(robot_.model);
   node_cycles_ = 0;
-  // Ample for the configuration's requests (one per joint and cycle, node_core.hpp) and the two
-  // starting cycles: a board answers within a tick.
-  constexpr std::uint64_t kMaxStartCycles = 4 * (kTorqueLoopFieldCount + 8);
-  node::NodeCore::Output start;
+  // Ample for the configuration's requests (one per joint and answer, node_core.hpp) and the two
+  // starting cycles: a board answers within a tick, its answer reaches the node the next cycle
+  // (and the request takes the delay to reach it).
+  const std::uint64_t max_start_cycles = 4 * (kTorqueLoopFieldCount + 8) * static_cast<std::uint64_t>(delay + 1);
   std::vector<protocol::CanFrame> states;
+  std::uint64_t enabled_at = 0;  // the cycle whose frames carry the enable, + 1 (0: not yet)
   while (true) {
-    start.count = 0;
-    node_cycle(states.data(), static_cast<int>(states.size()), start);
-    log(start.frames, start.count);
-    if (node_->phase() == node::NodePhase::kRunning) break;
-    if (node_->phase() != node::NodePhase::kConfiguring && node_->phase() != node::NodePhase::kStarting) {
+    const std::uint64_t cycle = node_cycles_;
+    node::NodeCore::Output& sent = outbox(cycle);
+    sent.count = 0;
+    node_cycle(states.data(), static_cast<int>(states.size()), sent);
+    log(sent.frames, sent.count);
+    const bool running = node_->phase() == node::NodePhase::kRunning;
+    if (!running && node_->phase() != node::NodePhase::kConfiguring && node_->phase() != node::NodePhase::kStarting) {
       const node::NodeStats& s = node_->stats();
-      throw std::runtime_error(std::string("closed loop over CAN: the node did not start: ") +
+      throw std::runtime_error(std::string("closed loop: the node did not start: ") +
                                (s.stop_reason == node::StopReason::kConfiguration ? boards::configuration_text(s.config)
                                                                                    : node::describe(s.stop_reason)));
     }
-    if (node_cycles_ >= kMaxStartCycles) throw std::runtime_error("closed loop over CAN: the node did not start (its start-up did not end)");
+    if (node_cycles_ >= max_start_cycles) throw std::runtime_error("closed loop: the node did not start (its start-up did not end)");
+    if (running && enabled_at == 0) enabled_at = cycle + 1;
+    // The start-up ends with the tick that takes the enable (the cycle it is due in).
+    const bool enable_due = running && cycle + 1 == enabled_at + (delay > 0 ? delay - 1 : 0);
     states.clear();
-    tick_boards(start.frames, start.count, &states);
-    for (int k = 1; k < ticks_per_cycle_; ++k) tick_boards(nullptr, 0, &states);
+    const node::NodeCore::Output& due = outbox(cycle + 1);
+    const int ticks = enable_due ? delivery_tick() + 1 : ticks_per_cycle_;
+    for (int k = 0; k < ticks; ++k) {
+      const bool delivers = k == delivery_tick();
+      tick_boards(delivers ? due.frames : nullptr, delivers ? due.count : 0, &states);
+    }
+    if (enable_due) break;
   }
-  std::vector<protocol::CanFrame> after;
-  tick_boards(start.frames, start.count, &after);
-  for (const auto& f : after) bus_->send(1, f, 0.0);  // anything the boards sent at enable goes on the bus
+  for (const auto& f : states) {  // what the boards sent in the start-up's last cycle: on its way to the node
+    if (bus_) {
+      bus_->send(1, f, 0.0);
+    } else {
+      deliver_to_node(f);
+    }
+  }
   for (int j = 0; j < n; ++j) {
     if (apps_[static_cast<std::size_t>(j)].state() != protocol::JointState::kEnabled) {
-      throw std::runtime_error("closed loop over CAN: a board did not enable at start-up");
+      throw std::runtime_error("closed loop: a board did not enable at start-up");
     }
   }
   u_applied_ = controller_.u;
   for (int j = 0; j < n; ++j) plant_.set_brake(j, false);
+}
+
+hal::sim::SimBus& ClosedLoop::sim_bus() const {
+  if (!bus_) throw std::logic_error("closed loop: the ideal bus has no simulated CAN bus (can_bus)");
+  return *bus_;
+}
+
+node::NodeCore::Output& ClosedLoop::outbox(std::uint64_t cycle) { return in_flight_[cycle % in_flight_.size()]; }
+
+int ClosedLoop::delivery_tick() const {
+  // From the theta a state carries (sampled one tick before the node's cycle) to the boards'
+  // first tick on the u computed from it: transport_delay_cycles node cycles, the design's loop
+  // delay (loop_correction_for). So a frame of cycle c reaches the boards at the last tick of
+  // cycle c + delay - 1: outbox(c + 1) in a ring of delay slots. Without delay, at the first tick
+  // of its own cycle (one tick: the state's age).
+  const int delay = options_.can_bus ? 0 : options_.transport_delay_cycles;
+  return delay > 0 ? ticks_per_cycle_ - 1 : 0;
+}
+
+void ClosedLoop::deliver_to_node(const protocol::CanFrame& f) {
+  if (to_node_.size() < to_node_.capacity()) {
+    to_node_.push_back(f);
+  } else {
+    ++ideal_bus_dropped_;  // the node's receive queue is full (as on the simulated bus: counted)
+  }
 }
 
 void ClosedLoop::node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out) {
@@ -383,17 +427,6 @@ double ClosedLoop::torque_reading(int j, double true_torque_Nm, double t_s) {
   return sensor.adc_Nm(torque_fault_ ? torque_fault_(j + 1, t_s, analog) : analog);
 }
 
-void ClosedLoop::joint_tick() {
-  const int n = robot_.model.n;
-  const model::VectorJ tau_true = plant_.joint_torque();
-  for (int i = 0; i < n; ++i) {
-    const double tau = torque_reading(i, tau_true[i], time_s());
-    const auto out = loops_[static_cast<std::size_t>(i)].step(fw::TorqueQ::from_double(u_applied_[i]), fw::TorqueQ::from_double(tau));
-    tau_m_[i] = out.tau_m_Nm.to_double();
-  }
-  advance_plant();
-}
-
 void ClosedLoop::advance_plant() {
   const int n = robot_.model.n;
   plant_.set_motor_torque(tau_m_);
@@ -409,24 +442,32 @@ void ClosedLoop::advance_plant() {
 }
 
 void ClosedLoop::cycle() {
+  if (options_.external_node) throw std::logic_error("closed loop: the node is outside (external_tick)");
   if (options_.can_bus) {
     bus_cycle();
-    return;
-  }
-  if (faulted_) {
-    for (int t = 0; t < ticks_per_cycle_; ++t) joint_tick();
-    return;
-  }
-  const control::Status status = control::compute(robot_.model, params_, controller_, theta_measured_, theta_dot_estimate_);
-  if (status != control::Status::kOk) faulted_ = true;  // hold the last command (the CAN issue adds the safe stop)
-  if (options_.transport_delay_cycles == 0) {
-    u_applied_ = controller_.u;
   } else {
-    in_flight_.push_back(controller_.u);
-    u_applied_ = in_flight_.front();
-    in_flight_.pop_front();
+    ideal_cycle();
   }
-  for (int t = 0; t < ticks_per_cycle_; ++t) joint_tick();
+}
+
+void ClosedLoop::ideal_cycle() {
+  const double t0 = time_s();
+  const std::uint64_t cycle = node_cycles_;
+  node::NodeCore::Output& sent = outbox(cycle);
+  sent.count = 0;
+  node_cycle(to_node_.data(), static_cast<int>(to_node_.size()), sent);
+  to_node_.clear();
+  faulted_ = node_->stats().stopped;
+  const node::NodeCore::Output& due = outbox(cycle + 1);  // delivery_tick
+  for (int k = 0; k < ticks_per_cycle_; ++k) {
+    board_tick(
+        t0 + k * tick_s_,
+        [&](int, const protocol::CanFrame*& frames) {
+          frames = due.frames;
+          return k == delivery_tick() ? due.count : 0;
+        },
+        [&](int, const protocol::CanFrame& f) { deliver_to_node(f); });
+  }
 }
 
 Energy ClosedLoop::energy() {

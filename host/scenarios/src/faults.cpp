@@ -17,7 +17,7 @@
 //                               against the bus's record of what it lost). At 1 % the node rides
 //                               through isolated losses (for at least kMinRide_s, tip within
 //                               1 mm); at 10 % it cannot: it stops within kMaxStop_s
-//   delay-1 ... delay-5         transport delay of 1 to 5 node cycles (in process), a release
+//   delay-1 ... delay-5         transport delay of 1 to 5 node cycles (the ideal bus), a release
 //                               from 3 cm: stable if the tip returns within 1 mm in 4 s. The
 //                               damping design is corrected for 1 cycle: delay-1 is a verdict,
 //                               delay-2 ... 5 are reports (the stability boundary)
@@ -327,7 +327,7 @@ ScenarioResult faults(const robot::Robot& robot, const closedloop::ClosedLoopOpt
     Run& run = r.start_run("entry-" + std::to_string(table.size() + 1), given);
     nlohmann::json e = measure(run);
     run.name = e["name"].get<std::string>();
-    // When the fault came (null: none on the bus, as a transport delay in process).
+    // When the fault came (null: none on the bus, as a transport delay on the ideal bus).
     const nlohmann::json& at = e["figures"]["fault_injected_at_s"];
     if (!run.fault_injected_at_s && at.is_number()) run.fault_injected_at_s = at.get<double>();
     e["figures"]["fault_injected_at_s"] = run.fault_injected_at_s ? nlohmann::json(*run.fault_injected_at_s) : nlohmann::json();

@@ -1,7 +1,8 @@
 // impact (paper V-B): Table II stiffness (5000, 5000, 700 N/m; 300 Nm/rad), xi = 0.7; the set
 // point moves down in z, 6 cm in 1 s, through a stiff wooden board (1e6 N/m) 2 cm below the
-// link-side tip, and holds. Figures: peak and steady contact force against K_z times the steady
-// position error, whether contact was lost after the first touch (bouncing), and the Cartesian
+// link-side tip, and holds. Figures: peak contact force (at every plant step: the ~3 ms impulse
+// sampled only at the node's 1 kHz would give a peak that depends on where the samples fall) and
+// steady contact force against K_z times the steady position error, whether contact was lost after the first touch (bouncing), and the Cartesian
 // mass in z with and without torque feedback (Lambda_zz with B_theta, and with B). A robot config
 // or --set controller.* given by the user replaces Table II (experiment_gains.hpp).
 //
@@ -21,6 +22,26 @@
 #include "flex/sim/contacts.hpp"
 
 namespace flex::scenarios {
+
+namespace {
+
+// The board's force in z at every evaluation (once per plant step), its largest kept.
+class PeakForce final : public sim::TipForce {
+ public:
+  explicit PeakForce(sim::TipForce& contact) : contact_(contact) {}
+  model::Vector6 wrench(double t_s, const Eigen::Isometry3d& tip, const model::Vector6& twist) override {
+    const model::Vector6 w = contact_.wrench(t_s, tip, twist);
+    peak_N_ = std::max(peak_N_, w[2]);
+    return w;
+  }
+  double peak_N() const { return peak_N_; }
+
+ private:
+  sim::TipForce& contact_;
+  double peak_N_ = 0.0;
+};
+
+}  // namespace
 
 ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOptions& given, const ScenarioContext& context) {
   closedloop::ClosedLoopOptions options = given;
@@ -42,12 +63,12 @@ ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   const double board_stiffness_N_per_m = 1e6, board_damping_Ns_per_m = 3500.0;
   sim::StiffSurface board(Eigen::Vector3d(0, 0, surface_z), Eigen::Vector3d::UnitZ(), board_stiffness_N_per_m,
                           board_damping_Ns_per_m);
-  loop.set_tip_force(&board);
+  PeakForce contact(board);
+  loop.set_tip_force(&contact);
   const double move_s = 1.0, hold_s = 2.0;
   run.trace.record(loop, loop.energy().total());
   double t0 = loop.time_s();
   bool touched = false, lost = false;
-  double peak = 0.0;
   Eigen::VectorXd contact_theta;
   run_for(loop, move_s + hold_s, run.trace, "impact", [&](closedloop::ClosedLoop& l) {
     const double s = std::min(1.0, (l.time_s() - t0) / move_s);
@@ -59,7 +80,6 @@ ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOpt
       contact_theta = l.plant().state().theta;
     }
     if (touched && fz <= 0.0) lost = true;
-    peak = std::max(peak, fz);
   });
   const double steady_force = loop.plant().tip_wrench()[2];
   const double steady_error = link_tip(loop).translation().z() - target_z;
@@ -69,7 +89,7 @@ ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   const model::MatrixJ M = model::crba(robot.model, data, theta_c);
   model::VectorJ b(robot.model.n);
   for (int i = 0; i < robot.model.n; ++i) b[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.motor_inertia_kgm2;
-  r.summary["peak_force_N"] = peak;
+  r.summary["peak_force_N"] = contact.peak_N();
   r.summary["steady_force_N"] = steady_force;
   r.summary["expected_steady_force_N"] = stiffness(2, 2) * steady_error;
   r.summary["steady_position_error_m"] = steady_error;

@@ -1,22 +1,30 @@
-// The whole robot closed in simulation: the central node's impedance law at its rate (1 kHz),
-// the 7 joint boards' torque loops (the firmware source, fixed point) at theirs (3 kHz), and the
-// plant (12). Without can_bus, node and boards exchange in process with one node cycle of
-// transport delay; with it, over the simulated CAN bus (below).
+// The whole robot closed in simulation: the central node (node_core.hpp: the impedance law at its
+// rate, 1 kHz, and its supervision), the 7 joint boards (the joint-board application of the
+// firmware source, fixed point: state machine, watchdog, the torque loop (17) at 3 kHz, its
+// clamps and rate limit) and the plant (12). The boards are always the application behind a bus;
+// the transport is one of two:
+//   direct (the default): an ideal in-process bus: no loss, no wire time, no arbitration. The
+//     boards send their state in the last tick of every node cycle, and it reaches the node at its
+//     next cycle (theta one tick old); the node's frames reach every board so that from a theta
+//     sample to the u computed from it is `transport_delay_cycles` node cycles (without delay,
+//     one tick: the state's age).
+//   can_bus: the simulated CAN bus (below).
+// Both carry the same frames, so both have the wire's quantization, the boards' checks and the
+// node's supervision.
 //
 // One node cycle: the node reads the joint states the boards last reported (theta, theta'),
-// computes u; that u reaches the boards `transport_delay_cycles` cycles later. Each joint tick:
-// every board samples its encoder and torque sensor, runs eq. (17) with its latest u, and the
-// plant advances with the motor torques for one tick (plant_steps_per_tick steps).
+// computes u and sends it. Each joint tick: every board samples its encoder and torque sensor,
+// runs eq. (17) with its latest u, and the plant advances with the motor torques for one tick
+// (plant_steps_per_tick steps).
 //
 // Sensors: `modeled` uses the config's encoder and torque-sensor models (quantization, noise,
 // offset; seeded); `ideal` passes the plant's theta and K (theta - q) unchanged. The boards
 // report theta' from their encoder by a difference over one tick and a first-order low-pass
 // (velocity_cutoff_hz), the estimator design of the torque loop.
 //
-// With can_bus, node and boards talk over the simulated CAN bus (hal/sim/sim_bus.hpp) instead:
-// every board runs the joint-board application (flex/firmware/joint_app.hpp: state machine,
-// watchdog, safe reaction) around its torque loop, sends its state as a frame in the second tick
-// of every node cycle, and applies the command frame from its first tick after the frame's end;
+// With can_bus, node and boards talk over the simulated CAN bus (hal/sim/sim_bus.hpp): every
+// board sends its state as a frame in the second tick of every node cycle, and applies the
+// command frame from its first tick after the frame's end;
 // the node reads the states that arrived by its cycle start (theta, theta' in their wire formats),
 // sends its command at once, and supervises: a joint whose state is missing twice in a row (within
 // 3 cycles of its last state), or a
@@ -24,7 +32,7 @@
 // From theta sampled to u applied this is again ~1.5 node cycles on average (1 ms + hold).
 // The node's side is flex/node/node_core.hpp, the same code `flexctl node` runs on SocketCAN.
 //
-// At its start-up the simulated node configures its boards as flexctl node does (every board's
+// At its start-up (either transport) the simulated node configures its boards as flexctl node does (every board's
 // parameter set written (board_params: the torque loop and the supervision limits), its
 // configuration CRC confirmed, node_core.hpp's configuring phase),
 // outside the clock: the boards power up with the robot's set as their flash would keep it, and
@@ -37,7 +45,6 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -55,7 +62,7 @@ namespace flex::closedloop {
 
 struct ClosedLoopOptions {
   int plant_steps_per_tick = 1;
-  int transport_delay_cycles = 1;
+  int transport_delay_cycles = 1;  // direct: the node's frames reach the boards this many cycles late
   bool ideal_sensors = false;
   double velocity_cutoff_hz = 600.0;
   std::uint64_t seed = 1;
@@ -63,7 +70,7 @@ struct ClosedLoopOptions {
   bool torque_feedback = true;
   // Motor friction of the config; off to measure what the design model (29) predicts.
   bool motor_friction = true;
-  // Over the simulated CAN bus with the joint-board application (see above).
+  // Over the simulated CAN bus instead of the ideal one (see above).
   bool can_bus = false;
   hal::sim::SimBusConfig bus{};
   double brake_engage_s = 0.02;  // a spring-applied holding brake's engage time (estimate)
@@ -162,8 +169,8 @@ class ClosedLoop {
 
   // can_bus mode: the boards, the bus, what the node saw; fault injection for tests.
   const fw::JointApp& board(int joint) const { return apps_.at(static_cast<std::size_t>(joint - 1)); }
-  const hal::sim::SimBus& bus() const { return *bus_; }
-  hal::sim::SimBus& bus() { return *bus_; }  // fault injection (loss and corruption bursts)
+  const hal::sim::SimBus& bus() const { return sim_bus(); }
+  hal::sim::SimBus& bus() { return sim_bus(); }  // fault injection (loss and corruption bursts)
   const NodeBusStats& node_stats() const { return node_->stats(); }
   const protocol::FrameCounts& node_counts() const { return node_->counts(); }
   void set_node_silent(bool silent) { node_->set_silent(silent); }   // the node sends nothing
@@ -205,7 +212,11 @@ class ClosedLoop {
   void start_boards();
   void power_up_board(int joint);
   void node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out);
-  void joint_tick();
+  void ideal_cycle();
+  node::NodeCore::Output& outbox(std::uint64_t cycle);
+  int delivery_tick() const;  // the tick of a cycle the node's due frames reach the boards in
+  hal::sim::SimBus& sim_bus() const;  // throws std::logic_error on the ideal bus  // the node's frames of that cycle, in flight
+  void deliver_to_node(const protocol::CanFrame& f);
   void sample_boards();
   double torque_reading(int j, double true_torque_Nm, double t_s);  // sensor model, fault, ADC
 
@@ -214,16 +225,19 @@ class ClosedLoop {
   ClosedLoopOptions options_;
   sim::Plant plant_;
   control::ControllerData controller_;
-  std::vector<fw::TorqueLoop> loops_;
   std::vector<sim::JointSensors> sensors_;
   fw::TauDotDesign velocity_filter_{};
   int ticks_per_cycle_ = 3;
   double tick_s_ = 1.0 / 3000.0;
   model::VectorJ theta_measured_, theta_dot_estimate_, theta_previous_, tau_m_, u_applied_, desired_inertia_;
-  std::deque<model::VectorJ> in_flight_;  // commands on their way to the boards
   bool faulted_ = false;
-  // can_bus mode.
-  std::unique_ptr<hal::sim::SimBus> bus_;
+  // The node's frames of the last cycles, on their way to the boards (one slot a cycle, cycle %
+  // size; on the ideal bus transport_delay_cycles + 1 slots), and the boards' frames for the
+  // node's next cycle (ideal bus; a full queue drops and counts, as the simulated bus does).
+  std::vector<node::NodeCore::Output> in_flight_;
+  std::vector<protocol::CanFrame> to_node_;
+  std::uint64_t ideal_bus_dropped_ = 0;
+  std::unique_ptr<hal::sim::SimBus> bus_;  // can_bus mode
   std::vector<fw::JointApp> apps_;
   std::unique_ptr<node::NodeCore> node_;
   std::vector<bool> joint_silent_, brake_request_;
