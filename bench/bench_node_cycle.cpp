@@ -103,7 +103,7 @@ int main() {
   const auto robot = flex::robot::load_robot();
   auto params = flex::robot::impedance_params(robot);
   // As the simulated loop runs it: (35) with the delay correction of the default loop.
-  params.loop_correction = flex::closedloop::loop_correction_for(robot, params, flex::closedloop::ClosedLoopOptions{});
+  params.loop_correction = flex::robot::loop_correction_for(robot, params, flex::robot::LoopDelays{});
   flex::control::ControllerData data(robot.model), kdl_data(robot.model);
   KdlDynamics kdl(robot);
   const auto kdl_compute = [&](const VectorJ& theta, const VectorJ& theta_dot) -> const VectorJ& {

@@ -53,7 +53,7 @@ bool sent(const fw::JointOutputs& out, bool (*is)(const protocol::CanFrame&)) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   fw::JointAppConfig config;
   config.joint = 3;
-  // The sensor and bus supervision on, as on the robot (closedloop::board_config's order).
+  // The sensor and bus supervision on, as on the robot (robot::board_config's order).
   config.params.torque_sensor_limit_Nm = 300.0;
   config.params.encoder_step_limit_rad = 0.002;
   config.params.residual_limit_Nm = 17.6;

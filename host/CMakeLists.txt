@@ -41,9 +41,10 @@ target_include_directories(flex_control PUBLIC control/include)
 target_link_libraries(flex_control PUBLIC flex_model flex_design)
 flex_warnings(flex_control)
 
-add_library(flex_robot STATIC robot/src/robot.cpp robot/src/controller_setup.cpp robot/src/model_checks.cpp robot/src/bus_load.cpp)
+add_library(flex_robot STATIC robot/src/robot.cpp robot/src/controller_setup.cpp robot/src/model_checks.cpp robot/src/bus_load.cpp
+                       robot/src/board_setup.cpp robot/src/board_config_source.cpp robot/src/params_update.cpp)
 target_include_directories(flex_robot PUBLIC robot/include)
-target_link_libraries(flex_robot PUBLIC flex_io flex_model flex_sim flex_control flex_design flex_canbus)
+target_link_libraries(flex_robot PUBLIC flex_io flex_model flex_sim flex_control flex_design flex_canbus flex_firmware flex_node)
 flex_warnings(flex_robot)
 
 # The central node's protocol side (any transport) and its real-time cycle on Linux.
@@ -59,8 +60,7 @@ target_include_directories(flex_boards PUBLIC boards/include)
 target_link_libraries(flex_boards PUBLIC flex_node flex_common flex_firmware flex_hal_sim PRIVATE flex_io)
 flex_warnings(flex_boards)
 
-add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/params_update.cpp
-                            closedloop/src/virtual_board_flash.cpp)
+add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/virtual_board_flash.cpp)
 target_include_directories(flex_closedloop PUBLIC closedloop/include)
 target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim PRIVATE flex_boards)
 flex_warnings(flex_closedloop)

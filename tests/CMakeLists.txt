@@ -251,5 +251,8 @@ set_tests_properties("meta: every ctest entry of a Catch2 executable runs exactl
 add_test(NAME "sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" COMMAND joint_hold --duration 2)
 set_tests_properties("sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "\"completed\":true,\"reason\":\"\",\"cycles\":2000,\"strayed_rad\":0\\.0(0|1)")
-flex_test(test_scenarios_lib unit SOURCES unit/test_design_report.cpp unit/test_scenario_file.cpp LIBS flex_scenarios flex_io)
+flex_test(test_scenarios_lib unit SOURCES unit/test_design_report.cpp unit/test_scenario_file.cpp unit/test_board_setup.cpp
+          LIBS flex_scenarios flex_io)
+target_include_directories(test_scenarios_lib PRIVATE ${PROJECT_SOURCE_DIR}/hal/mps2_an386/include)  # the generated defaults
+target_compile_definitions(test_scenarios_lib PRIVATE FLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_scenarios_lib PRIVATE FLEX_TEST_IIWA14_CONFIG="${PROJECT_SOURCE_DIR}/tests/data/iiwa14_robot.yaml")

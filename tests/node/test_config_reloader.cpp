@@ -67,26 +67,26 @@ bool wait_for(const std::function<bool()>& done) {
 TEST_CASE("config reloader: a good file reaches the running law, a broken one is refused by name and changes nothing", "[reloader]") {
   const RobotCopy copy;
   const robot::Robot robot = robot::load_robot(copy.file.string());
-  api::TunableImpedance law(robot, closedloop::node_params(robot));
+  api::TunableImpedance law(robot, robot::node_params(robot));
   std::vector<std::string> reports;
   api::ConfigReloader reloader(robot, copy.file.string(), {}, law, nullptr,
                                [&](bool applied, const std::string& m) { reports.push_back(applied ? "applied" : m); });
   copy.replace("torque_rate_limit_Nm_per_s", "-5");
-  const closedloop::ParamsUpdate bad = reloader.reload_now();
+  const robot::ParamsUpdate bad = reloader.reload_now();
   CHECK_FALSE(bad.applied);
   CHECK_THAT(bad.error, Catch::Contains("torque_rate_limit_Nm_per_s"));
   take(law, robot, 1);
   CHECK(law.changes_taken() == 0);
-  CHECK(law.running().torque_rate_limit_Nm_per_s == closedloop::node_params(robot).torque_rate_limit_Nm_per_s);
+  CHECK(law.running().torque_rate_limit_Nm_per_s == robot::node_params(robot).torque_rate_limit_Nm_per_s);
 
   copy.replace("torque_rate_limit_Nm_per_s", "50000");
   copy.replace("link_stiffness_N_per_m", "[600, 5000, 5000]");
-  const closedloop::ParamsUpdate good = reloader.reload_now();
+  const robot::ParamsUpdate good = reloader.reload_now();
   REQUIRE(good.applied);
   take(law, robot, 1);
   CHECK(law.changes_taken() == 1);
   CHECK(law.running().torque_rate_limit_Nm_per_s == 50000.0);
-  const model::Matrix6 target = closedloop::node_params(robot::load_robot(copy.file.string())).cartesian_stiffness;
+  const model::Matrix6 target = robot::node_params(robot::load_robot(copy.file.string())).cartesian_stiffness;
   CHECK(law.running().cartesian_stiffness != target);  // on its way: the transition's rate limit
   take(law, robot, 1200);
   CHECK((law.running().cartesian_stiffness - target).norm() < 1e-9 * target.norm());
@@ -99,7 +99,7 @@ TEST_CASE("config reloader: a good file reaches the running law, a broken one is
 TEST_CASE("config reloader: request() and a signal handler's flag reach its thread, and the flag is cleared", "[reloader]") {
   const RobotCopy copy;
   const robot::Robot robot = robot::load_robot(copy.file.string());
-  api::TunableImpedance law(robot, closedloop::node_params(robot));
+  api::TunableImpedance law(robot, robot::node_params(robot));
   volatile std::sig_atomic_t flag = 0;
   api::ConfigReloader reloader(robot, copy.file.string(), {}, law, &flag);
   reloader.request();
@@ -115,10 +115,10 @@ TEST_CASE("config reloader: request() and a signal handler's flag reach its thre
 TEST_CASE("config reloader: a file whose rates differ (they need a restart) is refused", "[reloader]") {
   const RobotCopy copy;
   const robot::Robot robot = robot::load_robot(copy.file.string());
-  api::TunableImpedance law(robot, closedloop::node_params(robot));
+  api::TunableImpedance law(robot, robot::node_params(robot));
   copy.replace("node_rate_hz", "500");
   api::ConfigReloader reloader(robot, copy.file.string(), {}, law);
-  const closedloop::ParamsUpdate u = reloader.reload_now();
+  const robot::ParamsUpdate u = reloader.reload_now();
   CHECK_FALSE(u.applied);
   CHECK_THAT(u.error, Catch::Contains("rates"));
 }

@@ -190,7 +190,7 @@ TEST_CASE("node in lockstep: a board that stops itself stops every joint, restar
 TEST_CASE("node configures the boards: each runs ROBOT.yaml's set, confirmed by CRC, before the start-up", "[node]") {
   for (const bool fd : {true, false}) {
     INFO((fd ? "CAN FD" : "classic CAN"));
-    const node::NodeCoreOptions o = closedloop::node_core_options(lwr7(), fd, true);
+    const node::NodeCoreOptions o = robot::node_core_options(lwr7(), fd, true);
     // Boards that come up with another set (a board that was commissioned elsewhere).
     Pair p(fd, &o, [](int, TorqueLoopParams& params) {
       params.stiffness_Nm_per_rad *= 0.5;
@@ -207,7 +207,7 @@ TEST_CASE("node configures the boards: each runs ROBOT.yaml's set, confirmed by 
     CHECK(cycles <= 2 * (kTorqueLoopFieldCount + 3));  // every joint at once, one request each per cycle
     for (int j = 1; j <= 7; ++j) {
       // The torque loop's from ROBOT.yaml and the supervision limits derived from it.
-      const TorqueLoopParams robot_set = closedloop::board_params(lwr7(), j - 1, lwr7().config.controller.torque_rate_limit_Nm_per_s, true);
+      const TorqueLoopParams robot_set = robot::board_params(lwr7(), j - 1, lwr7().config.controller.torque_rate_limit_Nm_per_s, true);
       const auto& joint = lwr7().config.joints[static_cast<std::size_t>(j - 1)];
       CHECK(p.loop.board(j).config_crc() == params_record_crc(as_binary32(robot_set)));
       CHECK(p.loop.board(j).params().stiffness_Nm_per_rad == static_cast<double>(static_cast<float>(joint.torque_loop.stiffness_Nm_per_rad)));
@@ -222,7 +222,7 @@ TEST_CASE("node configures the boards: each runs ROBOT.yaml's set, confirmed by 
 }
 
 TEST_CASE("node configures the boards: a refused set names the joint and the rule, and nothing is enabled", "[node]") {
-  node::NodeCoreOptions o = closedloop::node_core_options(lwr7(), true, true);
+  node::NodeCoreOptions o = robot::node_core_options(lwr7(), true, true);
   o.board_params.params[2].stiffness_Nm_per_rad = -1.0;  // past the host's checks: the board's rules refuse it
   Pair p(true, &o);
   for (int k = 0; k < 100; ++k) p.cycle();
@@ -238,7 +238,7 @@ TEST_CASE("node configures the boards: a refused set names the joint and the rul
 }
 
 TEST_CASE("node configures the boards: a board that never answers is named after the retries, nothing is enabled", "[node]") {
-  const node::NodeCoreOptions o = closedloop::node_core_options(lwr7(), true, true);
+  const node::NodeCoreOptions o = robot::node_core_options(lwr7(), true, true);
   Pair p(true, &o);
   const auto limit = (o.board_params.retries + 1) * o.board_params.answer_timeout_cycles + 5;
   for (std::uint32_t k = 0; k < limit; ++k) p.cycle(0, 4);

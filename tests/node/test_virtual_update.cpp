@@ -243,7 +243,7 @@ TEST_CASE("virtual robot update: the node configures and enables the updated boa
   Dir dir;
   VirtualRobot r(dir.path.string());
   REQUIRE(update(r, image(boot::image_version(2, 0, 0))).all_ok());
-  const node::NodeCoreOptions o = closedloop::node_core_options(lwr7(), true, true);
+  const node::NodeCoreOptions o = robot::node_core_options(lwr7(), true, true);
   node::NodeCore core(o);
   control::ControllerData controller(lwr7().model);
   model::Data data(lwr7().model);

@@ -5,7 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "flex/closedloop/params_update.hpp"
+#include "flex/closedloop/closed_loop.hpp"
+#include "flex/robot/params_update.hpp"
 #include "flex/io/robot_config.hpp"
 #include "flex/robot/controller_setup.hpp"
 
@@ -32,7 +33,7 @@ TEST_CASE("params update: a violating reload is refused by name, the running par
   const robot::Robot robot = robot::load_robot();
   closedloop::ClosedLoopOptions o;
   o.can_bus = true;
-  closedloop::ClosedLoop loop(robot, closedloop::node_params(robot), o);
+  closedloop::ClosedLoop loop(robot, robot::node_params(robot), o);
   for (int k = 0; k < 200; ++k) loop.cycle();
   const std::string path = io::default_robot_config_path();
   struct Case {
@@ -53,7 +54,7 @@ TEST_CASE("params update: a violating reload is refused by name, the running par
   for (const auto& c : cases) {
     INFO(c.sets.front());
     const control::ImpedanceParams before = loop.params();
-    const closedloop::ParamsUpdate u = closedloop::update_params(robot, path, c.sets, loop.params());
+    const robot::ParamsUpdate u = robot::update_params(robot, path, c.sets, loop.params());
     CHECK_FALSE(u.applied);
     CHECK_THAT(u.error, Catch::Contains(c.names));
     CHECK(same(loop.params(), before));
@@ -62,8 +63,8 @@ TEST_CASE("params update: a violating reload is refused by name, the running par
     CHECK(loop.controller().pose_error.head<3>().norm() < 1e-3);
   }
   // A valid change applies whole: xi = 0.7 everywhere.
-  const closedloop::ParamsUpdate ok =
-      closedloop::update_params(robot, path, {"controller.damping_ratio=[0.7,0.7,0.7,0.7,0.7,0.7]"}, loop.params());
+  const robot::ParamsUpdate ok =
+      robot::update_params(robot, path, {"controller.damping_ratio=[0.7,0.7,0.7,0.7,0.7,0.7]"}, loop.params());
   CHECK(ok.applied);
   CHECK(ok.error.empty());
   CHECK(loop.params().damping_ratio == model::Vector6::Constant(0.7));
@@ -73,9 +74,9 @@ TEST_CASE("params update: a violating reload is refused by name, the running par
 
 TEST_CASE("params update: another robot is refused", "[sim][params]") {
   const robot::Robot robot = robot::load_robot();
-  control::ImpedanceParams active = closedloop::node_params(robot);
+  control::ImpedanceParams active = robot::node_params(robot);
   const control::ImpedanceParams before = active;
-  const auto u = closedloop::update_params(robot, FLEX_TEST_IIWA14_CONFIG, {}, active);
+  const auto u = robot::update_params(robot, FLEX_TEST_IIWA14_CONFIG, {}, active);
   CHECK_FALSE(u.applied);
   CHECK_THAT(u.error, Catch::Contains("another robot"));
   CHECK(same(active, before));

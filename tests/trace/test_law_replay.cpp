@@ -33,7 +33,7 @@ std::vector<trace::TraceFrame> sim_trace(int cycles) {
   o.bus_monitor = [&](const protocol::CanFrame& f, double t_s) {
     log.push_back(trace::from_frame(f, std::llround(t_s * 1e9), trace::kSimInterface));
   };
-  closedloop::ClosedLoop loop(lwr7(), closedloop::node_params(lwr7()), o);
+  closedloop::ClosedLoop loop(lwr7(), robot::node_params(lwr7()), o);
   for (int k = 0; k < cycles; ++k) loop.cycle();
   return log;
 }
@@ -58,7 +58,7 @@ class GravityOnly final : public node::ControlLaw {
 TEST_CASE("law replay: the node's own law over a simulator trace reproduces the recorded torques exactly", "[trace]") {
   const auto log = sim_trace(300);
   control::ControllerData controller(lwr7().model);
-  const control::ImpedanceParams params = closedloop::node_params(lwr7());
+  const control::ImpedanceParams params = robot::node_params(lwr7());
   node::ImpedanceLaw own(lwr7().model, params, controller);
   const trace::LawReplayResult r = trace::replay_law_into_node(lwr7(), log, true, own);
   INFO(r.problem);

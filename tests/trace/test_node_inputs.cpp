@@ -44,7 +44,7 @@ control::ImpedanceParams changed_everywhere(control::ImpedanceParams p) {
 }  // namespace
 
 TEST_CASE("node inputs: every parameter field round-trips through node_inputs.json bit for bit", "[trace]") {
-  const control::ImpedanceParams designed = closedloop::node_params(lwr7());
+  const control::ImpedanceParams designed = robot::node_params(lwr7());
   const control::ImpedanceParams changed = changed_everywhere(designed);
   trace::NodeInputs inputs;
   inputs.record(0, designed);
@@ -84,7 +84,7 @@ TEST_CASE("node inputs: every parameter field round-trips through node_inputs.js
 }
 
 TEST_CASE("node inputs: a malformed file or another robot's is refused, naming the file", "[trace]") {
-  const control::ImpedanceParams designed = closedloop::node_params(lwr7());
+  const control::ImpedanceParams designed = robot::node_params(lwr7());
   trace::NodeInputs inputs;
   inputs.record(0, designed);
   const nlohmann::json good = trace::to_json(inputs);

@@ -40,9 +40,9 @@ const robot::Robot& lwr7() {
 // configuring_cycles: the node cycles of the boards' configuration before it (ticks_per_cycle
 // board ticks each).
 std::vector<trace::TraceFrame> lockstep_trace(int cycles, bool fd = true, int* configuring_cycles = nullptr) {
-  const auto params = closedloop::node_params(lwr7());  // what flexctl node applies (and the replay)
+  const auto params = robot::node_params(lwr7());  // what flexctl node applies (and the replay)
   control::ControllerData controller(lwr7().model);
-  node::NodeCoreOptions no = closedloop::node_core_options(lwr7(), fd, true);  // as flexctl node: the boards configured first
+  node::NodeCoreOptions no = robot::node_core_options(lwr7(), fd, true);  // as flexctl node: the boards configured first
   no.pace_when_stopped = true;
   node::NodeCore core(no);
   closedloop::ClosedLoopOptions o;
@@ -399,7 +399,7 @@ TEST_CASE("the simulator's node configures its boards at start-up: each set writ
     };
     o.node_params_monitor = [&](std::uint64_t cycle, const control::ImpedanceParams& p) { inputs.record(cycle, p); };
     o.node_boards_monitor = [&](const node::BoardConfigOptions& b) { inputs.boards.assign(b.params, b.params + b.joints); };
-    closedloop::ClosedLoop loop(lwr7(), closedloop::node_params(lwr7()), o);
+    closedloop::ClosedLoop loop(lwr7(), robot::node_params(lwr7()), o);
     for (int k = 0; k < 50; ++k) loop.cycle();
     REQUIRE(inputs.boards.size() == 7);
     // Every field of every joint staged, each set committed, before anything runs (t = 0).
@@ -426,7 +426,7 @@ TEST_CASE("the simulator's node configures its boards at start-up: each set writ
     CHECK(node.bit_exact);
     CHECK(trace::replay_into_joint(lwr7(), log, true, 3).bit_exact);
     // The node inputs as flexctl sim writes them, read back.
-    const trace::NodeInputs back = trace::node_inputs_from_json(trace::to_json(inputs), closedloop::node_params(lwr7()), "node_inputs.json");
+    const trace::NodeInputs back = trace::node_inputs_from_json(trace::to_json(inputs), robot::node_params(lwr7()), "node_inputs.json");
     REQUIRE(back.boards.size() == 7);
     CHECK(std::memcmp(&back.boards[4], &inputs.boards[4], sizeof(TorqueLoopParams)) == 0);
     if (!torque_feedback) {
@@ -446,7 +446,7 @@ TEST_CASE("a trace of the simulator (interface sim0) replays into the node and e
   o.bus_monitor = [&](const protocol::CanFrame& f, double t_s) {
     log.push_back(trace::from_frame(f, std::llround(t_s * 1e9), trace::kSimInterface));
   };
-  closedloop::ClosedLoop loop(lwr7(), closedloop::node_params(lwr7()), o);
+  closedloop::ClosedLoop loop(lwr7(), robot::node_params(lwr7()), o);
   for (int k = 0; k < 400; ++k) loop.cycle();
   loop.set_joint_silent(6, true);  // the node stops every joint; the boards' safe stop follows
   for (int k = 0; k < 100; ++k) loop.cycle();
@@ -488,7 +488,7 @@ TEST_CASE("the simulator's log times: whole microseconds on the same side of eve
   };
   REQUIRE(lwr7().config.joint_rate_hz == kJoint_hz);
   REQUIRE(lwr7().config.node_rate_hz == kNode_hz);
-  closedloop::ClosedLoop loop(lwr7(), closedloop::node_params(lwr7()), o);
+  closedloop::ClosedLoop loop(lwr7(), robot::node_params(lwr7()), o);
   for (int k = 0; k < 500; ++k) loop.cycle();
   REQUIRE(exact.size() > 3000);
   for (std::size_t i = 0; i < exact.size(); ++i) {

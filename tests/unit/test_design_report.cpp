@@ -28,7 +28,7 @@ TEST_CASE("design report: its figures are the design's and the simulated loop's 
   CHECK(r["robot"] == robot.config.name);
   CHECK(matrix6(r["cartesian_stiffness_Kx"]) == robot::impedance_params(robot).cartesian_stiffness);
   CHECK(matrix6(r["requested_link_stiffness"]) == robot::requested_link_stiffness(robot.config.controller));
-  const control::ImpedanceParams applied = closedloop::node_params(robot);
+  const control::ImpedanceParams applied = robot::node_params(robot);
   model::Data data(robot.model);
   const model::VectorJ theta0 = robot::equilibrium(robot.config);
   const model::Jacobian J = model::jacobian(robot.model, data, theta0);

@@ -18,6 +18,7 @@ using Action = std::function<int()>;
 void add_torque_loop_command(CLI::App& app, Action& action);
 void add_model_command(CLI::App& app, Action& action);
 void add_design_command(CLI::App& app, Action& action);
+void add_board_config_command(CLI::App& app, Action& action);  // board-config
 void add_sim_command(CLI::App& app, Action& action);
 void add_bus_commands(CLI::App& app, Action& action);  // dbc, bus-budget
 void add_node_commands(CLI::App& app, Action& action);  // node, virtual-robot

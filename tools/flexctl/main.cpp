@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   flex::cli::add_torque_loop_command(app, action);
   flex::cli::add_model_command(app, action);
   flex::cli::add_design_command(app, action);
+  flex::cli::add_board_config_command(app, action);
   flex::cli::add_sim_command(app, action);
   flex::cli::add_bus_commands(app, action);
   flex::cli::add_node_commands(app, action);

@@ -200,7 +200,7 @@ int replay_into(const ReplayOptions& o) {
     if (inputs_path.empty() && log_is_simulated(log) && std::filesystem::exists(beside)) inputs_path = beside.string();
     std::optional<trace::NodeInputs> inputs;
     if (!inputs_path.empty()) {
-      inputs = trace::read_node_inputs(inputs_path, closedloop::node_params(robot));
+      inputs = trace::read_node_inputs(inputs_path, robot::node_params(robot));
       if (o.node_inputs.empty()) std::cerr << "flexctl replay: the node's parameters from " << inputs_path << " (beside the log)\n";
     }
     const auto r = trace::replay_into_node(robot, log.frames, fd, inputs ? &*inputs : nullptr);

@@ -23,6 +23,7 @@
 #include "flex/hal/mps2_an386/config_flash.hpp"
 #include "flex/firmware/joint_app.hpp"
 #include "flex/hal/mps2_an386/board.hpp"
+#include "flex/hal/mps2_an386/default_robot_boards.hpp"
 #include "flex/hal/mps2_an386/console.hpp"
 #include "flex/hal/mps2_an386/fault_record.hpp"
 #include "flex/hal/mps2_an386/runtime.hpp"
@@ -202,16 +203,14 @@ int budget() {
   }
 
   // The control interrupt alone, enabled, no request or command: a config whose watchdog never
-  // trips in the measured ticks. Every sensor check on, at the default robot's joint 1 values
-  // (closedloop::board_config).
+  // trips in the measured ticks. Every sensor check on: the default robot's joint 1 as its node
+  // configures it (generated from robot::board_config: default_robot_boards.hpp).
   fw::JointAppConfig c;
+  fw::apply(hal::robot_boards::kBoards[0], c);
   c.watchdog_ticks = 1000000;
   c.state_period_ticks = 1000000;
   c.state_phase_ticks = 999999;
   c.heartbeat_ticks = 1000000;
-  c.params.torque_sensor_limit_Nm = 300.0;
-  c.params.encoder_step_limit_rad = 0.002;
-  c.params.residual_limit_Nm = 17.6;
   if (!fw::JointApp::create(c, g_app)) return 1;
   protocol::CanFrame* start = g_start;
   protocol::HeartbeatMsg hb;

@@ -18,9 +18,9 @@ ConfigReloader::~ConfigReloader() {
   thread_.join();
 }
 
-closedloop::ParamsUpdate ConfigReloader::reload_now() {
+robot::ParamsUpdate ConfigReloader::reload_now() {
   control::ImpedanceParams candidate;
-  const closedloop::ParamsUpdate u = closedloop::update_params(running_, path_, overrides_, candidate);
+  const robot::ParamsUpdate u = robot::update_params(running_, path_, overrides_, candidate);
   if (u.applied) {
     law_.set_params(candidate);
     ++applied_;

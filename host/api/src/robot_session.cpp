@@ -72,7 +72,7 @@ node::LawStatus CallbackLaw::compute(const node::RobotState& state, model::Vecto
 }
 
 RobotSession::RobotSession(const robot::Robot& description, bool fd)
-    : robot_(description), fd_(fd), params_(closedloop::node_params(description)),
+    : robot_(description), fd_(fd), params_(robot::node_params(description)),
       loop_(std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulated_robot(fd_))) {}
 
 std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& description, bool fd) {
@@ -146,7 +146,7 @@ ControlResult RobotSession::control(const Callback& callback, const ControlOptio
 
 ControlSession::ControlSession(const robot::Robot& robot, closedloop::ClosedLoop& loop, node::ControlLaw& law,
                                const ControlOptions& options, bool fd)
-    : loop_(loop), law_(law), options_(options), core_(closedloop::node_core_options(robot, fd, true)),
+    : loop_(loop), law_(law), options_(options), core_(robot::node_core_options(robot, fd, true)),
       period_s_(1.0 / robot.config.node_rate_hz), next_(std::chrono::steady_clock::now()) {
   if (!(options.duration_s >= 0.0) || !(options.budget_s > 0.0)) {
     throw std::invalid_argument("robot session: duration_s must be >= 0 and budget_s > 0");

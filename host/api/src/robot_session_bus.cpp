@@ -10,7 +10,7 @@ ControlResult RobotSession::run_on_bus(node::ControlLaw& law, const ControlOptio
   if (!(options.duration_s >= 0.0) || !(options.budget_s > 0.0) || !(options.wall_limit_s >= 0.0)) {
     throw std::invalid_argument("robot session: duration_s and wall_limit_s must be >= 0 and budget_s > 0");
   }
-  node::NodeCoreOptions core = closedloop::node_core_options(robot_, fd_, true);
+  node::NodeCoreOptions core = robot::node_core_options(robot_, fd_, true);
   core.pace_when_stopped = true;  // a lockstep virtual robot keeps its time through the safe stop
   const double period_s = 1.0 / robot_.config.node_rate_hz;
   node::NodeRunOptions run;

@@ -6,8 +6,6 @@
 #include <string>
 
 #include "flex/boards/param_text.hpp"
-#include "flex/boot/image_header.hpp"
-#include "flex/common/version.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/model/equilibrium.hpp"
 #include "flex/robot/controller_setup.hpp"
@@ -58,7 +56,7 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
     sensors_.emplace_back(robot::sensor_params(joint), options_.seed * 1000003ULL + static_cast<std::uint64_t>(i));
   }
   velocity_filter_ = fw::design_tau_dot(robot.config.joint_rate_hz, options_.velocity_cutoff_hz);
-  params_.loop_correction = loop_correction_for(robot, params_, options_);
+  params_.loop_correction = robot::loop_correction_for(robot, params_, {options_.transport_delay_cycles, options_.velocity_cutoff_hz});
   robot::check_condition18(robot, params_);  // with the applied damping (D_x with its loop correction)
   desired_inertia_ = robot::desired_motor_inertia(robot.config);
   if (!options_.torque_feedback) {
@@ -66,22 +64,6 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
   }
   for (model::VectorJ* v : {&theta_measured_, &theta_dot_estimate_, &theta_previous_, &tau_m_, &u_applied_}) v->setZero(n);
   reset_at_rest(robot::equilibrium(robot.config));
-}
-
-design::LoopCorrection loop_correction_for(const robot::Robot& robot, const control::ImpedanceParams& params,
-                                           const ClosedLoopOptions& options) {
-  const double pole = fw::design_tau_dot(robot.config.joint_rate_hz, options.velocity_cutoff_hz).pole;
-  return design::loop_correction(params.loop_correction_mode, params.period_s, options.transport_delay_cycles,
-                                 1.0 / robot.config.joint_rate_hz, pole);
-}
-
-control::ImpedanceParams node_params(const robot::Robot& robot) {
-  control::ImpedanceParams params = robot::design_impedance(robot);  // condition (18) once, below, with the applied damping
-  ClosedLoopOptions options;
-  options.can_bus = true;
-  params.loop_correction = loop_correction_for(robot, params, options);
-  robot::check_condition18(robot, params);
-  return params;
 }
 
 void ClosedLoop::reset_at_rest(const model::VectorJ& theta) {
@@ -116,72 +98,19 @@ void ClosedLoop::send_control(protocol::ControlCommand command, int target) {
   }
 }
 
-node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool configure_boards) {
-  node::NodeCoreOptions o;
-  o.joints = robot.model.n;
-  o.fd = fd;
-  o.configure_boards = configure_boards;
-  for (int j = 0; j < robot.model.n && j < protocol::kMaxJoints; ++j) {
-    o.board_params.params[j] = board_params(robot, j, robot.config.controller.torque_rate_limit_Nm_per_s, true);
-  }
-  return o;
-}
-
-fw::BoardIdentity virtual_board_identity(int joint) {
-  constexpr std::uint32_t kTag = 0x4C545256u;  // "VRTL"
-  return fw::numbered_identity(static_cast<std::uint32_t>(boot::HardwareType::kVirtual), kProjectVersion, kTag, joint);
-}
-
-TorqueLoopParams board_params(const robot::Robot& robot, int j, double torque_rate_limit_Nm_per_s, bool torque_feedback) {
-  const auto& joint = robot.config.joints.at(static_cast<std::size_t>(j));
-  const double tick_s = 1.0 / robot.config.joint_rate_hz;
-  TorqueLoopParams p = joint.torque_loop;
-  if (!torque_feedback) p.desired_motor_inertia_kgm2 = p.motor_inertia_kgm2;
-  p.joint_torque_limit_Nm = joint.joint_torque_limit_Nm;
-  p.torque_rate_limit_Nm_per_s = torque_rate_limit_Nm_per_s;
-  // Safe stop: local damping ~ critical for the scaled motor on its spring, sqrt(K B_theta).
-  p.safe_stop_damping_Nms_per_rad = std::sqrt(p.stiffness_Nm_per_rad * p.desired_motor_inertia_kgm2);
-  p.speed_limit_rad_per_s = 1.5 * joint.speed_limit_rad_per_s;  // 1.5 x rated
-  // Sensor plausibility. Saturated: the ADC's extreme codes (robot::sensor_params' range).
-  const sim::SensorParams sensor = robot::sensor_params(joint);
-  p.torque_sensor_limit_Nm = sensor.torque_range_Nm > 0 ? sensor.torque_range_Nm - sensor.torque_resolution_Nm : 0.0;
-  // An encoder jump: more than twice the over-speed limit's motion in one tick plus two counts
-  // (a real motion that fast is an over-speed stop already).
-  const double encoder_step_rad = 2.0 * M_PI / (sensor.encoder_counts_per_rev * sensor.gear_ratio);
-  p.encoder_step_limit_rad = 2.0 * p.speed_limit_rad_per_s * tick_s + 2.0 * encoder_step_rad;
-  // The motor residual: 10 % of the joint's rated torque, above what the model leaves out
-  // (Coulomb friction ~0.6 %, viscous at top speed ~2 %, and the residual's noise from the
-  // encoder's counts, < 1 %); K_O = 50 1/s: a 50 % error crosses it in 4.5 ms.
-  p.residual_limit_Nm = 0.1 * joint.joint_torque_limit_Nm;
-  p.residual_bandwidth_rad_per_s = 50.0;
-  return p;
-}
-
 fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
                                 const ClosedLoopOptions& options) {
-  const auto& joint = robot.config.joints.at(static_cast<std::size_t>(j));
-  const double tick_s = 1.0 / robot.config.joint_rate_hz;
-  const auto per_cycle = static_cast<std::uint32_t>(std::lround(robot.config.joint_rate_hz / robot.config.node_rate_hz));
-  fw::JointAppConfig c;
-  c.joint = j + 1;
-  c.classic = !options.bus.fd;
-  c.params = board_params(robot, j, params.torque_rate_limit_Nm_per_s, options.torque_feedback);
-  c.state_period_ticks = per_cycle;
+  robot::BoardOptions b;
+  b.classic = !options.bus.fd;
+  b.torque_feedback = options.torque_feedback;
+  b.brake_engage_s = options.brake_engage_s;
   // The tick of every node cycle the state goes out in: over CAN the second (its frames cross the
   // bus before the node's next cycle), on the ideal bus the last (the freshest theta the node's
   // next cycle can have). The start-up ends with the tick that takes the enable (delivery_tick):
   // over CAN and without delay one tick into a cycle, else at a cycle's end.
   const bool ends_on_cycle = !options.can_bus && options.transport_delay_cycles > 0;
-  c.state_phase_ticks = (options.can_bus ? 3 : ends_on_cycle ? 0 : 1) % per_cycle;
-  c.watchdog_ticks = 3 * per_cycle;     // three node cycles
-  c.heartbeat_ticks = 100 * per_cycle;
-  c.brake_engage_ticks = static_cast<std::uint32_t>(std::ceil(options.brake_engage_s / tick_s));
-  c.identity = virtual_board_identity(j + 1);
-  fw::JointApp probe;
-  if (!fw::JointApp::create(c, probe)) {
-    throw std::invalid_argument("closed loop over CAN: joint " + joint.name + ": the board refuses its configuration");
-  }
-  return c;
+  b.state_phase_ticks = options.can_bus ? 3 : ends_on_cycle ? 0 : 1;
+  return robot::board_config(robot, j, params.torque_rate_limit_Nm_per_s, b);
 }
 
 void ClosedLoop::power_up_board(int joint) {

@@ -60,7 +60,7 @@ fw::ParamsStorage* VirtualBoardFlash::storage(int joint, TorqueLoopParams& param
 }
 
 fw::BoardIdentity VirtualBoardFlash::identity(int joint) {
-  fw::BoardIdentity id = virtual_board_identity(joint);
+  fw::BoardIdentity id = robot::virtual_board_identity(joint);
   Board* b = board(joint);
   if (b == nullptr) return id;
   b->updater.emplace(*b->flash, layout_, boot::HardwareType::kVirtual, key_.data(), key_.size(), joint);

@@ -44,21 +44,21 @@ nlohmann::json design_report(const robot::Robot& robot) {
     d["condition18_margin_Nms_per_rad"] = design::condition18_margin(D, Ks, joint_damping);
     out["designs"][name] = d;
   }
-  // What the simulated loop applies (default sim options): (35), corrected for the loop's delays
+  // What the loop applies (the default delays, as over CAN): (35), corrected for the loop's delays
   // if the config asks for it (damping_loop_correction: delay). The delays are the loop's either
   // way; with "none" the design does not use them (loop_correction_for gives zeros then).
-  const closedloop::ClosedLoopOptions sim_options{};
+  const robot::LoopDelays delays{};
   control::ImpedanceParams delayed = params;
   delayed.loop_correction_mode = design::LoopCorrectionMode::kDelay;
-  const design::LoopCorrection loop_delays = closedloop::loop_correction_for(robot, delayed, sim_options);
-  const design::LoopCorrection correction = closedloop::loop_correction_for(robot, params, sim_options);
+  const design::LoopCorrection loop_delays = robot::loop_correction_for(robot, delayed, delays);
+  const design::LoopCorrection correction = robot::loop_correction_for(robot, params, delays);
   design::DampingWorkspace workspace;
   const model::Matrix6 applied = design::damping_from_inverse_mass(
       params.damping_design, design::inverse_cartesian_mass(model::crba(m, data, theta0), params.desired_motor_inertia, J),
       params.cartesian_stiffness, params.damping_ratio, &workspace, correction);
   out["applied_in_loop"] = {{"damping_loop_correction", robot.config.controller.damping_loop_correction},
                             {"corrected_for_delays", params.loop_correction_mode == design::LoopCorrectionMode::kDelay},
-                            {"transport_delay_cycles", sim_options.transport_delay_cycles},
+                            {"transport_delay_cycles", delays.transport_delay_cycles},
                             {"position_delay_s", loop_delays.position_delay_s},
                             {"velocity_delay_s", loop_delays.velocity_delay_s},
                             {"damping_Dx", json_rows(applied)},

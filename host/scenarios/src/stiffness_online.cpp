@@ -28,7 +28,7 @@ nlohmann::json stiffness_online(const robot::Robot& robot, Run& run) {
   Recorder& trace = run.trace;
   o.can_bus = true;
   o.plant_steps_per_tick = std::max(o.plant_steps_per_tick, 4);  // the stiff contact (as impact)
-  closedloop::ClosedLoop loop(robot, closedloop::node_params(robot), o);
+  closedloop::ClosedLoop loop(robot, robot::node_params(robot), o);
   const Eigen::Vector3d start = loop.params().desired_position_m;
   const double surface_z = link_tip(loop).translation().z() - 0.01;
   sim::StiffSurface board(Eigen::Vector3d(0, 0, surface_z), Eigen::Vector3d::UnitZ(), 1e6, 3500.0);

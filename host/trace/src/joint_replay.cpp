@@ -45,7 +45,7 @@ class BoardReplay {
     options.can_bus = true;
     options.external_node = true;
     options.bus.fd = fd;
-    config_ = closedloop::board_config(robot, joint - 1, closedloop::node_params(robot), options);
+    config_ = closedloop::board_config(robot, joint - 1, robot::node_params(robot), options);
     fw::JointApp::create(config_, app_);
     for (std::size_t i = 0; i < frames.size(); ++i) {
       if (usable(frames[i]) && sender(frames[i].id) == joint) {

@@ -330,7 +330,7 @@ bool replay_recorded(const std::vector<TraceFrame>& frames, node::NodeCore& core
 node::NodeCoreOptions replay_node_options(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd,
                                          const NodeInputs* inputs, std::string* problem) {
   const bool simulated = !frames.empty() && frames.front().iface == kSimInterface;
-  node::NodeCoreOptions options = closedloop::node_core_options(robot, fd, !simulated || configures_boards(frames));
+  node::NodeCoreOptions options = robot::node_core_options(robot, fd, !simulated || configures_boards(frames));
   if (simulated && inputs != nullptr && !inputs->boards.empty()) {
     if (inputs->boards.size() != static_cast<std::size_t>(options.joints)) {
       *problem = "the node inputs give " + std::to_string(inputs->boards.size()) + " boards' sets; the robot has " +
@@ -352,7 +352,7 @@ bool replay(const std::vector<TraceFrame>& frames, double period_s, node::NodeCo
 
 NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd, const NodeInputs* inputs) {
   NodeReplayResult r;
-  const control::ImpedanceParams params = closedloop::node_params(robot);
+  const control::ImpedanceParams params = robot::node_params(robot);
   const node::NodeCoreOptions options = replay_node_options(robot, frames, fd, inputs, &r.first_mismatch);
   if (!r.first_mismatch.empty()) return r;
   node::NodeCore core(options);

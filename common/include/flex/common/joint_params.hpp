@@ -20,7 +20,7 @@ struct TorqueLoopParams {
   double torque_derivative_gain_Nms_per_rad = 10.0;  // K_s; K_s = D gives controller (13)
   double tau_dot_cutoff_hz = 300.0;                  // tau' low-pass (paper, section V)
   double motor_torque_limit_Nm = 500.0;              // clamp on tau_m
-  // Supervision (the node derives these from ROBOT.yaml: closedloop::board_params). The defaults
+  // Supervision (the node derives these from ROBOT.yaml: robot::board_params). The defaults
   // are a board's own until a node configures it: an LWR joint 1's rating, checks off.
   double joint_torque_limit_Nm = 176.0;             // |u| clamp (KUKA LWR 4 joint 1 rated torque)
   double torque_rate_limit_Nm_per_s = 99000.0;      // |du/dt| clamp (33 Nm per tick at 3 kHz)

@@ -70,6 +70,27 @@ inline constexpr CounterSetting kCounterSettings[] = {
     {"counter_sync_frames", &JointAppConfig::counter_sync_frames, 1},
 };
 
+inline constexpr int kTickSettingCount = static_cast<int>(sizeof kTickSettings / sizeof kTickSettings[0]);
+inline constexpr int kCounterSettingCount = static_cast<int>(sizeof kCounterSettings / sizeof kCounterSettings[0]);
+
+// A configuration's numbers as flat tables in the lists' orders (kTorqueLoopFields, kTickSettings,
+// kCounterSettings): the form a generated header gives a board image its defaults in
+// (flexctl board-config --format cpp).
+struct ConfigTables {
+  double params[kTorqueLoopFieldCount];
+  std::uint32_t ticks[kTickSettingCount];
+  std::int32_t counters[kCounterSettingCount];
+  bool classic;
+};
+// Sets c's parameter set, periods, counters and frame format from t (joint, identity and storage
+// stay).
+constexpr void apply(const ConfigTables& t, JointAppConfig& c) {
+  for (int i = 0; i < kTorqueLoopFieldCount; ++i) c.params.*kTorqueLoopFields[i].member = t.params[i];
+  for (int i = 0; i < kTickSettingCount; ++i) c.*kTickSettings[i].member = t.ticks[i];
+  for (int i = 0; i < kCounterSettingCount; ++i) c.*kCounterSettings[i].member = t.counters[i];
+  c.classic = t.classic;
+}
+
 // The ticks that send a state frame (the control interrupt samples for it, the background encodes it).
 constexpr bool state_due(std::uint32_t tick, std::uint32_t period_ticks, std::uint32_t phase_ticks) {
   return tick % period_ticks == phase_ticks % period_ticks;

@@ -1,6 +1,6 @@
 // A running law's parameters reloaded from its ROBOT.yaml (flexctl node on SIGHUP): off the
 // control thread, the file re-read with the same --set overrides and checked whole
-// (closedloop::update_params: the same robot, the design and condition (18) as at start); a set
+// (robot::update_params: the same robot, the design and condition (18) as at start); a set
 // that passes goes to the law (TunableImpedance::set_params: taken at a cycle start, its stiffness
 // through the transition), one that does not is reported and the running parameters stay.
 //
@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "flex/api/impedance_laws.hpp"
-#include "flex/closedloop/params_update.hpp"
+#include "flex/robot/params_update.hpp"
 
 namespace flex::api {
 
@@ -33,7 +33,7 @@ class ConfigReloader {
   ConfigReloader& operator=(const ConfigReloader&) = delete;
 
   void request() { requested_ = true; }
-  closedloop::ParamsUpdate reload_now();
+  robot::ParamsUpdate reload_now();
   int applied() const { return applied_; }
   int refused() const { return refused_; }
   const std::string& path() const { return path_; }

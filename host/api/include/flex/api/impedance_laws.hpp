@@ -26,13 +26,13 @@ namespace flex::api {
 // The mechanism both laws share: a running set and a staged one, the cycle's try-lock.
 class TunableImpedance : public node::ControlLaw {
  public:
-  // The robot file's law in its own mode (params: closedloop::node_params), retunable by set_params.
+  // The robot file's law in its own mode (params: robot::node_params), retunable by set_params.
   explicit TunableImpedance(const robot::Robot& robot, const control::ImpedanceParams& params,
                             control::StiffnessTransitionOptions options = {})
       : TunableImpedance(robot, params, params.mode, options) {}
   node::LawStatus compute(const node::RobotState& state, model::VectorJ& u) override;
 
-  // A whole parameter set, checked by the caller (closedloop::update_params: a config reload).
+  // A whole parameter set, checked by the caller (robot::update_params: a config reload).
   void set_params(const control::ImpedanceParams& params);
 
   // Read by the control thread's owner after a run (or from the cycle's thread).
@@ -72,7 +72,7 @@ class TunableImpedance : public node::ControlLaw {
 
 class CartesianImpedance final : public TunableImpedance {
  public:
-  // params: the robot's law (closedloop::node_params), Cartesian whatever its mode.
+  // params: the robot's law (robot::node_params), Cartesian whatever its mode.
   CartesianImpedance(const robot::Robot& robot, const control::ImpedanceParams& params,
                      control::StiffnessTransitionOptions options = {});
   // The set point x_s: position in the base frame, orientation (normalized here).

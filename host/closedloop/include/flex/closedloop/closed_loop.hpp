@@ -54,6 +54,7 @@
 #include "flex/firmware/torque_loop.hpp"
 #include "flex/hal/sim/sim_bus.hpp"
 #include "flex/node/node_core.hpp"
+#include "flex/robot/board_setup.hpp"
 #include "flex/robot/robot.hpp"
 #include "flex/sim/plant.hpp"
 #include "flex/sim/sensors.hpp"
@@ -64,7 +65,7 @@ struct ClosedLoopOptions {
   int plant_steps_per_tick = 1;
   int transport_delay_cycles = 1;  // direct: the node's frames reach the boards this many cycles late
   bool ideal_sensors = false;
-  double velocity_cutoff_hz = 600.0;
+  double velocity_cutoff_hz = robot::kBoardVelocityCutoff_hz;
   std::uint64_t seed = 1;
   // The torque loop's B_theta: the config's, or (for comparisons) B itself (no torque feedback).
   bool torque_feedback = true;
@@ -102,39 +103,11 @@ struct ClosedLoopOptions {
 // What the node saw on the bus (can_bus mode).
 using NodeBusStats = node::NodeStats;
 
-// The node's controller as the closed loop over CAN applies it (the default options: one cycle
-// of transport, the boards' velocity filter): the config's design, with the damping's delay
-// correction if the config asks for it, condition (18) checked. flexctl node and the trace
-// replays use it too.
-control::ImpedanceParams node_params(const robot::Robot& robot);
-
-// The node's options for this robot on a bus of that format: its joints, and with
-// configure_boards every board's parameter set (board_params: the torque loop and the
-// supervision limits) written to it and confirmed at start-up (what flexctl node does; its trace
-// replays use the same).
-node::NodeCoreOptions node_core_options(const robot::Robot& robot, bool fd, bool configure_boards);
-
-// The parameter set of joint index j's board (0-based): the robot's torque loop (B_theta = B
-// without torque feedback) and the supervision limits derived from the joint's ratings and
-// sensors and the node's torque-rate limit: the |u| clamp, the rate limit, 1.5 x the rated speed,
-// the safe stop's damping sqrt(K B_theta), the torque sensor's saturation, the encoder's jump and
-// the motor residual's limit.
-TorqueLoopParams board_params(const robot::Robot& robot, int j, double torque_rate_limit_Nm_per_s, bool torque_feedback);
-
-// The joint-board application's configuration of joint index j (0-based) in this loop: its
-// parameter set (board_params), state frame timing, watchdog (three node cycles), brake. Throws
-// std::invalid_argument if the board refuses it.
+// The joint-board application's configuration of joint index j (0-based) in this loop
+// (robot::board_config with the loop's bus format, torque feedback, brake and state phase).
+// Throws std::invalid_argument if the board refuses it.
 fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
                                 const ClosedLoopOptions& options);
-
-// A simulated board's identity (protocol::InfoPage): hardware kVirtual, the project's version, the
-// unique id "VRTL" and the joint number.
-fw::BoardIdentity virtual_board_identity(int joint);
-
-// The delays this loop puts between theta and u, for the damping design's correction
-// (design::LoopCorrection; zero if params.loop_correction_mode is kNone).
-design::LoopCorrection loop_correction_for(const robot::Robot& robot, const control::ImpedanceParams& params,
-                                           const ClosedLoopOptions& options);
 
 // The storage function (15) of the closed loop, split into its parts (J).
 struct Energy {

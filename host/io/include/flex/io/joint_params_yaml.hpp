@@ -13,7 +13,7 @@
 // Every key is required, no other key is allowed, each value is one finite number, and the set
 // must pass flex::validate. Errors are InputErrors with the file and line. The supervision limits
 // of the set (kTorqueLoopFields without in_yaml) are not in the file: they keep their defaults
-// here, and a robot's set-up derives them from its ratings (closedloop::board_params).
+// here, and a robot's set-up derives them from its ratings (robot::board_params).
 #pragma once
 
 #include <yaml-cpp/yaml.h>

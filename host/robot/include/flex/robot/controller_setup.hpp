@@ -19,7 +19,7 @@ control::ImpedanceParams impedance_params(const Robot& robot, const model::Matri
                                           const model::Vector6& damping_ratio, design::DampingDesign design);
 
 // The same designs without condition (18): for a caller that checks it once its damping is final
-// (closedloop::node_params, after the loop's delay correction). Everything else is checked.
+// (robot::node_params, after the loop's delay correction). Everything else is checked.
 control::ImpedanceParams design_impedance(const Robot& robot);
 control::ImpedanceParams design_impedance(const Robot& robot, const model::Matrix6& link_stiffness,
                                           const model::Vector6& damping_ratio, design::DampingDesign design);

@@ -45,7 +45,7 @@ std::size_t sim_startup_cycle_end(const std::vector<TraceFrame>& frames, std::si
 bool sim_startup_cycle_ahead(const std::vector<TraceFrame>& frames, std::size_t from);
 
 // inputs: the node's parameters as the simulated node had them (a simulator log's node_inputs.json);
-// nullptr: the config's (closedloop::node_params).
+// nullptr: the config's (robot::node_params).
 NodeReplayResult replay_into_node(const robot::Robot& robot, const std::vector<TraceFrame>& frames, bool fd,
                                   const NodeInputs* inputs = nullptr);
 

@@ -1,13 +1,16 @@
-#include "flex/closedloop/params_update.hpp"
+#include "flex/robot/params_update.hpp"
 
 #include <exception>
 
-namespace flex::closedloop {
+#include "flex/common/joint_params.hpp"
+#include "flex/robot/board_setup.hpp"
 
-ParamsUpdate update_params(const robot::Robot& running, const std::string& candidate_path,
+namespace flex::robot {
+
+ParamsUpdate update_params(const Robot& running, const std::string& candidate_path,
                            const std::vector<std::string>& overrides, control::ImpedanceParams& active) {
   try {
-    const robot::Robot candidate = robot::load_robot(candidate_path, overrides);
+    const Robot candidate = load_robot(candidate_path, overrides);
     const auto& a = running.config;
     const auto& b = candidate.config;
     if (b.urdf_path != a.urdf_path || b.base_link != a.base_link || b.tip_link != a.tip_link ||

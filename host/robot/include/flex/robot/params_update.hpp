@@ -9,16 +9,17 @@
 #include <string>
 #include <vector>
 
-#include "flex/closedloop/closed_loop.hpp"
+#include "flex/control/impedance_controller.hpp"
+#include "flex/robot/robot.hpp"
 
-namespace flex::closedloop {
+namespace flex::robot {
 
 struct ParamsUpdate {
   bool applied = false;
   std::string error;  // empty when applied
 };
 
-ParamsUpdate update_params(const robot::Robot& running, const std::string& candidate_path,
+ParamsUpdate update_params(const Robot& running, const std::string& candidate_path,
                            const std::vector<std::string>& overrides, control::ImpedanceParams& active);
 
-}  // namespace flex::closedloop
+}  // namespace flex::robot
