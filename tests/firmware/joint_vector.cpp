@@ -53,6 +53,10 @@ int record(const std::string& dir, int joint) {
   options.can_bus = true;
   options.bus.corruption_probability = 0.002;
   options.seed = 7;
+  // After the reset below (time from 0): 1000 cycles, the node silent for 30, then it sees the
+  // boards' faults and stops every joint.
+  const double period_s = 1.0 / robot.config.node_rate_hz;
+  options.faults.node_silent.push_back({1000 * period_s, 1030 * period_s});
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
   File config(dir + "/config.bin", "wb"), sensors(dir + "/sensors.bin", "wb"), can_rx(dir + "/can_rx.bin", "wb");
   std::uint8_t c[fw::board_io::kConfigBytes];
@@ -73,11 +77,7 @@ int record(const std::string& dir, int joint) {
   const auto run = [&](int cycles) {
     for (int k = 0; k < cycles; ++k) loop.cycle();
   };
-  run(1000);
-  loop.set_node_silent(true);
-  run(30);
-  loop.set_node_silent(false);  // the node sees the boards' faults and stops every joint
-  run(50);
+  run(1080);
   if (!loop.restart_node()) {  // the operator's recovery: reset, starting, enable
     std::cerr << "joint_vector: the node did not stop on the boards' faults\n";
     return 1;

@@ -25,14 +25,16 @@ const robot::Robot& lwr7() {
 
 struct Pair {
   explicit Pair(bool fd, const node::NodeCoreOptions* core_options = nullptr,
-                std::function<fw::ParamsStorage*(int, TorqueLoopParams&)> board_storage = {})
+                std::function<fw::ParamsStorage*(int, TorqueLoopParams&)> board_storage = {}, closedloop::FaultPlan faults = {})
       : params(robot::impedance_params(lwr7())), controller(lwr7().model),
         core(core_options != nullptr ? *core_options : node::NodeCoreOptions{lwr7().model.n, fd, 2, 100, true}),
-        loop(lwr7(), params, options(fd, std::move(board_storage))), data(lwr7().model) {
+        loop(lwr7(), params, options(fd, std::move(board_storage), std::move(faults))), data(lwr7().model) {
     tip0 = model::forward_kinematics(lwr7().model, data, loop.plant().state().q).translation();
   }
-  static closedloop::ClosedLoopOptions options(bool fd, std::function<fw::ParamsStorage*(int, TorqueLoopParams&)> board_storage) {
+  static closedloop::ClosedLoopOptions options(bool fd, std::function<fw::ParamsStorage*(int, TorqueLoopParams&)> board_storage,
+                                               closedloop::FaultPlan faults) {
     closedloop::ClosedLoopOptions o;
+    o.faults = std::move(faults);
     o.can_bus = true;
     o.external_node = true;
     o.bus.fd = fd;
@@ -158,12 +160,15 @@ TEST_CASE("pacer and lateness statistics", "[node]") {
 }
 
 TEST_CASE("node in lockstep: a board that stops itself stops every joint, restart() brings them back", "[node]") {
-  Pair p(true);
+  // Joint 5's torque sensor drives its ADC to the rail (once fault_on): the board's own check,
+  // then the node's.
+  bool fault_on = false;
+  closedloop::FaultPlan plan;
+  plan.torque = [&fault_on](int j, double, double v) { return j == 5 && fault_on ? 1e4 : v; };
+  Pair p(true, nullptr, {}, plan);
   for (int k = 0; k < 102; ++k) p.cycle();
   REQUIRE(p.core.phase() == node::NodePhase::kRunning);
-  // Joint 5's torque sensor drives its ADC to the rail: the board's own check, then the node's.
-  bool fault_on = true;
-  p.loop.set_torque_fault([&](int j, double, double v) { return j == 5 && fault_on ? 1e4 : v; });
+  fault_on = true;
   const std::uint64_t at = p.core.stats().cycles;
   for (int k = 0; k < 5 && !p.core.stats().stopped; ++k) p.cycle();
   CHECK(p.core.stats().stopped);

@@ -83,15 +83,16 @@ TEST_CASE("ideal bus: u reaches the boards transport_delay_cycles after the thet
 
 TEST_CASE("ideal bus: the boards' own checks hold on it (the wire's resolution, the watchdog)", "[sim][ideal-bus]") {
   const robot::Robot robot = robot::load_robot();
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), closedloop::ClosedLoopOptions{});
+  closedloop::ClosedLoopOptions o;
+  o.faults.node_silent.push_back({20 / robot.config.node_rate_hz});  // from cycle 20 on the node sends nothing
+  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
   for (int c = 0; c < 20; ++c) loop.cycle();
   for (int j = 1; j <= 7; ++j) {
     const double u = loop.board(j).command_Nm().to_double();
     CHECK(std::abs(u * 64.0 - std::round(u * 64.0)) < 1e-9);  // Q9.6 on the wire: 1/64 Nm
     CHECK(loop.board(j).state() == protocol::JointState::kEnabled);
   }
-  loop.set_node_silent(true);  // the node sends nothing: every board's watchdog (3 cycles) stops it
-  for (int c = 0; c < 5; ++c) loop.cycle();
+  for (int c = 0; c < 5; ++c) loop.cycle();  // every board's watchdog (3 cycles) stops it
   for (int j = 1; j <= 7; ++j) {
     INFO("joint " << j);
     CHECK(loop.board(j).state() == protocol::JointState::kSafeStop);

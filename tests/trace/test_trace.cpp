@@ -446,10 +446,9 @@ TEST_CASE("a trace of the simulator (interface sim0) replays into the node and e
   o.bus_monitor = [&](const protocol::CanFrame& f, double t_s) {
     log.push_back(trace::from_frame(f, std::llround(t_s * 1e9), trace::kSimInterface));
   };
+  o.faults.joint_silent.push_back({6, {400 / lwr7().config.node_rate_hz}});  // the node stops every joint; the boards' safe stop follows
   closedloop::ClosedLoop loop(lwr7(), robot::node_params(lwr7()), o);
-  for (int k = 0; k < 400; ++k) loop.cycle();
-  loop.set_joint_silent(6, true);  // the node stops every joint; the boards' safe stop follows
-  for (int k = 0; k < 100; ++k) loop.cycle();
+  for (int k = 0; k < 500; ++k) loop.cycle();
   REQUIRE(loop.node_stats().stopped);
   const auto node = trace::replay_into_node(lwr7(), log, true);
   INFO(node.first_mismatch);

@@ -12,23 +12,12 @@
 
 namespace flex::closedloop {
 
-namespace {
-
-sim::PlantParams plant_params(const io::RobotConfig& config, bool friction) {
-  sim::PlantParams p = robot::plant_params(config);
-  if (!friction) {
-    for (auto& j : p.joints) j.viscous_friction_Nms_per_rad = j.coulomb_friction_Nm = 0.0;
-  }
-  return p;
-}
-
-}  // namespace
 
 ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams params, ClosedLoopOptions options)
     : robot_(robot),
       params_(std::move(params)),
       options_(options),
-      plant_(robot.model, plant_params(robot.config, options.motor_friction)),
+      plant_side_(robot, options_),
       controller_(robot.model) {
   const int n = robot.model.n;
   const double ratio = robot.config.joint_rate_hz / robot.config.node_rate_hz;
@@ -36,13 +25,8 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
   if (ticks_per_cycle_ < 1 || std::abs(ratio - ticks_per_cycle_) > 1e-9) {
     throw std::invalid_argument("closed loop: joint_rate_hz must be a whole multiple of node_rate_hz");
   }
-  if (options_.plant_steps_per_tick < 1 || options_.transport_delay_cycles < 0) {
-    throw std::invalid_argument("closed loop: plant_steps_per_tick >= 1 and transport_delay_cycles >= 0");
-  }
+  if (options_.transport_delay_cycles < 0) throw std::invalid_argument("closed loop: transport_delay_cycles >= 0");
   tick_s_ = 1.0 / robot.config.joint_rate_hz;
-  if (!(options_.velocity_cutoff_hz > 0.0 && options_.velocity_cutoff_hz < 0.5 * robot.config.joint_rate_hz)) {
-    throw std::invalid_argument("closed loop: velocity_cutoff_hz must be > 0 and below half the joint rate");
-  }
   for (int i = 0; i < n; ++i) {
     const auto& joint = robot.config.joints[static_cast<std::size_t>(i)];
     TorqueLoopParams tl = joint.torque_loop;
@@ -53,43 +37,57 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
       throw std::invalid_argument("closed loop: joint " + joint.name + ": " + key_name(check.field) + ": " +
                                   describe(check.status));
     }
-    sensors_.emplace_back(robot::sensor_params(joint), options_.seed * 1000003ULL + static_cast<std::uint64_t>(i));
   }
-  velocity_filter_ = fw::design_tau_dot(robot.config.joint_rate_hz, options_.velocity_cutoff_hz);
   params_.loop_correction = robot::loop_correction_for(robot, params_, {options_.transport_delay_cycles, options_.velocity_cutoff_hz});
   robot::check_condition18(robot, params_);  // with the applied damping (D_x with its loop correction)
   desired_inertia_ = robot::desired_motor_inertia(robot.config);
   if (!options_.torque_feedback) {
     for (int i = 0; i < n; ++i) desired_inertia_[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.motor_inertia_kgm2;
   }
-  for (model::VectorJ* v : {&theta_measured_, &theta_dot_estimate_, &theta_previous_, &tau_m_, &u_applied_}) v->setZero(n);
+  u_applied_.setZero(n);
   reset_at_rest(robot::equilibrium(robot.config));
 }
 
 void ClosedLoop::reset_at_rest(const model::VectorJ& theta) {
-  const int n = robot_.model.n;
-  model::Data data(robot_.model);
-  model::VectorJ q = theta;
-  const auto eq = model::link_equilibrium(robot_.model, data, params_.spring_stiffness_Nm_per_rad, theta, q);
-  if (!eq.converged) throw std::runtime_error("closed loop: no static equilibrium for the initial motor position");
-  sim::PlantState s;
-  s.q = q;
-  s.theta = theta;
-  s.qd.setZero(n);
-  s.theta_d.setZero(n);
-  plant_.reset(s);
+  plant_side_.reset_at_rest(theta, params_.spring_stiffness_Nm_per_rad);
   controller_ = control::ControllerData(robot_.model);
   faulted_ = false;
-  sample_boards();
-  theta_previous_ = theta_measured_;
-  theta_dot_estimate_.setZero(n);
   start_boards();
 }
 
-void ClosedLoop::set_bus_off(int joint, double from_s, double until_s) {
-  const auto j = static_cast<std::size_t>(joint - 1);
-  bus_off_from_s_.at(j) = from_s;
-  bus_off_until_s_.at(j) = until_s;
+namespace {
+
+// Half a joint tick: a window's edge against the cycles' start times, which sum ticks in floating
+// point (a cycle meant to start at a window's edge may start a rounding error before it).
+bool covers(const TimeWindow& w, double t_s, double tick_s) { return t_s >= w.from_s - 0.5 * tick_s && t_s < w.until_s - 0.5 * tick_s; }
+
+}  // namespace
+
+void ClosedLoop::apply_fault_plan(double t0_s) {
+  const FaultPlan& plan = options_.faults;
+  bool node_silent = false;
+  for (const TimeWindow& w : plan.node_silent) node_silent = node_silent || covers(w, t0_s, tick_s_);
+  node_->set_silent(node_silent);
+  joint_silent_.assign(joint_silent_.size(), false);
+  for (const JointWindow& w : plan.joint_silent) {
+    if (covers(w.window, t0_s, tick_s_)) joint_silent_.at(static_cast<std::size_t>(w.joint - 1)) = true;
+  }
+  if (!bus_ || plan.bus_bursts.empty()) return;
+  double loss = options_.bus.loss_probability, corruption = options_.bus.corruption_probability;
+  for (const BusBurst& b : plan.bus_bursts) {
+    if (covers(b.window, t0_s, tick_s_)) {
+      loss = b.loss_probability;
+      corruption = b.corruption_probability;
+    }
+  }
+  bus_->set_fault_probabilities(loss, corruption);
+}
+
+bool ClosedLoop::bus_off(int j, double t_s) const {
+  for (const JointWindow& w : options_.faults.bus_off) {
+    if (w.joint == j + 1 && t_s >= w.window.from_s && t_s < w.window.until_s) return true;
+  }
+  return false;
 }
 
 void ClosedLoop::send_control(protocol::ControlCommand command, int target) {
@@ -140,10 +138,7 @@ void ClosedLoop::start_boards() {
   for (int j = 0; j < n; ++j) node_options.board_params.params[j] = board_config(robot_, j, params_, options_).params;
   node_ = std::make_unique<node::NodeCore>(node_options);
   joint_silent_.assign(static_cast<std::size_t>(n), false);
-  bus_off_from_s_.assign(static_cast<std::size_t>(n), 0.0);
-  bus_off_until_s_.assign(static_cast<std::size_t>(n), 0.0);
-  brake_request_.assign(static_cast<std::size_t>(n), false);
-  brake_since_s_.assign(static_cast<std::size_t>(n), 0.0);
+  board_held_.assign(static_cast<std::size_t>(n), false);
   // The node's frames in flight (see delivery_tick): over CAN the bus carries them (the
   // start-up's reach the boards at once); on the ideal bus they take transport_delay_cycles, the
   // start-up's too.
@@ -153,12 +148,7 @@ void ClosedLoop::start_boards() {
   to_node_.reserve(hal::sim::SimBus::kQueueDepth);
   external_ticks_ = 0;
   if (options_.external_node) {
-    // The boards wait in boot for the real node; their spring-applied brakes hold from power-on.
-    for (int j = 0; j < n; ++j) {
-      brake_request_[static_cast<std::size_t>(j)] = true;
-      brake_since_s_[static_cast<std::size_t>(j)] = time_s() - options_.brake_engage_s;
-      plant_.set_brake(j, true);
-    }
+    plant_side_.engage_brakes(time_s());  // the boards wait in boot for the real node; their brakes hold from power-on
     return;
   }
   // Start-up, outside the clock, as on a real bus (the node's configuring and starting phases):
@@ -176,13 +166,11 @@ void ClosedLoop::start_boards() {
       for (int i = 0; i < count; ++i) options_.bus_monitor(frames[i], 0.0);
     }
   };
-  const model::VectorJ tau_rest = plant_.joint_torque();
+  plant_side_.begin_tick();  // the springs' torque at rest, for every tick of the start-up
   fw::JointOutputs out;
   const auto tick_boards = [&](const protocol::CanFrame* frames, int count, std::vector<protocol::CanFrame>* sent) {
     for (int j = 0; j < n; ++j) {
-      fw::JointInputs in;
-      in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
-      in.tau_Nm = fw::TorqueQ::from_double(tau_rest[j]);
+      const fw::JointInputs in = plant_side_.inputs_at_rest(j);
       if (board_tap_) board_tap_(j + 1, in, frames, count);
       apps_[static_cast<std::size_t>(j)].tick(frames, count, in, out);
       log(out.frames, out.frame_count);
@@ -236,7 +224,7 @@ void ClosedLoop::start_boards() {
     }
   }
   u_applied_ = controller_.u;
-  for (int j = 0; j < n; ++j) plant_.set_brake(j, false);
+  plant_side_.release_brakes();
 }
 
 hal::sim::SimBus& ClosedLoop::sim_bus() const {
@@ -272,6 +260,7 @@ void ClosedLoop::node_cycle(const protocol::CanFrame* rx, int count, node::NodeC
 
 void ClosedLoop::bus_cycle() {
   const double t0 = time_s();
+  apply_fault_plan(t0);
   // The node: the states that reached it by its cycle start.
   bus_->run_until(t0);
   protocol::CanFrame rx[hal::sim::SimBus::kQueueDepth];  // the station's whole receive queue
@@ -314,60 +303,23 @@ int ClosedLoop::external_tick(const protocol::CanFrame* rx, int count, protocol:
 template <typename Source, typename Sink>
 void ClosedLoop::board_tick(double t_s, Source&& source, Sink&& sink) {
   const int n = robot_.model.n;
-  const model::VectorJ tau_true = plant_.joint_torque();
+  plant_side_.begin_tick();
   for (int j = 0; j < n; ++j) {
     const auto js = static_cast<std::size_t>(j);
-    const double tau = torque_reading(j, tau_true[j], t_s);
-    const bool bus_off = t_s >= bus_off_from_s_[js] && t_s < bus_off_until_s_[js];
-    fw::JointInputs in;
-    in.theta = protocol::ThetaWire::from_double(theta_measured_[j]);
-    in.theta_dot = protocol::ThetaDotWire::from_double(theta_dot_estimate_[j]);
-    in.tau_Nm = fw::TorqueQ::from_double(tau);
-    in.bus_off = bus_off;
+    fw::JointInputs in = plant_side_.inputs(j, t_s);
+    const bool off = bus_off(j, t_s);
+    in.bus_off = off;
     const protocol::CanFrame* frames = nullptr;
     int count = source(j, frames);
-    if (bus_off) count = 0;  // what arrived is lost to a bus-off controller
+    if (off) count = 0;  // what arrived is lost to a bus-off controller
     if (board_tap_) board_tap_(j + 1, in, frames, count);
     const fw::JointOutputs out = apps_[js].tick(frames, count, in);
-    tau_m_[j] = out.motor_torque_Nm.to_double();
+    plant_side_.drive(j, out.motor_torque_Nm.to_double(), out.brake, t_s);
     u_applied_[j] = apps_[js].command_Nm().to_double();
-    // The brake engages brake_engage_s after it was commanded (spring-applied: released by power).
-    if (out.brake && !brake_request_[js]) brake_since_s_[js] = t_s;
-    brake_request_[js] = out.brake;
-    plant_.set_brake(j, out.brake && t_s - brake_since_s_[js] >= options_.brake_engage_s - 1e-12);
-    if (joint_silent_[js] || bus_off) continue;
+    if (joint_silent_[js] || board_held_[js] || off) continue;
     for (int i = 0; i < out.frame_count; ++i) sink(j, out.frames[i]);
   }
-  advance_plant();
-}
-
-void ClosedLoop::sample_boards() {
-  const auto& s = plant_.state();
-  for (int i = 0; i < robot_.model.n; ++i) {
-    theta_measured_[i] = options_.ideal_sensors ? s.theta[i] : sensors_[static_cast<std::size_t>(i)].encoder_rad(s.theta[i]);
-    if (encoder_fault_) theta_measured_[i] = encoder_fault_(i + 1, s.t_s, theta_measured_[i]);
-  }
-}
-
-double ClosedLoop::torque_reading(int j, double true_torque_Nm, double t_s) {
-  auto& sensor = sensors_[static_cast<std::size_t>(j)];
-  if (options_.ideal_sensors) return torque_fault_ ? torque_fault_(j + 1, t_s, true_torque_Nm) : true_torque_Nm;
-  const double analog = sensor.analog_Nm(true_torque_Nm);
-  return sensor.adc_Nm(torque_fault_ ? torque_fault_(j + 1, t_s, analog) : analog);
-}
-
-void ClosedLoop::advance_plant() {
-  const int n = robot_.model.n;
-  plant_.set_motor_torque(tau_m_);
-  const double h = tick_s_ / options_.plant_steps_per_tick;
-  for (int k = 0; k < options_.plant_steps_per_tick; ++k) plant_.step(h);
-  // The boards' velocity estimate from their encoders (difference and first-order low-pass).
-  sample_boards();
-  for (int i = 0; i < n; ++i) {
-    theta_dot_estimate_[i] = velocity_filter_.pole * theta_dot_estimate_[i] +
-                             velocity_filter_.gain_per_s * (theta_measured_[i] - theta_previous_[i]);
-  }
-  theta_previous_ = theta_measured_;
+  plant_side_.advance();
 }
 
 void ClosedLoop::cycle() {
@@ -381,6 +333,7 @@ void ClosedLoop::cycle() {
 
 void ClosedLoop::ideal_cycle() {
   const double t0 = time_s();
+  apply_fault_plan(t0);
   const std::uint64_t cycle = node_cycles_;
   node::NodeCore::Output& sent = outbox(cycle);
   sent.count = 0;
@@ -400,8 +353,8 @@ void ClosedLoop::ideal_cycle() {
 }
 
 Energy ClosedLoop::energy() {
-  const auto& s = plant_.state();
-  const sim::PlantEnergy pe = plant_.energy();
+  const auto& s = plant_side_.plant().state();
+  const sim::PlantEnergy pe = plant_side_.plant().energy();
   Energy e;
   e.link_kinetic = pe.link_kinetic_J;
   e.motor_kinetic = 0.5 * (desired_inertia_.array() * s.theta_d.array().square()).sum();

@@ -96,7 +96,7 @@ int VirtualBoardFlash::tick(ClosedLoop& loop, const protocol::CanFrame* rx, int 
       if (loop.board(joint).bootloader_requested()) {  // its answer went out this tick: the reset
         b->updater.emplace(*b->flash, layout_, boot::HardwareType::kVirtual, key_.data(), key_.size(), joint);
         b->bootloader = true;
-        loop.set_joint_silent(joint, true);
+        loop.hold_board_silent(joint, true);
       } else if (b->on_trial) {
         b->healthy_ticks = loop.board(joint).state() == protocol::JointState::kFault ? 0 : b->healthy_ticks + 1;
         if (b->healthy_ticks >= confirm_ticks && b->updater->confirm()) b->on_trial = false;
@@ -110,7 +110,7 @@ int VirtualBoardFlash::tick(ClosedLoop& loop, const protocol::CanFrame* rx, int 
     if (b->updater->step(out)) answer(out);
     if (b->updater->start_requested()) {
       loop.reset_board(joint);  // powers up through identity(): the boot decision
-      loop.set_joint_silent(joint, false);
+      loop.hold_board_silent(joint, false);
     }
   }
   return sent;

@@ -87,13 +87,16 @@ struct Outcome {
 };
 
 // Runs the loop from rest to kEnd_s with the fault armed at kFaultAt_s on `joint`:
-// setup(loop, onset_s) arms it, its hook writes the time of the first faulty reading to onset_s.
-template <typename Setup>
-Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, int joint, Recorder& trace, Setup&& setup) {
+// arm(plan, onset_s) puts it into the run's fault plan, its hook writes the time of the first
+// faulty reading to onset_s; contact, if any, pushes on the tip.
+template <typename Arm>
+Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, int joint, Recorder& trace, Arm&& arm,
+                  sim::TipForce* contact = nullptr) {
   o.can_bus = true;
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
   Outcome out;
-  setup(loop, out.onset_s);
+  arm(o.faults, out.onset_s);
+  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
+  if (contact != nullptr) loop.set_tip_force(contact);
   const fw::JointAppConfig board = closedloop::board_config(robot, joint - 1, loop.params(), o);
   const double tick_s = loop.tick_s(), limit_Nm = fw::TorqueQ::from_double(board.params.residual_limit_Nm).to_double();
   const double margin_Nm = kUnmodeled * robot.config.joints[static_cast<std::size_t>(joint - 1)].joint_torque_limit_Nm;
@@ -195,14 +198,16 @@ nlohmann::json torque_sensor_stuck(const robot::Robot& robot, Run& run) {
   model::Vector6 push = model::Vector6::Zero();
   push[2] = -60.0;
   PushFrom lean(kFaultAt_s + 0.01, push);
-  const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::ClosedLoop& loop, double& onset_s) {
-    loop.set_tip_force(&lean);
-    loop.set_torque_fault([&](int j, double t_s, double v) {
-      if (j != kJoint || t_s < kFaultAt_s) return v;
-      if (onset_s < 0.0) frozen = v, onset_s = t_s;
-      return frozen;
-    });
-  });
+  const Outcome r = run_fault(
+      robot, o, kJoint, trace,
+      [&](closedloop::FaultPlan& plan, double& onset_s) {
+        plan.torque = [&](int j, double t_s, double v) {
+          if (j != kJoint || t_s < kFaultAt_s) return v;
+          if (onset_s < 0.0) frozen = v, onset_s = t_s;
+          return frozen;
+        };
+      },
+      &lean);
   return board_detected(robot, "torque-sensor-stuck", kJoint, protocol::FaultCode::kTorqueSensor, Check::kResidual, r);
 }
 
@@ -210,13 +215,13 @@ nlohmann::json torque_sensor_saturated(const robot::Robot& robot, Run& run) {
   closedloop::ClosedLoopOptions o = run.options;
   Recorder& trace = run.trace;
   constexpr int kJoint = 2;
-  const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::ClosedLoop& loop, double& onset_s) {
+  const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::FaultPlan& plan, double& onset_s) {
     // The ADC (closedloop::torque_reading) limits the driven input to its extreme code.
-    loop.set_torque_fault([&](int j, double t_s, double v) {
+    plan.torque = [&](int j, double t_s, double v) {
       if (j != kJoint || t_s < kFaultAt_s) return v;
       if (onset_s < 0.0) onset_s = t_s;
       return 1e4;
-    });
+    };
   });
   return board_detected(robot, "torque-sensor-saturated", kJoint, protocol::FaultCode::kTorqueSensor, Check::kReading, r);
 }
@@ -226,12 +231,12 @@ nlohmann::json torque_sensor_offset(const robot::Robot& robot, Run& run) {
   Recorder& trace = run.trace;
   constexpr int kJoint = 2;
   const double offset_Nm = 0.4 * robot.config.joints[kJoint - 1].joint_torque_limit_Nm;
-  const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::ClosedLoop& loop, double& onset_s) {
-    loop.set_torque_fault([&](int j, double t_s, double v) {
+  const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::FaultPlan& plan, double& onset_s) {
+    plan.torque = [&](int j, double t_s, double v) {
       if (j != kJoint || t_s < kFaultAt_s) return v;
       if (onset_s < 0.0) onset_s = t_s;
       return v + offset_Nm;
-    });
+    };
   });
   return board_detected(robot, "torque-sensor-offset", kJoint, protocol::FaultCode::kTorqueSensor, Check::kResidual, r);
 }
@@ -240,13 +245,13 @@ nlohmann::json encoder_jump(const robot::Robot& robot, Run& run) {
   closedloop::ClosedLoopOptions o = run.options;
   Recorder& trace = run.trace;
   constexpr int kJoint = 4;
-  const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::ClosedLoop& loop, double& onset_s) {
+  const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::FaultPlan& plan, double& onset_s) {
     // Sampled after a plant step at the next tick's time: the tick that reads it.
-    loop.set_encoder_fault([&](int j, double t_s, double v) {
+    plan.encoder = [&](int j, double t_s, double v) {
       if (j != kJoint || t_s < kFaultAt_s) return v;
       if (onset_s < 0.0) onset_s = t_s;
       return v + 0.05;
-    });
+    };
   });
   return board_detected(robot, "encoder-jump", kJoint, protocol::FaultCode::kEncoder, Check::kReading, r);
 }
@@ -256,8 +261,8 @@ nlohmann::json bus_off(const robot::Robot& robot, Run& run) {
   Recorder& trace = run.trace;
   constexpr int kJoint = 3;
   o.can_bus = true;
+  o.faults.bus_off.push_back({kJoint, {kFaultAt_s, kFaultAt_s + 5e-3}});
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
-  loop.set_bus_off(kJoint, kFaultAt_s, kFaultAt_s + 5e-3);
   const double tick_s = loop.tick_s();
   double onset_s = -1.0, board_stop_s = -1.0, previous_tick_s = loop.time_s();
   loop.set_board_tap([&](int j, const fw::JointInputs& in, const protocol::CanFrame*, int) {

@@ -70,15 +70,13 @@ closedloop::ClosedLoopOptions over_can(const closedloop::ClosedLoopOptions& give
 }  // namespace
 
 void node_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summary) {
-  const closedloop::ClosedLoopOptions options = over_can(run.options);
+  closedloop::ClosedLoopOptions options = over_can(run.options);
+  options.faults.node_silent.push_back({kFailAt_s, kResumeAt_s});  // then commands flow again (no reset, no enable)
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
   Recorder& trace = run.trace;
   trace.record(loop, loop.energy().total());
-  run_for(loop, kFailAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
-  loop.set_node_silent(true);
-  run_for(loop, kResumeAt_s - kFailAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
+  run_for(loop, kResumeAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
   const nlohmann::json boards_after_failure = boards_json(loop, robot.model.n);
-  loop.set_node_silent(false);  // commands flow again (the node does not reset or enable)
   run_for(loop, kEnd_s - kResumeAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
   const Motion failure = motion_after(trace, kFailAt_s, kResumeAt_s);
   const Motion resumed = motion_after(trace, kResumeAt_s, kEnd_s);
@@ -95,14 +93,14 @@ void node_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summar
 }
 
 void joint_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summary) {
-  const closedloop::ClosedLoopOptions options = over_can(run.options);
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
+  closedloop::ClosedLoopOptions options = over_can(run.options);
   const int silent_joint = std::min(3, robot.model.n);
+  options.faults.joint_silent.push_back({silent_joint, {kFailAt_s}});
+  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
   Recorder& trace = run.trace;
   trace.record(loop, loop.energy().total());
   run_for(loop, kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
   const std::uint64_t failed_cycle = loop.node_stats().cycles;
-  loop.set_joint_silent(silent_joint, true);
   run_for(loop, kEnd_s - kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
   const Motion failure = motion_after(trace, kFailAt_s, kEnd_s);
   const auto& node = loop.node_stats();

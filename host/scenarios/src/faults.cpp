@@ -90,6 +90,8 @@ nlohmann::json corrupted_burst(const robot::Robot& robot, Run& run, int cycles) 
   closedloop::ClosedLoopOptions o = run.options;
   Recorder& trace = run.trace;
   o.can_bus = true;
+  constexpr double kBurstAt_s = 0.3;  // held from rest until then
+  o.faults.bus_bursts.push_back({{kBurstAt_s, kBurstAt_s + cycles * cycle_s(robot)}, 0.0, 1.0});  // every frame corrupted
   closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
   const int n = robot.model.n;
   std::uint64_t must_reject = 0;
@@ -97,14 +99,12 @@ nlohmann::json corrupted_burst(const robot::Robot& robot, Run& run, int cycles) 
     if (fault == SimBus::Fault::kCorrupted) must_reject += static_cast<std::uint64_t>(receivers(f, n));
   });
   Hold hold(loop);
-  hold.run(0.3, trace);
+  hold.run(kBurstAt_s, trace);
   const Rejections before = rejections(loop, n);
   const hal::sim::SimBusStats bus_before = loop.bus().stats();
   const double burst_at_s = loop.time_s();
   const std::uint64_t burst_at_cycle = loop.node_stats().cycles;
-  loop.bus().set_fault_probabilities(0.0, 1.0);
   hold.run(cycles * cycle_s(robot), trace);
-  loop.bus().set_fault_probabilities(0.0, 0.0);
   hold.run(0.7, trace);
   const Rejections after = rejections(loop, n);
   const std::uint64_t corrupted = loop.bus().stats().corrupted - bus_before.corrupted;

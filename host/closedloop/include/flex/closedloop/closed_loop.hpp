@@ -46,6 +46,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -56,10 +57,39 @@
 #include "flex/node/node_core.hpp"
 #include "flex/robot/board_setup.hpp"
 #include "flex/robot/robot.hpp"
+#include "flex/closedloop/plant_side.hpp"
 #include "flex/sim/plant.hpp"
-#include "flex/sim/sensors.hpp"
 
 namespace flex::closedloop {
+
+// What goes wrong in a run, and when: fault injection, fixed before the run. Times are the loop's
+// (time_s(), from 0 at its last reset_at_rest).
+struct TimeWindow {
+  double from_s = 0.0, until_s = std::numeric_limits<double>::infinity();
+};
+struct JointWindow {
+  int joint = 1;  // 1-based
+  TimeWindow window;
+};
+struct BusBurst {
+  TimeWindow window;
+  double loss_probability = 0.0, corruption_probability = 0.0;
+};
+// A sensor fault: called with every reading of a joint (1-based) at time t_s, the value the
+// sensor model produced (the encoder's theta; the torque sensor's analog value, before its ADC: a
+// saturated reading ends at the ADC's range), returns what the board reads.
+using SensorFault = std::function<double(int joint, double t_s, double value)>;
+struct FaultPlan {
+  // Per node cycle: a window covers the cycles that start inside it (to half a joint tick, the
+  // rounding of the cycles' grid).
+  std::vector<TimeWindow> node_silent;    // the node sends nothing
+  std::vector<JointWindow> joint_silent;  // the board sends nothing (it runs on)
+  std::vector<BusBurst> bus_bursts;       // can_bus: the bus's loss and corruption (outside: the bus config's)
+  // Per joint tick [from_s, until_s): the board's CAN controller is bus-off, it neither sends nor
+  // receives (what arrives is lost to it) and its application sees JointInputs::bus_off.
+  std::vector<JointWindow> bus_off;
+  SensorFault encoder, torque;  // empty: none
+};
 
 struct ClosedLoopOptions {
   int plant_steps_per_tick = 1;
@@ -95,6 +125,7 @@ struct ClosedLoopOptions {
   // power up: its storage for saves (outliving the loop), and params replaced by the set it
   // saved, if any. Empty: the boards keep nothing (a save is refused).
   std::function<fw::ParamsStorage*(int joint, TorqueLoopParams& params)> board_storage;
+  FaultPlan faults;
   // can_bus mode: each board's identity at its power-up (the image its flash starts); empty:
   // virtual_board_identity.
   std::function<fw::BoardIdentity(int joint)> board_identity;
@@ -126,29 +157,30 @@ class ClosedLoop {
   // Advances one node cycle (joint_rate / node_rate joint ticks).
   void cycle();
 
-  void set_tip_force(sim::TipForce* force) { plant_.set_tip_force(force); }
+  void set_tip_force(sim::TipForce* force) { plant_side_.plant().set_tip_force(force); }
   control::ImpedanceParams& params() { return params_; }  // change between cycles
 
-  double time_s() const { return plant_.state().t_s; }
-  const sim::Plant& plant() const { return plant_; }
-  sim::Plant& plant() { return plant_; }
+  double time_s() const { return plant_side_.time_s(); }
+  const sim::Plant& plant() const { return plant_side_.plant(); }
+  sim::Plant& plant() { return plant_side_.plant(); }
   const control::ControllerData& controller() const { return controller_; }
-  const model::VectorJ& motor_torque() const { return tau_m_; }
+  const model::VectorJ& motor_torque() const { return plant_side_.motor_torque(); }
   const model::VectorJ& command() const { return u_applied_; }
   // V of (15) at the current state (uses the controller's last evaluation of its potential at the
   // current theta: call after cycle()).
   Energy energy();
   bool faulted() const { return faulted_; }
 
-  // can_bus mode: the boards, the bus, what the node saw; fault injection for tests.
+  // The boards, the bus (can_bus), what the node saw (faults: ClosedLoopOptions::faults).
   const fw::JointApp& board(int joint) const { return apps_.at(static_cast<std::size_t>(joint - 1)); }
   const hal::sim::SimBus& bus() const { return sim_bus(); }
-  hal::sim::SimBus& bus() { return sim_bus(); }  // fault injection (loss and corruption bursts)
+  hal::sim::SimBus& bus() { return sim_bus(); }  // its monitors
   const NodeBusStats& node_stats() const { return node_->stats(); }
   const protocol::FrameCounts& node_counts() const { return node_->counts(); }
-  void set_node_silent(bool silent) { node_->set_silent(silent); }   // the node sends nothing
-  void set_joint_silent(int joint, bool silent) { joint_silent_.at(static_cast<std::size_t>(joint - 1)) = silent; }
-  // can_bus mode: the board of joint powers up again (its configuration, storage and identity
+  // The board's application is not running (its bootloader has the bus, VirtualBoardFlash): it
+  // sends nothing until released.
+  void hold_board_silent(int joint, bool held) { board_held_.at(static_cast<std::size_t>(joint - 1)) = held; }
+  // The board of joint powers up again (its configuration, storage and identity
   // asked for anew; boot state, brake on), as after a reset into a new image.
   void reset_board(int joint);
   // Sends a control frame from the node (reset, enable ...) at the start of the next cycle.
@@ -156,17 +188,6 @@ class ClosedLoop {
   // The node's recovery after a stop (node::NodeCore::restart): reset every joint, start again.
   bool restart_node() { return node_ && node_->restart(); }
   const node::NodeCore& node() const { return *node_; }
-  // Board `joint`'s CAN controller is bus-off over [from_s, until_s): it neither sends nor
-  // receives (what arrives is lost to it) and its application sees JointInputs::bus_off.
-  void set_bus_off(int joint, double from_s, double until_s);
-  // Sensor faults (any mode): called with every reading of a joint (1-based) at time t_s, the
-  // value the sensor model produced (the encoder's theta; the torque sensor's analog value,
-  // before its ADC: a saturated reading ends at the ADC's range), returns what the board reads.
-  // Empty: none.
-  using SensorFault = std::function<double(int joint, double t_s, double value)>;
-  void set_encoder_fault(SensorFault f) { encoder_fault_ = std::move(f); }
-  void set_torque_fault(SensorFault f) { torque_fault_ = std::move(f); }
-
   // external_node mode: one joint tick. rx reach every board; the boards' frames go to tx (up to
   // max; returns how many). ticks_per_cycle() ticks make one node cycle.
   int external_tick(const protocol::CanFrame* rx, int count, protocol::CanFrame* tx, int max);
@@ -178,31 +199,28 @@ class ClosedLoop {
   double tick_s() const { return tick_s_; }
 
  private:
-  void advance_plant();
   void bus_cycle();
   template <typename Source, typename Sink>
   void board_tick(double t_s, Source&& source, Sink&& sink);
   void start_boards();
   void power_up_board(int joint);
   void node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out);
+  void apply_fault_plan(double t0_s);  // the cycle's silences and the bus's probabilities
+  bool bus_off(int j, double t_s) const;
   void ideal_cycle();
   node::NodeCore::Output& outbox(std::uint64_t cycle);
   int delivery_tick() const;  // the tick of a cycle the node's due frames reach the boards in
   hal::sim::SimBus& sim_bus() const;  // throws std::logic_error on the ideal bus  // the node's frames of that cycle, in flight
   void deliver_to_node(const protocol::CanFrame& f);
-  void sample_boards();
-  double torque_reading(int j, double true_torque_Nm, double t_s);  // sensor model, fault, ADC
 
   const robot::Robot& robot_;
   control::ImpedanceParams params_;
   ClosedLoopOptions options_;
-  sim::Plant plant_;
+  PlantSide plant_side_;
   control::ControllerData controller_;
-  std::vector<sim::JointSensors> sensors_;
-  fw::TauDotDesign velocity_filter_{};
   int ticks_per_cycle_ = 3;
   double tick_s_ = 1.0 / 3000.0;
-  model::VectorJ theta_measured_, theta_dot_estimate_, theta_previous_, tau_m_, u_applied_, desired_inertia_;
+  model::VectorJ u_applied_, desired_inertia_;
   bool faulted_ = false;
   // The node's frames of the last cycles, on their way to the boards (one slot a cycle, cycle %
   // size; on the ideal bus transport_delay_cycles + 1 slots), and the boards' frames for the
@@ -213,9 +231,7 @@ class ClosedLoop {
   std::unique_ptr<hal::sim::SimBus> bus_;  // can_bus mode
   std::vector<fw::JointApp> apps_;
   std::unique_ptr<node::NodeCore> node_;
-  std::vector<bool> joint_silent_, brake_request_;
-  std::vector<double> brake_since_s_, bus_off_from_s_, bus_off_until_s_;
-  SensorFault encoder_fault_, torque_fault_;
+  std::vector<bool> joint_silent_, board_held_;
   std::uint64_t external_ticks_ = 0;
   std::uint64_t node_cycles_ = 0;  // since the power-up (node_params_monitor)
   BoardTap board_tap_;
