@@ -151,6 +151,14 @@ void ClosedLoop::start_boards() {
     plant_side_.engage_brakes(time_s());  // the boards wait in boot for the real node; their brakes hold from power-on
     return;
   }
+  if (options_.bus_power_up) options_.bus_power_up();
+  if (options_.node_boards_monitor) options_.node_boards_monitor(node_options.board_params);
+  if (bus_) bus_->set_monitor(options_.bus_monitor);
+  start_up(delay);
+}
+
+void ClosedLoop::start_up(int delay) {
+  const int n = robot_.model.n;
   // Start-up, outside the clock, as on a real bus (the node's configuring and starting phases):
   // the node writes every board's set and reads its CRC back, one request per joint and cycle;
   // then its heartbeat and an idle command take the boards from boot to ready; in three ticks
@@ -158,9 +166,6 @@ void ClosedLoop::start_boards() {
   // enable; the boards enable on it (bumpless: the springs carry gravity) when it reaches them.
   // The plant does not move meanwhile. Each node cycle is followed by one node cycle's ticks of
   // the boards, the last by the one tick that takes the enable.
-  if (options_.bus_power_up) options_.bus_power_up();
-  if (options_.node_boards_monitor) options_.node_boards_monitor(node_options.board_params);
-  if (bus_) bus_->set_monitor(options_.bus_monitor);
   const auto log = [&](const protocol::CanFrame* frames, int count) {
     if (options_.can_bus && options_.bus_monitor) {
       for (int i = 0; i < count; ++i) options_.bus_monitor(frames[i], 0.0);

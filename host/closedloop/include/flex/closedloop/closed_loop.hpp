@@ -203,6 +203,7 @@ class ClosedLoop {
   template <typename Source, typename Sink>
   void board_tick(double t_s, Source&& source, Sink&& sink);
   void start_boards();
+  void start_up(int delay);  // configuring, starting, enabled: outside the clock
   void power_up_board(int joint);
   void node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out);
   void apply_fault_plan(double t0_s);  // the cycle's silences and the bus's probabilities
