@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(flexjoint VERSION 0.1.0 LANGUAGES C CXX)
+project(flexjoint VERSION 0.2.0 LANGUAGES C CXX)
 
 # One source tree, two kinds of build: the host (library code, simulator, flexctl, tests) and the
 # Cortex-M4 cross build (only the firmware-side targets: common/, firmware/, hal/ board code).
@@ -48,6 +48,7 @@ if(FLEX_BUILD_HOST)
   add_subdirectory(host)
   add_subdirectory(tools)
   add_subdirectory(examples/joint_hold)  # the robot API as a user sees it (also built alone against the installed package)
+  include(FlexInstall)
   if(FLEX_FUZZ AND NOT FLEX_BUILD_TESTS)
     add_subdirectory(fuzz)
   endif()

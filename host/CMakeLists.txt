@@ -6,11 +6,14 @@ find_package(tinyxml2 REQUIRED)
 
 add_library(flex_io STATIC io/src/input_error.cpp io/src/numbers.cpp io/src/atomic_file.cpp io/src/numeric_csv.cpp
                            io/src/joint_params_yaml.cpp io/src/yaml_fields.cpp io/src/robot_config.cpp
-                           io/src/config_overrides.cpp io/src/yaml_source.cpp io/src/joint_numbering.cpp io/src/image_file.cpp)
+                           io/src/config_overrides.cpp io/src/yaml_source.cpp io/src/joint_numbering.cpp io/src/image_file.cpp
+                           io/src/data_dir.cpp)
 target_include_directories(flex_io PUBLIC io/include)
 target_link_libraries(flex_io PUBLIC flex_common yaml-cpp)
+include(GNUInstallDirs)
 target_compile_definitions(flex_io PRIVATE
-  FLEX_DEFAULT_ROBOT_CONFIG="${PROJECT_SOURCE_DIR}/config/robots/lwr7/robot.yaml")
+  FLEX_DEFAULT_ROBOT_CONFIG="${PROJECT_SOURCE_DIR}/config/robots/lwr7/robot.yaml"
+  FLEX_INSTALL_DATADIR="${CMAKE_INSTALL_FULL_DATADIR}/flexjoint")
 flex_warnings(flex_io)
 
 add_library(flex_offline STATIC offline/src/torque_loop_csv.cpp)

@@ -256,3 +256,14 @@ flex_test(test_scenarios_lib unit SOURCES unit/test_design_report.cpp unit/test_
 target_include_directories(test_scenarios_lib PRIVATE ${PROJECT_SOURCE_DIR}/hal/mps2_an386/include)  # the generated defaults
 target_compile_definitions(test_scenarios_lib PRIVATE FLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_scenarios_lib PRIVATE FLEX_TEST_IIWA14_CONFIG="${PROJECT_SOURCE_DIR}/tests/data/iiwa14_robot.yaml")
+
+# The installed package as a user gets it: cmake --install into a fresh prefix, examples/joint_hold
+# built against it alone (find_package(flexjoint 0.2)) and run, the .deb unpacked and its flexctl run
+# on the package's own robot (tests/install/check_install.py). Tier install; not under the
+# sanitizers (an instrumented install would need an instrumented user's build).
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  add_test(NAME "install: cmake --install and the .deb give flexctl, the headers and the CMake package; an example builds against them alone"
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/install/check_install.py --build ${PROJECT_BINARY_DIR} --source ${PROJECT_SOURCE_DIR})
+  set_tests_properties("install: cmake --install and the .deb give flexctl, the headers and the CMake package; an example builds against them alone"
+                       PROPERTIES LABELS install TIMEOUT 600)
+endif()

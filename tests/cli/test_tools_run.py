@@ -133,7 +133,7 @@ c.check([ln.split("--preset ")[1].split()[0] for ln in lines if ln.startswith("c
         "test builds host, m4, g474 and asan")
 c.check(not any("--target" in ln for ln in lines if ln.startswith("cmake --build")), "test builds every target")
 tiers = [ln for ln in lines if ln.startswith("ctest")]
-c.check(len(tiers) == 3 and all("^(unit|sim|firmware|socketcan)$" in ln for ln in tiers), f"test runs every tier: {tiers}")
+c.check(len(tiers) == 3 and all("^(unit|sim|firmware|socketcan|install)$" in ln for ln in tiers), f"test runs every tier: {tiers}")
 
 # --- everything installed: no apt-get, and it says so ---
 with open(installed, "w") as f:

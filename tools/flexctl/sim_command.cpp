@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "flex/io/data_dir.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/scenarios/scenario.hpp"
 #include "flex/scenarios/scenario_file.hpp"
@@ -74,7 +75,7 @@ void refuse_input_in_out_folder(const std::string& out, const std::vector<std::p
 // character), its output on stderr (stdout is the summary's); waits for it. False if it could not
 // start or did not exit 0 (the reason is on stderr).
 bool write_plots(const std::string& out_dir) {
-  std::string python = "/usr/bin/python3", script = FLEX_PLOT_SCRIPT, folder = out_dir;
+  std::string python = "/usr/bin/python3", script = io::data_file("plot_sim.py", FLEX_PLOT_SCRIPT), folder = out_dir;
   char* argv[] = {python.data(), script.data(), folder.data(), nullptr};
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "flex/io/config_overrides.hpp"
+#include "flex/io/data_dir.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/io/joint_numbering.hpp"
 #include "flex/io/joint_params_yaml.hpp"
@@ -217,6 +218,6 @@ Location RobotConfig::where(const std::string& key_path) const {
   return found != locations.end() ? found->second : Location{source, 0, {}};
 }
 
-std::string default_robot_config_path() { return FLEX_DEFAULT_ROBOT_CONFIG; }
+std::string default_robot_config_path() { return data_file("robots/lwr7/robot.yaml", FLEX_DEFAULT_ROBOT_CONFIG); }
 
 }  // namespace flex::io

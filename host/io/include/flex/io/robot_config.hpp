@@ -88,7 +88,8 @@ RobotConfig load_robot_config(const std::string& path, const std::vector<std::st
 RobotConfig parse_robot_config(const std::string& text, const std::string& path,
                                const std::vector<std::string>& overrides = {});
 
-// The project's default robot (config/robots/lwr7/robot.yaml in the source tree).
+// The project's default robot: config/robots/lwr7/robot.yaml of the source tree, or an installed
+// share/flexjoint/robots/lwr7/robot.yaml (io::data_file).
 std::string default_robot_config_path();
 
 }  // namespace flex::io
