@@ -251,6 +251,11 @@ set_tests_properties("meta: every ctest entry of a Catch2 executable runs exactl
 add_test(NAME "sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" COMMAND joint_hold --duration 2)
 set_tests_properties("sim: examples/joint_hold, a user's own law in about 30 lines, holds the simulated arm" PROPERTIES LABELS sim
                      PASS_REGULAR_EXPRESSION "\"completed\":true,\"reason\":\"\",\"cycles\":2000,\"strayed_rad\":0\\.0(0|1)")
+# The model example on the default robot's URDF: M, g and J at the zero pose as JSON.
+add_test(NAME "unit: examples/model_at_pose prints M, g and J of a URDF at a pose"
+         COMMAND model_at_pose ${PROJECT_SOURCE_DIR}/config/robots/lwr7/lwr7.urdf 0 0.5 0 -1.2 0 0.8 0)
+set_tests_properties("unit: examples/model_at_pose prints M, g and J of a URDF at a pose" PROPERTIES LABELS unit
+                     PASS_REGULAR_EXPRESSION "^\\{\"joints\":7,\"M\":\\[\\[[0-9]")
 flex_test(test_scenarios_lib unit SOURCES unit/test_design_report.cpp unit/test_scenario_file.cpp unit/test_board_setup.cpp
           LIBS flex_scenarios flex_io)
 target_include_directories(test_scenarios_lib PRIVATE ${PROJECT_SOURCE_DIR}/hal/mps2_an386/include)  # the generated defaults

@@ -3,10 +3,12 @@
 
 1. `cmake --install` into a fresh prefix: flexctl, the libraries, the headers under include/flex/,
    the CMake package with its version file, the robots, the DBC.
-2. examples/joint_hold, its own CMake project, configured with find_package(flexjoint 0.2) against
-   that prefix (not the source tree), built and run against the simulated arm.
+2. Each example (joint_hold, model_at_pose, decode_log), its own CMake project, configured with
+   find_package(flexjoint 0.2) against that prefix (not the source tree), built and run: a law
+   holding the simulated arm, a URDF's M, g and J, a bus log's signals.
 3. `cpack -G DEB`, the package unpacked into a temporary root (dpkg -x), and its flexctl run from
-   there: the default robot is the one under the package's share/flexjoint, not the source tree's.
+   there: the default robot is the one under the package's share/flexjoint, not the source tree's;
+   its can.log decoded by decode_log.
 Prints one JSON line of what it saw; exit 0 when every check holds.
 """
 import argparse
@@ -47,23 +49,37 @@ with tempfile.TemporaryDirectory() as tmp:
     seen["libraries"] = len(glob.glob(os.path.join(prefix, "lib", "libflex_*.a")))
     check(seen["libraries"] >= 15, "the libraries installed")
 
-    # The example against the install only: its own project, the package found by CMAKE_PREFIX_PATH.
-    example = os.path.join(tmp, "joint_hold")
-    r = run(["cmake", "-S", os.path.join(a.source, "examples", "joint_hold"), "-B", example, "-G", "Ninja",
-             "-DCMAKE_PREFIX_PATH=" + prefix, "-DCMAKE_BUILD_TYPE=Release"])
-    check(r.returncode == 0, "the example's configure: " + (r.stdout + r.stderr)[-800:])
-    with open(os.path.join(example, "CMakeCache.txt")) as f:
-        cache = f.read()
-    seen["example_found"] = next((l.split("=", 1)[1] for l in cache.splitlines() if l.startswith("flexjoint_DIR:")), "")
-    check(seen["example_found"].startswith(prefix), "the example found the installed package, not the build tree")
-    r = run(["cmake", "--build", example])
-    check(r.returncode == 0, "the example's build: " + (r.stdout + r.stderr)[-800:])
+    # Each example against the install only: its own project, the package found by CMAKE_PREFIX_PATH.
+    built = {}
+    for name in ["joint_hold", "model_at_pose", "decode_log"]:
+        d = os.path.join(tmp, name)
+        r = run(["cmake", "-S", os.path.join(a.source, "examples", name), "-B", d, "-G", "Ninja",
+                 "-DCMAKE_PREFIX_PATH=" + prefix, "-DCMAKE_BUILD_TYPE=Release"])
+        check(r.returncode == 0, name + "'s configure: " + (r.stdout + r.stderr)[-800:])
+        with open(os.path.join(d, "CMakeCache.txt")) as f:
+            found = next((l.split("=", 1)[1] for l in f.read().splitlines() if l.startswith("flexjoint_DIR:")), "")
+        check(found.startswith(prefix), name + " found the installed package, not the build tree: " + found)
+        r = run(["cmake", "--build", d])
+        check(r.returncode == 0, name + "'s build: " + (r.stdout + r.stderr)[-800:])
+        built[name] = os.path.join(d, name)
+    seen["examples_found"] = prefix + "/lib/cmake/flexjoint"
     # Function, not timing: a loaded machine may preempt a callback for milliseconds.
-    r = run([os.path.join(example, "joint_hold"), "--duration", "1", "--budget", "0.1"])
+    r = run([built["joint_hold"], "--duration", "1", "--budget", "0.1"])
     line = r.stdout.strip().splitlines()[-1] if r.stdout.strip() else "{}"
     result = json.loads(line)
-    seen["example"] = result
-    check(r.returncode == 0 and result.get("completed") is True, "the example held the arm: " + line + r.stderr[-300:])
+    seen["joint_hold"] = result
+    check(r.returncode == 0 and result.get("completed") is True, "joint_hold held the arm: " + line + r.stderr[-300:])
+    urdf = os.path.join(prefix, "share", "flexjoint", "robots", "lwr7", "lwr7.urdf")
+    r = run([built["model_at_pose"], urdf, "0", "0.5", "0", "-1.2", "0", "0.8", "0"])
+    check(r.returncode == 0, "model_at_pose: " + r.stderr)
+    if r.returncode == 0:
+        m = json.loads(r.stdout)
+        M, g, J = m["M"], m["g"][0], m["J"]
+        check(m["joints"] == 7 and len(M) == 7 and len(g) == 7 and len(J) == 6 and len(J[0]) == 7, "model_at_pose's sizes")
+        check(all(abs(M[i][k] - M[k][i]) <= 1e-12 * abs(M[i][i]) for i in range(7) for k in range(7)) and
+              all(M[i][i] > 0 for i in range(7)), "M symmetric with a positive diagonal")
+        check(abs(g[0]) < 1e-9 and max(abs(x) for x in g) > 1.0, "g: none about the vertical first axis, some elsewhere")
+        seen["model_at_pose"] = {"M_11": M[0][0], "g_2": g[1], "J_shape": [len(J), len(J[0])]}
 
     # The Debian package, unpacked into a root of its own.
     out = os.path.join(tmp, "deb")
@@ -81,7 +97,7 @@ with tempfile.TemporaryDirectory() as tmp:
         check(r.returncode == 0, "dpkg -x: " + r.stderr)
         flexctl = os.path.join(root, "usr", "bin", "flexctl")
         sim = os.path.join(tmp, "sim")
-        r = run([flexctl, "sim", "--scenario", "free-motion", "--transport", "direct", "--out", sim, "--no-plots"], cwd=tmp)
+        r = run([flexctl, "sim", "--scenario", "free-motion", "--out", sim, "--no-plots"], cwd=tmp)
         check(r.returncode == 0, "the package's flexctl sim: " + r.stderr[-500:])
         if r.returncode == 0:
             with open(os.path.join(sim, "summary.json")) as f:
@@ -89,6 +105,16 @@ with tempfile.TemporaryDirectory() as tmp:
             seen["robot_config"] = config
             check(config.startswith(os.path.join(root, "usr", "share", "flexjoint")),
                   "the package's flexctl read the package's robot, not the source tree's: " + config)
+            # Its bus log, decoded by the example built against the install.
+            r = run([built["decode_log"], os.path.join(sim, "can.log")])
+            check(r.returncode == 0, "decode_log: " + r.stderr[-300:])
+            if r.returncode == 0:
+                summary = json.loads(r.stderr.strip().splitlines()[-1])
+                header = r.stdout.split("\n", 1)[0].split(",")
+                seen["decode_log"] = summary
+                check(summary["accepted"] > 1000 and summary["rejected"] == 0 and summary["unknown"] == 0,
+                      "decode_log accepted every frame of the simulator's log")
+                check(header[0] == "t_s" and "state_3.theta" in header and "command.u_5" in header, "decode_log's CSV columns")
 
 seen["failures"] = failures
 print(json.dumps(seen))
