@@ -3,6 +3,7 @@
 //
 //   model_at_pose ROBOT.urdf [--base LINK] [--tip LINK] [q_1 ... q_n (rad; default 0)]
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <string>
@@ -27,15 +28,22 @@ void print_rows(const char* name, const M& m) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const char* usage = "usage: model_at_pose ROBOT.urdf [--base LINK] [--tip LINK] [q_1 ... q_n]\n";
   std::string urdf, base, tip;
   std::vector<double> q;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--base") && i + 1 < argc) base = argv[++i];
-    else if (!std::strcmp(argv[i], "--tip") && i + 1 < argc) tip = argv[++i];
+    const bool option = !std::strcmp(argv[i], "--base") || !std::strcmp(argv[i], "--tip");
+    if (option && i + 1 >= argc) return std::fprintf(stderr, "%s", usage), 2;
+    if (!std::strcmp(argv[i], "--base")) base = argv[++i];
+    else if (!std::strcmp(argv[i], "--tip")) tip = argv[++i];
     else if (urdf.empty()) urdf = argv[i];
-    else q.push_back(std::stod(argv[i]));
+    else {
+      char* end = nullptr;
+      q.push_back(std::strtod(argv[i], &end));
+      if (end == argv[i] || *end != '\0') return std::fprintf(stderr, "model_at_pose: '%s' is not a number (rad)\n", argv[i]), 2;
+    }
   }
-  if (urdf.empty()) return std::fprintf(stderr, "usage: model_at_pose ROBOT.urdf [--base LINK] [--tip LINK] [q_1 ... q_n]\n"), 2;
+  if (urdf.empty()) return std::fprintf(stderr, "%s", usage), 2;
   try {
     const flex::model::Model model = flex::model::load_urdf(urdf, base, tip);
     if (!q.empty() && static_cast<int>(q.size()) != model.n) {

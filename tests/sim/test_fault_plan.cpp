@@ -1,5 +1,7 @@
-// The run's fault plan (closed_loop.hpp's FaultPlan), given before the run: each window covers
-// exactly the node cycles that start inside it, on either transport.
+// The run's fault plan (closed_loop.hpp's FaultPlan), given before the run: the node-silent,
+// joint-silent and bus-burst windows cover exactly the node cycles that start inside them; a plan
+// naming a joint the robot lacks is refused. (Bus-off and the sensor faults: the fault table's
+// entries, board_faults.cpp.)
 #include <catch2/catch.hpp>
 #include <cstdint>
 #include <vector>
@@ -68,5 +70,15 @@ TEST_CASE("fault plan: a bus burst corrupts only inside its window, then the bus
     } else if (c != 6) {  // cycle 6 transmits what the burst's cycle left queued
       CHECK(corrupted[static_cast<std::size_t>(c)] == 0u);
     }
+  }
+}
+
+TEST_CASE("fault plan: a window naming a joint the robot does not have is refused before the run", "[sim][fault-plan]") {
+  const robot::Robot robot = robot::load_robot();
+  for (const int joint : {0, 8}) {
+    INFO("joint " << joint);
+    closedloop::ClosedLoopOptions o;
+    o.faults.bus_off.push_back({joint, {0.01, 0.02}});
+    CHECK_THROWS_WITH(closedloop::ClosedLoop(robot, robot::impedance_params(robot), o), Catch::Contains("names joint"));
   }
 }

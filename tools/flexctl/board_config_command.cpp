@@ -8,7 +8,7 @@
 namespace flex::cli {
 
 void add_board_config_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("board-config", "Each joint board's configuration from ROBOT.yaml, as the node writes it");
+  auto* cmd = app.add_subcommand("board-config", "Each joint board's configuration from ROBOT.yaml: the parameter set the node writes, the periods and counters");
   struct Options {
     std::string config, format = "text";
     std::vector<std::string> sets;

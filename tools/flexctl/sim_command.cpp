@@ -155,8 +155,8 @@ void add_sim_command(CLI::App& app, Action& action) {
   add_set_option(cmd, o->sets);
   cmd->add_flag("--no-plots", o->no_plots, "skip the PNG plots");
   cmd->add_option("--transport", o->transport,
-                  "can (default: node and boards over the simulated CAN bus, the joint-board application) or direct "
-                  "(in process, the torque loops only); overrides the scenario file's")
+                  "can (default: node and boards, the joint-board application, over the simulated CAN bus) or direct "
+                  "(the same node and boards over an ideal in-process bus: no loss, no wire time); overrides the scenario file's")
       ->check(CLI::IsMember({"can", "direct"}));
   cmd->callback([o, &action] {
     if (!o->list && (o->scenario.empty() || o->out.empty())) {

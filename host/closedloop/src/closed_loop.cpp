@@ -45,6 +45,14 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
     for (int i = 0; i < n; ++i) desired_inertia_[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.motor_inertia_kgm2;
   }
   u_applied_.setZero(n);
+  for (const auto* windows : {&options_.faults.joint_silent, &options_.faults.bus_off}) {
+    for (const JointWindow& w : *windows) {
+      if (w.joint < 1 || w.joint > n) {
+        throw std::invalid_argument("closed loop: the fault plan names joint " + std::to_string(w.joint) + "; the robot has " +
+                                    std::to_string(n));
+      }
+    }
+  }
   reset_at_rest(robot::equilibrium(robot.config));
 }
 
@@ -116,7 +124,7 @@ void ClosedLoop::power_up_board(int joint) {
   if (options_.board_storage) c.storage = options_.board_storage(joint, c.params);
   if (options_.board_identity) c.identity = options_.board_identity(joint);
   if (!fw::JointApp::create(c, apps_.at(static_cast<std::size_t>(joint - 1)))) {
-    throw std::invalid_argument("closed loop over CAN: joint " + std::to_string(joint) + ": the board refuses the set its flash holds");
+    throw std::invalid_argument("closed loop: joint " + std::to_string(joint) + ": the board refuses the set its flash holds");
   }
 }
 
@@ -165,7 +173,8 @@ void ClosedLoop::start_up(int delay) {
   // their first states fall due; the node computes u = gbar(theta) from them and sends it with
   // enable; the boards enable on it (bumpless: the springs carry gravity) when it reaches them.
   // The plant does not move meanwhile. Each node cycle is followed by one node cycle's ticks of
-  // the boards, the last by the one tick that takes the enable.
+  // the boards; the start-up ends with the tick that takes the enable (delivery_tick: over CAN
+  // and without delay the cycle's first, else its last).
   const auto log = [&](const protocol::CanFrame* frames, int count) {
     if (options_.can_bus && options_.bus_monitor) {
       for (int i = 0; i < count; ++i) options_.bus_monitor(frames[i], 0.0);
@@ -292,6 +301,7 @@ int ClosedLoop::external_tick(const protocol::CanFrame* rx, int count, protocol:
   if (!options_.can_bus || !options_.external_node) throw std::logic_error("closed loop: external_tick needs external_node");
   int sent = 0;
   const double t_s = time_s();
+  apply_fault_plan(t_s);  // per tick: the real node's cycles are outside
   board_tick(
       t_s,
       [&](int, const protocol::CanFrame*& frames) {

@@ -37,4 +37,4 @@ ParamsUpdate update_params(const Robot& running, const std::string& candidate_pa
   }
 }
 
-}  // namespace flex::closedloop
+}  // namespace flex::robot

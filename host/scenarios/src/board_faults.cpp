@@ -216,7 +216,7 @@ nlohmann::json torque_sensor_saturated(const robot::Robot& robot, Run& run) {
   Recorder& trace = run.trace;
   constexpr int kJoint = 2;
   const Outcome r = run_fault(robot, o, kJoint, trace, [&](closedloop::FaultPlan& plan, double& onset_s) {
-    // The ADC (closedloop::torque_reading) limits the driven input to its extreme code.
+    // The ADC (closedloop::PlantSide's torque reading) limits the driven input to its extreme code.
     plan.torque = [&](int j, double t_s, double v) {
       if (j != kJoint || t_s < kFaultAt_s) return v;
       if (onset_s < 0.0) onset_s = t_s;

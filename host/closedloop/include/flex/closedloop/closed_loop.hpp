@@ -93,7 +93,7 @@ struct FaultPlan {
 
 struct ClosedLoopOptions {
   int plant_steps_per_tick = 1;
-  int transport_delay_cycles = 1;  // direct: the node's frames reach the boards this many cycles late
+  int transport_delay_cycles = 1;  // direct: node cycles from a theta sample to the u computed from it (delivery_tick)
   bool ideal_sensors = false;
   double velocity_cutoff_hz = robot::kBoardVelocityCutoff_hz;
   std::uint64_t seed = 1;
@@ -107,31 +107,31 @@ struct ClosedLoopOptions {
   double brake_engage_s = 0.02;  // a spring-applied holding brake's engage time (estimate)
   // The node is outside (a real interface): frames through external_tick (see above).
   bool external_node = false;
-  // can_bus mode: every frame on the simulated bus with its time (the start-up's at 0), as a
+  // can_bus mode only: every frame on the simulated bus with its time (the start-up's at 0), as a
   // listener would log it (flexctl sim writes can.log from it).
   hal::sim::SimBus::Monitor bus_monitor;
-  // can_bus mode: called when the boards power up (at construction and at every reset_at_rest),
+  // Called when the boards power up (at construction and at every reset_at_rest),
   // before the start-up's frames reach bus_monitor: a listener's log starts again there, since
   // what the bus carried before belongs to boards that no longer exist.
   std::function<void()> bus_power_up;
-  // can_bus mode: the node's parameters of each of its cycles (k from 0 at the power-up: the
+  // The node's parameters of each of its cycles (k from 0 at the power-up: the
   // start-up's cycles, then one per cycle()), before it runs: what a replay into the node
   // needs beside the bus (flex/trace/node_inputs.hpp).
   std::function<void(std::uint64_t cycle, const control::ImpedanceParams& params)> node_params_monitor;
-  // can_bus mode: the torque-loop sets the simulated node writes to its boards at every start-up
+  // The torque-loop sets the simulated node writes to its boards at every start-up
   // (board_config's: the robot's, or B_theta = B without torque feedback), before it runs.
   std::function<void(const node::BoardConfigOptions& boards)> node_boards_monitor;
-  // can_bus mode: each board's persistent configuration (joint 1-based), asked for when the boards
+  // Each board's persistent configuration (joint 1-based), asked for when the boards
   // power up: its storage for saves (outliving the loop), and params replaced by the set it
   // saved, if any. Empty: the boards keep nothing (a save is refused).
   std::function<fw::ParamsStorage*(int joint, TorqueLoopParams& params)> board_storage;
-  FaultPlan faults;
-  // can_bus mode: each board's identity at its power-up (the image its flash starts); empty:
+  FaultPlan faults;  // checked at construction: every joint it names exists
+  // Each board's identity at its power-up (the image its flash starts); empty:
   // virtual_board_identity.
   std::function<fw::BoardIdentity(int joint)> board_identity;
 };
 
-// What the node saw on the bus (can_bus mode).
+// What the node saw on the bus (either transport).
 using NodeBusStats = node::NodeStats;
 
 // The joint-board application's configuration of joint index j (0-based) in this loop
@@ -176,6 +176,9 @@ class ClosedLoop {
   const hal::sim::SimBus& bus() const { return sim_bus(); }
   hal::sim::SimBus& bus() { return sim_bus(); }  // its monitors
   const NodeBusStats& node_stats() const { return node_->stats(); }
+  // The ideal bus: frames of the boards the node's full receive queue dropped (the simulated bus
+  // counts its own: bus().stats().dropped_rx_full).
+  std::uint64_t ideal_bus_dropped() const { return ideal_bus_dropped_; }
   const protocol::FrameCounts& node_counts() const { return node_->counts(); }
   // The board's application is not running (its bootloader has the bus, VirtualBoardFlash): it
   // sends nothing until released.
@@ -192,7 +195,7 @@ class ClosedLoop {
   // max; returns how many). ticks_per_cycle() ticks make one node cycle.
   int external_tick(const protocol::CanFrame* rx, int count, protocol::CanFrame* tx, int max);
   int ticks_per_cycle() const { return ticks_per_cycle_; }
-  // can_bus mode: called for every board tick with the board's inputs and the frames it got
+  // Called for every board tick with the board's inputs and the frames it got
   // before it runs (recording bit-exact vectors for the firmware tests); empty: none.
   using BoardTap = std::function<void(int joint, const fw::JointInputs& in, const protocol::CanFrame* frames, int count)>;
   void set_board_tap(BoardTap tap) { board_tap_ = std::move(tap); }
@@ -209,9 +212,9 @@ class ClosedLoop {
   void apply_fault_plan(double t0_s);  // the cycle's silences and the bus's probabilities
   bool bus_off(int j, double t_s) const;
   void ideal_cycle();
-  node::NodeCore::Output& outbox(std::uint64_t cycle);
+  node::NodeCore::Output& outbox(std::uint64_t cycle);  // the node's frames of that cycle, in flight
   int delivery_tick() const;  // the tick of a cycle the node's due frames reach the boards in
-  hal::sim::SimBus& sim_bus() const;  // throws std::logic_error on the ideal bus  // the node's frames of that cycle, in flight
+  hal::sim::SimBus& sim_bus() const;  // throws std::logic_error on the ideal bus
   void deliver_to_node(const protocol::CanFrame& f);
 
   const robot::Robot& robot_;
@@ -224,8 +227,8 @@ class ClosedLoop {
   model::VectorJ u_applied_, desired_inertia_;
   bool faulted_ = false;
   // The node's frames of the last cycles, on their way to the boards (one slot a cycle, cycle %
-  // size; on the ideal bus transport_delay_cycles + 1 slots), and the boards' frames for the
-  // node's next cycle (ideal bus; a full queue drops and counts, as the simulated bus does).
+  // size; on the ideal bus max(transport_delay_cycles, 1) slots), and the boards' frames for the
+  // node's next cycle (ideal bus; a full queue drops and counts: ideal_bus_dropped()).
   std::vector<node::NodeCore::Output> in_flight_;
   std::vector<protocol::CanFrame> to_node_;
   std::uint64_t ideal_bus_dropped_ = 0;

@@ -23,7 +23,8 @@ class PlantSide {
   PlantSide(const robot::Robot& robot, const ClosedLoopOptions& options);
 
   // At rest in the static equilibrium of motor position theta on springs K: q = qbar(theta), the
-  // encoders sampled, the velocity estimates zero, every brake released and not commanded. Throws
+  // encoders sampled, the velocity estimates zero, no brake commanded (release_brakes releases
+  // the plant's). Throws
   // std::runtime_error if there is none.
   void reset_at_rest(const model::VectorJ& theta, const model::VectorJ& spring_stiffness_Nm_per_rad);
 

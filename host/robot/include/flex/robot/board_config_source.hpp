@@ -1,6 +1,7 @@
-// A robot's board configurations (board_config, joint by joint, as its node writes them) as text:
-// a C++ header a board image takes its defaults from (fw::ConfigTables, generated, not copied by
-// hand), and lines for a reader. Both walk the configuration's field lists.
+// A robot's board configurations (board_config, joint by joint: the parameter sets its node writes,
+// the periods and counters) as text: a C++ header a board image takes its defaults from
+// (fw::ConfigTables, generated, not copied by hand), and lines for a reader. Both walk the
+// configuration's field lists.
 #pragma once
 
 #include <string>
