@@ -139,7 +139,7 @@ TEST_CASE("impedance laws: a callback may answer with a Cartesian target for the
     return api::Command::cartesian_target(goal);
   };
   api::ControlOptions o = seconds(2.5);
-  o.budget_s = 0.05;
+  o.budget_s = 1.0;  // function, not timing: a sanitizer build on a loaded CI machine overran 50 ms once
   const api::ControlResult r = arm->control(reach, o);
   INFO(r.reason);
   CHECK(r.completed);
@@ -160,7 +160,7 @@ TEST_CASE("impedance laws: a callback sees the link positions the torque sensors
     return api::Command::torques(s.gravity());
   };
   api::ControlOptions o = seconds(0.2);
-  o.budget_s = 0.05;
+  o.budget_s = 1.0;  // function, not timing: a sanitizer build on a loaded CI machine overran 50 ms once
   const api::ControlResult r = arm->control(look, o);
   CHECK(r.completed);
   CHECK(worst_g_Nm == 0.0);

@@ -41,7 +41,7 @@ TEST_CASE("robot api: a user's own joint-space law in 30 lines holds the arm on 
   };
   api::ControlOptions o;
   o.duration_s = 1.0;
-  o.budget_s = 0.05;  // a loaded test machine may preempt a call for milliseconds: no spurious stop here
+  o.budget_s = 1.0;  // function, not timing: a loaded machine may preempt a call (a sanitizer build once overran 50 ms)
   const api::ControlResult r = arm->control(hold, o);
   CHECK(r.started);
   CHECK(r.completed);
@@ -88,7 +88,7 @@ TEST_CASE("robot api: whatever the callback returns, the library holds u to the 
     return t;
   };
   api::ControlOptions o;
-  o.budget_s = 0.05;
+  o.budget_s = 1.0;  // function, not timing: a sanitizer build on a loaded CI machine overran 50 ms once
   o.duration_s = 0.01;  // u jumps by the rate limit every cycle: longer, and the boards' own checks stop the joints
   const api::ControlResult r = arm->control(wild, o);
   INFO(r.reason);
@@ -121,13 +121,13 @@ TEST_CASE("robot api: a callback that throws, returns NaN or overruns its budget
       if (s.cycle == 100) {
         if (what == "throws") throw std::runtime_error("a bug in the user's law");
         if (what == "nan") t.u_Nm[3] = std::nan("");
-        if (what == "slow") std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        if (what == "slow") std::this_thread::sleep_for(std::chrono::milliseconds(1500));
       }
       return t;
     };
     api::ControlOptions o;
     o.duration_s = 1.0;
-    o.budget_s = 0.05;  // far above a call's time even preempted on a loaded machine, far below the slow call's 200 ms
+    o.budget_s = 0.5;  // far above a call's time even preempted on a loaded machine, far below the slow call's 1.5 s
     const api::ControlResult r = arm->control(law, o);
     CHECK(r.started);
     CHECK_FALSE(r.completed);
@@ -142,7 +142,7 @@ TEST_CASE("robot api: a callback that fails at the start-up enables nothing", "[
   auto arm = api::RobotSession::simulated(lwr7());
   const api::Callback broken = [&](const node::RobotState&) -> api::Torques { throw std::logic_error("not ready"); };
   api::ControlOptions o;
-  o.budget_s = 0.05;
+  o.budget_s = 1.0;  // function, not timing: a sanitizer build on a loaded CI machine overran 50 ms once
   const api::ControlResult r = arm->control(broken, o);
   CHECK_FALSE(r.started);
   CHECK_FALSE(r.completed);
@@ -162,7 +162,7 @@ TEST_CASE("robot api: a callback may end the run early: the joints are disabled 
   };
   api::ControlOptions o;
   o.duration_s = 10.0;
-  o.budget_s = 0.05;
+  o.budget_s = 1.0;  // function, not timing: a sanitizer build on a loaded CI machine overran 50 ms once
   const api::ControlResult r = arm->control(short_run, o);
   CHECK(r.completed);
   CHECK(r.cycles == 20);

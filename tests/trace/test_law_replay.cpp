@@ -99,7 +99,7 @@ TEST_CASE("law replay: the robot API's replay backend runs a callback on a candu
     return api::Command::torques(s.gravity());
   };
   api::ControlOptions o;
-  o.budget_s = 0.05;
+  o.budget_s = 1.0;  // function, not timing: a sanitizer build on a loaded CI machine overran 50 ms once
   const api::ControlResult r = arm->control(hold, o);
   std::filesystem::remove(path);
   INFO(r.reason);
