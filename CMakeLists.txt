@@ -20,6 +20,12 @@ option(FLEX_BUILD_HOST "Build the host side: model, simulator, flexctl, tests" $
 option(FLEX_BUILD_TESTS "Build the tests (host builds)" ON)
 option(FLEX_BUILD_BENCH "Build the benchmarks (host builds)" ON)
 option(FLEX_FUZZ "Build the libFuzzer targets (the fuzz preset, clang)" OFF)
+# The Python module flexjoint (python/; pybind11 from Debian): a shared object that links the
+# static libraries, so they are built position-independent.
+option(FLEX_PYTHON "Build the Python module flexjoint (host builds; needs pybind11-dev and python3-dev; the host preset turns it on)" OFF)
+if(FLEX_BUILD_HOST AND FLEX_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # The cross build's board (the m4 preset: the MPS2 AN386 under QEMU; the g474 preset: the STM32G474).
 set(FLEX_FIRMWARE_BOARD "mps2_an386" CACHE STRING "the board the cross build makes images for: mps2_an386 or stm32g474")
@@ -47,6 +53,9 @@ endif()
 if(FLEX_BUILD_HOST)
   add_subdirectory(host)
   add_subdirectory(tools)
+  if(FLEX_PYTHON)
+    add_subdirectory(python)
+  endif()
   # The examples as a user sees them (each also built alone against the installed package).
   foreach(example joint_hold model_at_pose decode_log)
     add_subdirectory(examples/${example})

@@ -52,3 +52,9 @@ set_tests_properties(bench_codec PROPERTIES LABELS bench RUN_SERIAL TRUE)
 find_program(FLEX_PYTHON3_BENCH NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
 add_test(NAME bench_m4_budget COMMAND ${FLEX_PYTHON3_BENCH} ${PROJECT_SOURCE_DIR}/tools/firmware/m4_budget.py --image ${FLEX_M4_IMAGE})
 set_tests_properties(bench_m4_budget PROPERTIES LABELS bench)
+
+# bench_python_calls: the Python module's call overhead against the same calls from C++ (bench_model).
+if(FLEX_PYTHON)
+  add_test(NAME bench_python_calls COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench_python_calls.py $<TARGET_FILE:bench_model>)
+  set_tests_properties(bench_python_calls PROPERTIES LABELS bench ENVIRONMENT "PYTHONPATH=${FLEX_PYTHON_DIR}")
+endif()

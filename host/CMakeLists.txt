@@ -75,7 +75,7 @@ target_link_libraries(flex_api PUBLIC flex_closedloop flex_node flex_robot flex_
 flex_warnings(flex_api)
 
 find_package(nlohmann_json 3 REQUIRED)
-add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/design_report.cpp scenarios/src/scenario_file.cpp scenarios/src/run.cpp scenarios/src/output_folder.cpp
+add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/design_report.cpp scenarios/src/scenario_file.cpp scenarios/src/scenario_setup.cpp scenarios/src/run.cpp scenarios/src/output_folder.cpp
                                   scenarios/src/registry.cpp scenarios/src/free_motion.cpp
                                   scenarios/src/stiffness_probe.cpp scenarios/src/damping_modes.cpp
                                   scenarios/src/human_interaction.cpp scenarios/src/impact.cpp

@@ -272,3 +272,19 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
   set_tests_properties("install: cmake --install and the .deb give flexctl, the headers and the CMake package; an example builds against them alone"
                        PROPERTIES LABELS install TIMEOUT 600)
 endif()
+
+# The Python module (python/): pytest under Debian's /usr/bin/python3, one ctest entry per file
+# (pytest fails when a file collects no test). The C++ results it must equal come from flexctl of
+# this build and, for the stepped closed loop, from step_reference. Tier python.
+if(FLEX_PYTHON)
+  add_executable(step_reference python/step_reference.cpp)
+  target_link_libraries(step_reference PRIVATE flex_api flex_scenarios)
+  flex_warnings(step_reference)
+  set(FLEX_PYTHON_TEST_ENV "PYTHONPATH=${FLEX_PYTHON_DIR}" "FLEXCTL=$<TARGET_FILE:flexctl>" "STEP_REFERENCE=$<TARGET_FILE:step_reference>"
+      "MPLBACKEND=Agg")
+  foreach(file model design simulation traces errors examples)
+    add_test(NAME "python: test_${file}.py"
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${file}.py)
+    set_tests_properties("python: test_${file}.py" PROPERTIES LABELS python ENVIRONMENT "${FLEX_PYTHON_TEST_ENV}" TIMEOUT 600)
+  endforeach()
+endif()

@@ -39,7 +39,8 @@ echo "cmake $*" >> "$STUB_CALLS"
 if [ "$1" = --preset ]; then
   mkdir -p "build/$2"
   case "$*" in *-DFLEX_BUILD_TESTS=OFF*) t=OFF ;; *) t=ON ;; esac
-  echo "FLEX_BUILD_TESTS:BOOL=$t" > "build/$2/CMakeCache.txt"
+  case "$*" in *-DFLEX_PYTHON=OFF*) p=OFF ;; *) p=ON ;; esac
+  printf 'FLEX_BUILD_TESTS:BOOL=%s\nFLEX_PYTHON:BOOL=%s\n' "$t" "$p" > "build/$2/CMakeCache.txt"
   exit 0
 fi
 if [ -n "${STUB_FAIL_BUILD:-}" ]; then
@@ -92,7 +93,7 @@ def installs(lines):
 DEMO_NEEDS = {"cmake", "ninja-build", "g++", "libeigen3-dev", "libyaml-cpp-dev", "libcli11-dev", "nlohmann-json3-dev",
               "liburdfdom-dev", "libtinyxml2-dev", "python3", "python3-numpy", "python3-matplotlib"}
 NOT_FOR_DEMO = {"qemu-system-arm", "user-mode-linux", "clang-14", "libfuzzer-14-dev", "gcc-arm-none-eabi", "libnewlib-arm-none-eabi",
-                "binutils-arm-none-eabi", "openocd", "catch2", "liborocos-kdl-dev", "libkdl-parser-dev", "can-utils", "python3-can"}
+                "binutils-arm-none-eabi", "openocd", "catch2", "liborocos-kdl-dev", "libkdl-parser-dev", "can-utils", "python3-can", "pybind11-dev", "python3-dev", "python3-pytest"}
 
 # --- demo on a fresh machine: nothing installed, no build folder ---
 r, lines = run("demo")
@@ -101,7 +102,8 @@ got = installs(lines)
 c.check(DEMO_NEEDS <= got, f"demo installs what it needs: missing {sorted(DEMO_NEEDS - got)}")
 c.check(not (got & NOT_FOR_DEMO), f"demo installs nothing it does not use: {sorted(got & NOT_FOR_DEMO)}")
 configures = [ln for ln in lines if ln.startswith("cmake --preset")]
-c.check(configures == ["cmake --preset host -DFLEX_BUILD_TESTS=OFF"], f"demo configures host without the tests: {configures}")
+c.check(configures == ["cmake --preset host -DFLEX_BUILD_TESTS=OFF -DFLEX_PYTHON=OFF"],
+        f"demo configures host without the tests and the Python module: {configures}")
 builds = [ln for ln in lines if ln.startswith("cmake --build")]
 c.check(len(builds) == 1 and "--preset host" in builds[0] and "--target flexctl" in builds[0], f"demo builds flexctl only: {builds}")
 c.check(not any(ln.startswith("ctest") for ln in lines), "demo runs no tests")
@@ -111,7 +113,7 @@ for name in ("sim_demo.py", "torque_loop_demo.py"):
 err = r.stderr.splitlines()
 c.check(all(ln.startswith("tools/run:") for ln in err) and len(err) >= 8, f"every line on stderr is a tools/run step: {err}")
 for expected in ("tools/run: updating the package lists", "tools/run: installing 13 of the 13 Debian packages the demo needs",
-                 "tools/run: installed in ", "tools/run: configuring build/host (cmake --preset host -DFLEX_BUILD_TESTS=OFF)",
+                 "tools/run: installed in ", "tools/run: configuring build/host (cmake --preset host -DFLEX_BUILD_TESTS=OFF -DFLEX_PYTHON=OFF)",
                  "tools/run: building build/host: flexctl", "tools/run:   build/host: 25 % (5 of 20 steps)",
                  "tools/run:   build/host: 100 % (20 of 20 steps)", "tools/run: built build/host in ",
                  "tools/run: demo: the paper's experiments", "tools/run: demo: the joint board's torque loop"):
@@ -133,7 +135,7 @@ c.check([ln.split("--preset ")[1].split()[0] for ln in lines if ln.startswith("c
         "test builds host, m4, g474 and asan")
 c.check(not any("--target" in ln for ln in lines if ln.startswith("cmake --build")), "test builds every target")
 tiers = [ln for ln in lines if ln.startswith("ctest")]
-c.check(len(tiers) == 3 and all("^(unit|sim|firmware|socketcan|install)$" in ln for ln in tiers), f"test runs every tier: {tiers}")
+c.check(len(tiers) == 3 and all("^(unit|sim|firmware|socketcan|install|python)$" in ln for ln in tiers), f"test runs every tier: {tiers}")
 
 # --- everything installed: no apt-get, and it says so ---
 with open(installed, "w") as f:

@@ -6,7 +6,9 @@
 2. Each example (joint_hold, model_at_pose, decode_log), its own CMake project, configured with
    find_package(flexjoint 0.2) against that prefix (not the source tree), built and run: a law
    holding the simulated arm, a URDF's M, g and J, a bus log's signals.
-3. `cpack -G DEB`, the package unpacked into a temporary root (dpkg -x), and its flexctl run from
+3. The Python module from the prefix (PYTHONPATH=PREFIX/lib/python3/dist-packages): it finds the
+   prefix's robot, not the source tree's, and gives flexctl's numbers.
+4. `cpack -G DEB`, the package unpacked into a temporary root (dpkg -x), and its flexctl run from
    there: the default robot is the one under the package's share/flexjoint, not the source tree's;
    its can.log decoded by decode_log.
 Prints one JSON line of what it saw; exit 0 when every check holds.
@@ -81,6 +83,21 @@ with tempfile.TemporaryDirectory() as tmp:
         check(abs(g[0]) < 1e-9 and max(abs(x) for x in g) > 1.0, "g: none about the vertical first axis, some elsewhere")
         seen["model_at_pose"] = {"M_11": M[0][0], "g_2": g[1], "J_shape": [len(J), len(J[0])]}
 
+    # The Python module from the prefix, run outside the source tree.
+    site = os.path.join(prefix, "lib", "python3", "dist-packages")
+    script = ("import json, flexjoint as fj; r = fj.Robot(); q = r.equilibrium_rad; "
+              "print(json.dumps({'module': fj.__file__, 'config': r.config_path, 'q': list(q), 'gravity': list(r.model.gravity(q)), "
+              "'version': fj.__version__}))")
+    r = run(["/usr/bin/python3", "-c", script], cwd=tmp, env={**os.environ, "PYTHONPATH": site})
+    if check(r.returncode == 0, "the installed Python module: " + r.stderr[-500:]):
+        py = json.loads(r.stdout)
+        seen["python"] = {k: py[k] for k in ("module", "config", "version")}
+        check(py["module"].startswith(site) and py["config"].startswith(os.path.join(prefix, "share", "flexjoint")),
+              "the installed module found the prefix's robot: " + json.dumps(py))
+        q = ",".join(repr(float(v)) for v in py["q"])
+        ref = json.loads(run([os.path.join(prefix, "bin", "flexctl"), "model", "--json", "--q", q], cwd=tmp).stdout)
+        check(py["gravity"] == ref["gravity"], "the installed module's g equals the installed flexctl's")
+
     # The Debian package, unpacked into a root of its own.
     out = os.path.join(tmp, "deb")
     r = run(["cpack", "-G", "DEB", "--config", os.path.join(a.build, "CPackConfig.cmake"), "-B", out])
@@ -90,7 +107,7 @@ with tempfile.TemporaryDirectory() as tmp:
         seen["deb"] = os.path.basename(debs[0])
         files = run(["dpkg-deb", "-c", debs[0]]).stdout
         for rel in ["./usr/bin/flexctl", "./usr/lib/cmake/flexjoint/flexjoint-config.cmake", "./usr/include/flex/api/robot_session.hpp",
-                    "./usr/share/flexjoint/robots/lwr7/robot.yaml"]:
+                    "./usr/share/flexjoint/robots/lwr7/robot.yaml", "./usr/lib/python3/dist-packages/flexjoint/__init__.py"]:
             check(rel in files, "in the .deb: " + rel)
         root = os.path.join(tmp, "root")
         r = run(["dpkg", "-x", debs[0], root])

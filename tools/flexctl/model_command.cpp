@@ -53,9 +53,9 @@ model::Model load_model(const std::string& urdf, const std::string& config, cons
 }  // namespace
 
 void add_model_command(CLI::App& app, Action& action) {
-  auto* cmd = app.add_subcommand("model", "Inspect a robot model: pose, Jacobian, M, g, C qd, V_g at q");
+  auto* cmd = app.add_subcommand("model", "Inspect a robot model: pose, Jacobian, M, g, C qd, V_g at q (and the inverse dynamics at qdd)");
   struct Options {
-    std::string urdf, config, base, tip, q, qd;
+    std::string urdf, config, base, tip, q, qd, qdd;
     std::vector<std::string> sets;
     bool json = false;
   };
@@ -68,6 +68,7 @@ void add_model_command(CLI::App& app, Action& action) {
   cmd->add_option("--tip", o->tip, "tip link (default: the config's, or the end of the URDF's chain)");
   cmd->add_option("--q", o->q, "joint positions q1,...,qn (rad)")->required();
   cmd->add_option("--qd", o->qd, "joint velocities qd1,...,qdn (rad/s); zeros when absent");
+  cmd->add_option("--qdd", o->qdd, "joint accelerations (rad/s^2): adds the inverse dynamics M qdd + C qd + g (RNEA)");
   cmd->add_flag("--json", o->json, "print one JSON object (the only output format)");
   cmd->callback([o, urdf, &action] {
     if (!o->sets.empty() && !o->urdf.empty()) throw CLI::ExcludesError("--set", urdf->get_name());
@@ -87,6 +88,8 @@ void add_model_command(CLI::App& app, Action& action) {
       out["mass_matrix"] = json_rows(model::crba(m, data, q));
       out["gravity"] = json_vector(model::gravity(m, data, q));
       out["coriolis"] = json_vector(model::coriolis(m, data, q, qd));
+      out["nonlinear_effects"] = json_vector(model::nonlinear_effects(m, data, q, qd));
+      if (!o->qdd.empty()) out["inverse_dynamics"] = json_vector(model::rnea(m, data, q, qd, parse_vector(o->qdd, m.n, "--qdd")));
       out["potential_energy"] = model::potential_energy(m, data, q);
       out["kinetic_energy"] = model::kinetic_energy(m, data, q, qd);
       std::cout << out.dump() << "\n";

@@ -14,7 +14,7 @@
 #include "flex/io/data_dir.hpp"
 #include "flex/io/input_error.hpp"
 #include "flex/scenarios/scenario.hpp"
-#include "flex/scenarios/scenario_file.hpp"
+#include "flex/scenarios/scenario_setup.hpp"
 
 namespace flex::cli {
 
@@ -103,20 +103,6 @@ bool write_plots(const std::string& out_dir) {
   return false;
 }
 
-// Where the paper's experiments take their gains from (scenarios::ScenarioContext): empty for the
-// project's default robot without --set controller.*, else what the user gave.
-std::string user_gains(const std::string& config, const std::vector<std::string>& sets) {
-  std::vector<std::string> controller_sets;
-  for (const auto& s : sets) {
-    if (s.starts_with("controller.")) controller_sets.push_back("--set " + s);
-  }
-  std::string source = config.empty() ? "" : "the controller: section of " + config;
-  if (!controller_sets.empty()) {
-    source += (source.empty() ? "the project's robot config with " : ", with ") + some_names(controller_sets, controller_sets.size());
-  }
-  return source;
-}
-
 // What a run wrote, for the last line (summary.json's can_logs and runs; the plots if made).
 std::string written_files(const nlohmann::json& summary, bool plots) {
   if (summary.contains("runs")) {
@@ -167,14 +153,8 @@ void add_sim_command(CLI::App& app, Action& action) {
         for (const auto& s : scenarios::registry()) std::cout << s.name << ": " << s.description << "\n";
         return 0;
       }
-      scenarios::ScenarioFile setup;
-      const bool is_file = o->scenario.size() > 5 &&
-                           (o->scenario.ends_with(".yaml") || o->scenario.ends_with(".yml"));
-      if (is_file) {
-        setup = scenarios::read_scenario_file(o->scenario);
-      } else {
-        setup.scenario = o->scenario;
-      }
+      scenarios::ScenarioFile setup = scenarios::scenario_setup(o->scenario);
+      const bool is_file = scenarios::is_scenario_file(o->scenario);
       if (!o->config.empty()) setup.config = o->config;
       if (!o->transport.empty()) setup.options.can_bus = o->transport == "can";
       const robot::Robot robot = robot::load_robot(setup.config, o->sets);
@@ -182,11 +162,8 @@ void add_sim_command(CLI::App& app, Action& action) {
                                           {"the config", robot.config.source},
                                           {"the config's URDF", robot.config.urdf_path}});
       check_out_folder(o->out, o->force);
-      setup.options.bus.fd = robot.config.bus.format == "fd";
-      setup.options.bus.nominal_bitrate_bps = robot.config.bus.nominal_bitrate_bps;
-      setup.options.bus.data_bitrate_bps = robot.config.bus.data_bitrate_bps;
-      setup.options.bus.seed = setup.options.seed;
-      const scenarios::ScenarioContext context{user_gains(setup.config, o->sets)};
+      scenarios::apply_robot_bus(setup.options, robot);
+      const scenarios::ScenarioContext context = scenarios::scenario_context(setup.config, o->sets);
       const nlohmann::json summary = scenarios::run_scenario(
           setup.scenario, robot, setup.options, o->out, [o] { if (o->force) clear_previous_run(o->out); }, context);
       if (!o->no_plots) std::cerr << "flexctl sim: plotting into " << o->out << " ...\n";

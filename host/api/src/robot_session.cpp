@@ -120,6 +120,10 @@ const closedloop::ClosedLoop& RobotSession::simulation() const {
   return *loop_;
 }
 
+closedloop::ClosedLoop& RobotSession::simulation() {
+  return const_cast<closedloop::ClosedLoop&>(static_cast<const RobotSession&>(*this).simulation());
+}
+
 std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const ControlOptions& options) {
   if (!loop_) throw std::logic_error("robot session: a run cycle by cycle is for the simulated robot (on a bus or a replay the library keeps the clock)");
   // Every run but the first on a fresh simulated robot: at rest at the robot file's equilibrium, its boards in boot.

@@ -13,12 +13,22 @@ bool has(const std::filesystem::path& p) {
   return std::filesystem::is_regular_file(p, ignored);
 }
 
+std::string& package_data_dir() {
+  static std::string dir;
+  return dir;
+}
+
 }  // namespace
+
+void set_package_data_dir(const std::string& dir) { package_data_dir() = dir; }
 
 std::string data_file(const std::string& relative, const std::string& source_path) {
   namespace fs = std::filesystem;
   if (const char* dir = std::getenv("FLEXJOINT_DATA_DIR"); dir != nullptr && *dir != '\0') {
     if (has(fs::path(dir) / relative)) return (fs::path(dir) / relative).string();
+  }
+  if (const std::string& dir = package_data_dir(); !dir.empty() && has(fs::path(dir) / relative)) {
+    return (fs::path(dir) / relative).string();
   }
   std::error_code no_exe;
   const fs::path exe = fs::read_symlink("/proc/self/exe", no_exe);

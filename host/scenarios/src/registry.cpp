@@ -51,16 +51,15 @@ nlohmann::json stats_json(const LoopStats& st) {
 
 }  // namespace
 
-nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
-                            const std::string& out_dir, const std::function<void()>& before_writing,
-                            const ScenarioContext& context) {
+ScenarioResult simulate_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
+                                 const ScenarioContext& context) {
   const ScenarioInfo* s = find_scenario(name);
   if (s == nullptr) {
     std::string known;
     for (const auto& info : registry()) known += (known.empty() ? "" : ", ") + info.name;
     throw io::InputError("unknown scenario '" + name + "' (known: " + known + ")");
   }
-  ScenarioResult result = s->run(robot, options, context);  // a failing run leaves no folder behind
+  ScenarioResult result = s->run(robot, options, context);
   LoopStats total;
   for (const Run& run : result.runs) {
     const LoopStats& st = run.trace.stats();
@@ -70,9 +69,6 @@ nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, 
     total.max_gravity_iterations = std::max(total.max_gravity_iterations, st.max_gravity_iterations);
   }
   result.summary["loop"] = stats_json(total);
-  if (before_writing) before_writing();
-  const fs::path dir(out_dir);
-  fs::create_directories(dir);
   result.summary["scenario"] = name;
   result.summary["robot"] = {{"config", robot.config.source}, {"name", robot.config.name},
                              {"joints", robot.model.n}, {"node_rate_hz", robot.config.node_rate_hz}, {"joint_rate_hz", robot.config.joint_rate_hz}};
@@ -81,13 +77,9 @@ nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, 
   nlohmann::json index = nlohmann::json::array();
   for (const Run& run : result.runs) {
     if (!one_run && run.name.empty()) throw std::logic_error("scenario " + name + ": a run of several has no name");
-    const std::string folder = one_run ? "" : "runs/" + run.name + "/";
-    fs::create_directories(dir / folder);
-    run.trace.write_csv((dir / folder / "trace.csv").string());
+    const std::string folder = run_folder(result, run);
     nlohmann::json log, inputs;  // null: not over CAN
     if (!run.can_log.empty()) {
-      write_text(dir / folder / "can.log", run.can_log);
-      write_text(dir / folder / trace::kNodeInputsFile, trace::to_json(run.node_inputs).dump() + "\n");
       log = folder + "can.log";
       inputs = folder + trace::kNodeInputsFile;
       can_logs.push_back(log);
@@ -109,7 +101,35 @@ nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, 
   }
   if (!one_run) result.summary["runs"] = index;
   if (!can_logs.empty()) result.summary["can_logs"] = can_logs;
+  return result;
+}
+
+std::string run_folder(const ScenarioResult& result, const Run& run) {
+  const bool one_run = result.runs.size() == 1 && result.runs.front().name.empty();
+  return one_run ? "" : "runs/" + run.name + "/";
+}
+
+void write_scenario(const ScenarioResult& result, const std::string& out_dir) {
+  const fs::path dir(out_dir);
+  fs::create_directories(dir);
+  for (const Run& run : result.runs) {
+    const std::string folder = run_folder(result, run);
+    fs::create_directories(dir / folder);
+    run.trace.write_csv((dir / folder / "trace.csv").string());
+    if (!run.can_log.empty()) {
+      write_text(dir / folder / "can.log", run.can_log);
+      write_text(dir / folder / trace::kNodeInputsFile, trace::to_json(run.node_inputs).dump() + "\n");
+    }
+  }
   write_text(dir / "summary.json", result.summary.dump(2) + "\n");
+}
+
+nlohmann::json run_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
+                            const std::string& out_dir, const std::function<void()>& before_writing,
+                            const ScenarioContext& context) {
+  const ScenarioResult result = simulate_scenario(name, robot, options, context);  // a failing run leaves no folder behind
+  if (before_writing) before_writing();
+  write_scenario(result, out_dir);
   return result.summary;
 }
 

@@ -41,16 +41,11 @@ double physical(const protocol::Signal& s, std::int32_t raw) {
 
 std::vector<std::string> signal_columns(int joints) { return ColumnMap(joints).names; }
 
-DecodeSummary decode_trace(const std::vector<TraceFrame>& frames, std::ostream* csv, int joints) {
+DecodeSummary decode_frames(const std::vector<TraceFrame>& frames, int joints,
+                            const std::function<void(const DecodedFrame&)>& accepted) {
   const ColumnMap map(joints);
   DecodeSummary s;
   s.columns = map.names.size() + 1;
-  if (csv != nullptr) {
-    *csv << "t_s";
-    for (const auto& n : map.names) *csv << "," << n;
-    *csv << "\n";
-  }
-  std::vector<std::string> row(map.names.size());
   for (const TraceFrame& f : frames) {
     ++s.frames;
     if (f.remote || f.error || f.extended) {
@@ -74,21 +69,49 @@ DecodeSummary decode_trace(const std::vector<TraceFrame>& frames, std::ostream* 
     ++s.accepted;
     const int instance = l->per_joint ? joint : 1;
     ++s.accepted_by_frame[instance_name(*l, instance, joints)];
-    if (csv == nullptr) continue;
     const auto it = map.first.find({l, instance});
     if (it == map.first.end()) continue;  // an instance beyond the configured joints
+    double values[protocol::kMaxSignals];
+    for (int k = 0; k < l->signal_count; ++k) values[k] = physical(l->signals[k], raw[k]);
+    accepted(DecodedFrame{f, it->second, l->signal_count, values});
+  }
+  return s;
+}
+
+DecodeSummary decode_trace(const std::vector<TraceFrame>& frames, std::ostream* csv, int joints) {
+  const std::size_t columns = signal_columns(joints).size();
+  if (csv != nullptr) {
+    *csv << "t_s";
+    for (const auto& n : signal_columns(joints)) *csv << "," << n;
+    *csv << "\n";
+  }
+  std::vector<std::string> row(columns);
+  return decode_frames(frames, joints, [&](const DecodedFrame& d) {
+    if (csv == nullptr) return;
     for (auto& cell : row) cell.clear();
-    for (int k = 0; k < l->signal_count; ++k) {
-      row[it->second + static_cast<std::size_t>(k)] = io::format_double(physical(l->signals[k], raw[k]));  // reads back exactly
-    }
+    for (int k = 0; k < d.count; ++k) row[d.first_column + static_cast<std::size_t>(k)] = io::format_double(d.values[k]);  // reads back exactly
     char t[40];
-    std::snprintf(t, sizeof t, "%lld.%09lld", static_cast<long long>(f.t_ns / 1000000000LL),
-                  static_cast<long long>(f.t_ns % 1000000000LL));
+    std::snprintf(t, sizeof t, "%lld.%09lld", static_cast<long long>(d.frame.t_ns / 1000000000LL),
+                  static_cast<long long>(d.frame.t_ns % 1000000000LL));
     *csv << t;
     for (const auto& cell : row) *csv << "," << cell;
     *csv << "\n";
-  }
-  return s;
+  });
+}
+
+SignalTable decode_signals(const std::vector<TraceFrame>& frames, int joints) {
+  SignalTable table;
+  table.names = signal_columns(joints);
+  table.t_ns.resize(table.names.size());
+  table.values.resize(table.names.size());
+  table.summary = decode_frames(frames, joints, [&](const DecodedFrame& d) {
+    for (int k = 0; k < d.count; ++k) {
+      const std::size_t c = d.first_column + static_cast<std::size_t>(k);
+      table.t_ns[c].push_back(d.frame.t_ns);
+      table.values[c].push_back(d.values[k]);
+    }
+  });
+  return table;
 }
 
 }  // namespace flex::trace

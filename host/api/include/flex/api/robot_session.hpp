@@ -143,6 +143,7 @@ class RobotSession {
   const model::Model& model() const { return robot_.model; }
   const control::ImpedanceParams& impedance_params() const { return params_; }  // the robot file's law
   const closedloop::ClosedLoop& simulation() const;  // the simulated robot's plant and boards (std::logic_error on a bus)
+  closedloop::ClosedLoop& simulation();              // the same, for a tip force between cycles
   bool on_bus() const { return port_ != nullptr; }
   bool replaying() const { return !trace_.empty(); }
 

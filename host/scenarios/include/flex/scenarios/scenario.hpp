@@ -95,6 +95,16 @@ struct ScenarioInfo {
 
 const std::vector<ScenarioInfo>& registry();
 
+// Runs a scenario by name: its runs' traces and logs, and the summary that run_scenario writes
+// (the scenario's figures, "loop", "scenario", "robot", and the files' names relative to the
+// output folder). Throws io::InputError for an unknown name.
+ScenarioResult simulate_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
+                                 const ScenarioContext& context = {});
+// The folder of a run relative to the output folder: "" for a scenario's only run, else "runs/NAME/".
+std::string run_folder(const ScenarioResult& result, const Run& run);
+// Writes a simulated scenario into DIR (created): the layout below.
+void write_scenario(const ScenarioResult& result, const std::string& out_dir);
+
 // Runs a scenario by name and writes DIR/trace.csv, DIR/summary.json (and over CAN the logs);
 // returns the summary. before_writing, if given, is called once the run succeeded, before DIR is
 // created or written (flexctl sim --force clears a previous run's files there).

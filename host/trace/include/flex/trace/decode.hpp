@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <ostream>
 #include <string>
@@ -29,7 +30,30 @@ struct DecodeSummary {
 // The CSV's column names after t_s, in order.
 std::vector<std::string> signal_columns(int joints = 7);
 
+// One accepted frame's signals in SI units: their columns are signal_columns()[first_column +
+// k] for k < count (empty count: an instance beyond the configured joints, counted but not named).
+struct DecodedFrame {
+  const TraceFrame& frame;
+  std::size_t first_column = 0;
+  int count = 0;
+  const double* values = nullptr;
+};
+
+// Decodes frames and hands each accepted one to `accepted`. Never throws on frame content.
+DecodeSummary decode_frames(const std::vector<TraceFrame>& frames, int joints,
+                            const std::function<void(const DecodedFrame&)>& accepted);
+
 // Decodes frames; writes the CSV to csv if given. Never throws on frame content.
 DecodeSummary decode_trace(const std::vector<TraceFrame>& frames, std::ostream* csv, int joints = 7);
+
+// The signals by column: for each of signal_columns(), the timestamps of the frames that carried
+// it and its values (what the CSV's column holds, without the empty cells).
+struct SignalTable {
+  std::vector<std::string> names;                 // signal_columns(joints)
+  std::vector<std::vector<std::int64_t>> t_ns;    // per column
+  std::vector<std::vector<double>> values;        // per column, beside t_ns
+  DecodeSummary summary;
+};
+SignalTable decode_signals(const std::vector<TraceFrame>& frames, int joints = 7);
 
 }  // namespace flex::trace

@@ -1,0 +1,62 @@
+// flexjoint.Robot: a robot file (ROBOT.yaml) and its URDF, checked as every flexctl command checks
+// them (robot::load_robot), with the controller it designs.
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "flex/robot/board_setup.hpp"
+#include "flex/robot/controller_setup.hpp"
+#include "flex/robot/robot.hpp"
+#include "model_handle.hpp"
+
+namespace flex::python {
+
+namespace {
+
+// The node's controller (robot::node_params) as numbers: what the design and the simulator use.
+py::dict controller(const robot::Robot& r) {
+  const control::ImpedanceParams p = robot::node_params(r);
+  const int n = r.model.n;
+  model::VectorJ D(n), Ks(n);
+  for (int i = 0; i < n; ++i) {
+    D[i] = r.config.joints[static_cast<std::size_t>(i)].torque_loop.damping_Nms_per_rad;
+    Ks[i] = r.config.joints[static_cast<std::size_t>(i)].torque_loop.torque_derivative_gain_Nms_per_rad;
+  }
+  const Eigen::Quaterniond o = p.desired_orientation;
+  py::dict d;
+  d["cartesian_stiffness"] = model::Matrix6(p.cartesian_stiffness);
+  d["damping_ratio"] = model::Vector6(p.damping_ratio);
+  d["desired_motor_inertia"] = model::VectorJ(p.desired_motor_inertia);
+  d["spring_stiffness_Nm_per_rad"] = model::VectorJ(p.spring_stiffness_Nm_per_rad);
+  d["nullspace_stiffness_Nm_per_rad"] = p.nullspace_stiffness_Nm_per_rad;
+  d["nullspace_damping_Nms_per_rad"] = p.nullspace_damping_Nms_per_rad;
+  d["joint_damping_Nms_per_rad"] = D;  // the torque loops' D and K_s, for condition (18)
+  d["torque_derivative_gain_Nms_per_rad"] = Ks;
+  d["desired_position_m"] = Eigen::Vector3d(p.desired_position_m);
+  d["desired_orientation_wxyz"] = Eigen::Vector4d(o.w(), o.x(), o.y(), o.z());
+  d["torque_limit_Nm"] = model::VectorJ(p.torque_limit_Nm);
+  d["torque_rate_limit_Nm_per_s"] = p.torque_rate_limit_Nm_per_s;
+  d["period_s"] = p.period_s;
+  return d;
+}
+
+}  // namespace
+
+void bind_robot(py::module_& m) {
+  py::class_<robot::Robot>(m, "Robot", "A robot file (ROBOT.yaml) and its URDF, checked as flexctl checks them")
+      .def(py::init([](const std::string& config, const std::vector<std::string>& overrides) { return robot::load_robot(config, overrides); }),
+           py::arg("config") = "", py::arg("overrides") = std::vector<std::string>{},
+           "config: ROBOT.yaml (default: the project's lwr7); overrides: KEY=VALUE as flexctl's --set")
+      .def_property_readonly("model", [](const robot::Robot& r) { return ModelHandle(r.model); }, "its chain (a copy, with its own buffers)")
+      .def_property_readonly("name", [](const robot::Robot& r) { return r.config.name; })
+      .def_property_readonly("config_path", [](const robot::Robot& r) { return r.config.source; })
+      .def_property_readonly("urdf_path", [](const robot::Robot& r) { return r.config.urdf_path; })
+      .def_property_readonly("node_rate_hz", [](const robot::Robot& r) { return r.config.node_rate_hz; })
+      .def_property_readonly("joint_rate_hz", [](const robot::Robot& r) { return r.config.joint_rate_hz; })
+      .def_property_readonly("equilibrium_rad", [](const robot::Robot& r) { return robot::equilibrium(r.config); })
+      .def_property_readonly("joint_stiffness_Nm_per_rad", [](const robot::Robot& r) { return robot::stiffness(r.config); },
+                             "K, the joints' springs")
+      .def("controller", &controller, "the node's controller as designed (robot::node_params): K_x, xi, B_theta, K, ...")
+      .def("__repr__", [](const robot::Robot& r) { return "<flexjoint.Robot " + r.config.name + " from " + r.config.source + ">"; });
+}
+
+}  // namespace flex::python
