@@ -10,6 +10,7 @@
 #include "bindings.hpp"
 #include "flex/api/impedance_laws.hpp"
 #include "flex/api/robot_session.hpp"
+#include "flex/sim/contacts.hpp"
 #include "flex/scenarios/scenario_setup.hpp"
 
 namespace flex::python {
@@ -60,12 +61,6 @@ py::dict run_scenario(const std::string& scenario, const std::string& config, co
   return out;
 }
 
-// A constant wrench at the tip, [force; moment] in the base frame (N, Nm).
-class ConstantWrench final : public sim::TipForce {
- public:
-  model::Vector6 wrench(double, const Eigen::Isometry3d&, const model::Vector6&) override { return value; }
-  model::Vector6 value = model::Vector6::Zero();
-};
 
 // The simulated robot under the Cartesian impedance law, one node cycle per step.
 class Simulation {
@@ -145,7 +140,7 @@ class Simulation {
   std::unique_ptr<api::RobotSession> session_;
   api::CartesianImpedance law_;  // refers to session_'s robot
   std::unique_ptr<api::ControlSession> control_;
-  ConstantWrench wrench_;
+  sim::ConstantWrench wrench_;
   mutable std::mutex mutex_;  // the loop and the plant's tip force: one step or change at a time
 };
 

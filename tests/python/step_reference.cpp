@@ -9,17 +9,8 @@
 
 #include "flex/api/impedance_laws.hpp"
 #include "flex/api/robot_session.hpp"
+#include "flex/sim/contacts.hpp"
 #include "flex/scenarios/json_matrix.hpp"
-
-namespace {
-
-class ConstantWrench final : public flex::sim::TipForce {
- public:
-  flex::model::Vector6 wrench(double, const Eigen::Isometry3d&, const flex::model::Vector6&) override { return value; }
-  flex::model::Vector6 value = flex::model::Vector6::Zero();
-};
-
-}  // namespace
 
 int main() {
   using namespace flex;
@@ -52,7 +43,7 @@ int main() {
   law.set_link_stiffness(K);
   law.set_damping_ratio(xi);
   run(steps.at(2));
-  ConstantWrench wrench;
+  sim::ConstantWrench wrench;
   wrench.value = w;
   session->simulation().set_tip_force(&wrench);
   run(steps.at(3));

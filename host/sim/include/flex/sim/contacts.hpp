@@ -1,4 +1,5 @@
-// Tip force models: a stiff surface and a human hand. Forces at the tip origin, base frame.
+// Tip force models: a constant load, a stiff surface and a human hand. Forces at the tip origin,
+// base frame.
 #pragma once
 
 #include <vector>
@@ -6,6 +7,13 @@
 #include "flex/sim/plant.hpp"
 
 namespace flex::sim {
+
+// A constant wrench [force; moment] (N, Nm): a payload's weight, a steady push from a script.
+class ConstantWrench final : public TipForce {
+ public:
+  model::Vector6 wrench(double, const Eigen::Isometry3d&, const model::Vector6&) override { return value; }
+  model::Vector6 value = model::Vector6::Zero();
+};
 
 // A unilateral spring-damper against a plane (a table, a wooden board): force along the normal
 // only while the tip is below the plane, never pulling (the damper cannot make it negative).
