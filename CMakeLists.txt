@@ -25,6 +25,9 @@ option(FLEX_FUZZ "Build the libFuzzer targets (the fuzz preset, clang)" OFF)
 option(FLEX_PYTHON "Build the Python module flexjoint (host builds; needs pybind11-dev and python3-dev; the host preset turns it on)" OFF)
 if(FLEX_BUILD_HOST AND FLEX_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  # Position-independent code may not inline or bind a global function of its own file (it could
+  # be interposed at load time); nothing here is meant to be interposed, so the compiler may.
+  add_compile_options(-fno-semantic-interposition)
 endif()
 
 # The cross build's board (the m4 preset: the MPS2 AN386 under QEMU; the g474 preset: the STM32G474).

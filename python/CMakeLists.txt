@@ -7,7 +7,9 @@ find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 2.10 CONFIG REQUIRED)
 
-pybind11_add_module(_flexjoint MODULE src/module.cpp src/python_inputs.cpp src/robot_bindings.cpp src/model_bindings.cpp src/design_bindings.cpp
+# NO_EXTRAS: no link-time optimization (a serial LTO link of the whole library per build; the
+# module's calls are into the libraries, which are optimized already).
+pybind11_add_module(_flexjoint MODULE NO_EXTRAS src/module.cpp src/python_inputs.cpp src/robot_bindings.cpp src/model_bindings.cpp src/design_bindings.cpp
                     src/simulation_bindings.cpp src/trace_bindings.cpp)
 target_link_libraries(_flexjoint PRIVATE flex_scenarios flex_api flex_trace flex_robot flex_design flex_model)
 flex_warnings(_flexjoint)

@@ -6,6 +6,9 @@ add_executable(flexctl flexctl/main.cpp flexctl/torque_loop_command.cpp flexctl/
                        flexctl/board_commands.cpp flexctl/board_config_command.cpp)
 target_link_libraries(flexctl PRIVATE flex_io flex_offline flex_model flex_robot flex_scenarios flex_canbus flex_node flex_api flex_hal_socketcan flex_trace flex_boards CLI11::CLI11 nlohmann_json::nlohmann_json)
 flex_warnings(flexctl)
+# CLI11 and nlohmann-json are header-only and in every command's file: parsed once, not eleven
+# times (about half of each file's compile time).
+target_precompile_headers(flexctl PRIVATE <CLI/CLI.hpp> <nlohmann/json.hpp>)
 target_compile_definitions(flexctl PRIVATE FLEX_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/tools/plots/plot_sim.py")
 
 # flexctl --version: the project's version and the build's id (cmake/FlexBuildId.cmake), found
