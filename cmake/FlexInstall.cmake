@@ -67,5 +67,8 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)  # flexctl's shared libraries (yaml-cpp, urdfdom ...)
 # What a program built against the package needs (the exported targets' dependencies).
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "libeigen3-dev (>= 3.4), libyaml-cpp-dev, liburdfdom-dev, libtinyxml2-dev, nlohmann-json3-dev")
+if(FLEX_PYTHON)  # the module: built for this Python's ABI, its results numpy arrays
+  string(APPEND CPACK_DEBIAN_PACKAGE_DEPENDS ", python3 (>= ${FLEX_PYTHON_VERSION}~), python3 (<< ${FLEX_PYTHON_VERSION}.99), python3-numpy")
+endif()
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 include(CPack)

@@ -17,6 +17,7 @@ set(FLEX_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/flexjoint)
 set_target_properties(_flexjoint PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${FLEX_PYTHON_PACKAGE_DIR})
 configure_file(flexjoint/__init__.py ${FLEX_PYTHON_PACKAGE_DIR}/__init__.py @ONLY)
 set(FLEX_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR} CACHE INTERNAL "where the built module's package lies (PYTHONPATH)")
+set(FLEX_PYTHON_VERSION "${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}" CACHE INTERNAL "the Python the module is built for (the .deb's Depends)")
 
 set(FLEX_PYTHON_INSTALL_DIR lib/python3/dist-packages/flexjoint)  # Debian's layout for /usr/bin/python3
 install(TARGETS _flexjoint LIBRARY DESTINATION ${FLEX_PYTHON_INSTALL_DIR})

@@ -112,6 +112,12 @@ with tempfile.TemporaryDirectory() as tmp:
         root = os.path.join(tmp, "root")
         r = run(["dpkg", "-x", debs[0], root])
         check(r.returncode == 0, "dpkg -x: " + r.stderr)
+        # The package's Python module, from the unpacked root: the package's robot.
+        deb_site = os.path.join(root, "usr", "lib", "python3", "dist-packages")
+        r = run(["/usr/bin/python3", "-c", "import flexjoint as fj; print(fj.Robot().config_path)"], cwd=tmp,
+                env={**os.environ, "PYTHONPATH": deb_site})
+        check(r.returncode == 0 and r.stdout.strip().startswith(os.path.join(root, "usr", "share", "flexjoint")),
+              "the package's Python module read the package's robot: " + r.stdout + r.stderr[-300:])
         flexctl = os.path.join(root, "usr", "bin", "flexctl")
         sim = os.path.join(tmp, "sim")
         r = run([flexctl, "sim", "--scenario", "free-motion", "--out", sim, "--no-plots"], cwd=tmp)
