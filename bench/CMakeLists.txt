@@ -56,5 +56,5 @@ set_tests_properties(bench_m4_budget PROPERTIES LABELS bench)
 # bench_python_calls: the Python module's call overhead against the same calls from C++ (bench_model).
 if(FLEX_PYTHON)
   add_test(NAME bench_python_calls COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench_python_calls.py $<TARGET_FILE:bench_model>)
-  set_tests_properties(bench_python_calls PROPERTIES LABELS bench ENVIRONMENT "PYTHONPATH=${FLEX_PYTHON_DIR}")
+  set_tests_properties(bench_python_calls PROPERTIES LABELS bench RUN_SERIAL TRUE ENVIRONMENT "PYTHONPATH=${FLEX_PYTHON_DIR}")
 endif()

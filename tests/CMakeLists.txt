@@ -273,6 +273,17 @@ if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
                        PROPERTIES LABELS install TIMEOUT 600)
 endif()
 
+# One torque-loop field added in one place (joint_params.hpp, in a copy of the tree) reaches every
+# place a parameter set goes (tests/meta/field_travel.py). Tier meta: it builds a copy (about
+# 5 minutes on 2 cores), so it is not among tools/run test's tiers: ctest -L meta.
+if(NOT CMAKE_BUILD_TYPE STREQUAL "Sanitize")
+  add_test(NAME "meta: a torque-loop field added in one place travels to the record, the CRC, the wire, the board, the texts and the M4 header"
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/meta/field_travel.py --source ${PROJECT_SOURCE_DIR}
+                   --work ${PROJECT_BINARY_DIR}/field-travel)
+  set_tests_properties("meta: a torque-loop field added in one place travels to the record, the CRC, the wire, the board, the texts and the M4 header"
+                       PROPERTIES LABELS meta TIMEOUT 1800)
+endif()
+
 # The Python module (python/): pytest under Debian's /usr/bin/python3, one ctest entry per file
 # (pytest fails when a file collects no test). The C++ results it must equal come from flexctl of
 # this build and, for the stepped closed loop, from step_reference. Tier python.

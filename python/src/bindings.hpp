@@ -24,6 +24,10 @@ model::VectorJ joint_vector(const VectorIn& v, int n, const char* what);
 model::MatrixJ joint_matrix(const MatrixIn& m, int n, const char* what);
 model::Matrix6 matrix6(const MatrixIn& m, const char* what);
 model::Vector6 vector6(const VectorIn& v, const char* what);
+// A finite number; a ValueError naming `what` otherwise.
+double finite(double value, const char* what);
+// A joint count of 1 to kMaxJoints; a ValueError naming `what` otherwise.
+void check_joints(Eigen::Index n, const char* what);
 // A 6 x n Jacobian.
 model::Jacobian jacobian_matrix(const MatrixIn& m, const char* what);
 

@@ -8,8 +8,8 @@
 #include "flex/design/condition18.hpp"
 #include "flex/design/damping.hpp"
 #include "flex/design/stiffness.hpp"
-#include "flex/robot/robot.hpp"
 #include "flex/scenarios/design_report.hpp"
+#include "handles.hpp"
 
 namespace flex::python {
 
@@ -78,7 +78,8 @@ void bind_design(py::module_& m) {
       "joint_damping",
       [](const MatrixIn& J, const MatrixIn& Dx, double nullspace_damping) {
         const model::Jacobian jac = jacobian_matrix(J, "J");
-        return control::joint_damping(jac, matrix6(Dx, "damping"), nullspace_damping, control::nullspace_projector(jac));
+        return control::joint_damping(jac, matrix6(Dx, "damping"), finite(nullspace_damping, "nullspace_damping"),
+                                      control::nullspace_projector(jac));
       },
       py::arg("J"), py::arg("damping"), py::arg("nullspace_damping"), "J^T D_x J + d_n N, n x n (the damping condition (18) sees)");
   m.def(
@@ -91,7 +92,7 @@ void bind_design(py::module_& m) {
       py::arg("joint_damping"), py::arg("torque_derivative_gain"), py::arg("joint_space_damping"),
       "condition (18)'s margin, Nms/rad: the smallest eigenvalue of D - 1/4 (K_s - D) (J^T D_x J + D_n)^-1 (K_s - D)");
   m.def(
-      "design_report", [](const robot::Robot& robot) { return to_python(scenarios::design_report(robot)); }, py::arg("robot"),
+      "design_report", [](const RobotHandle& h) { return to_python(scenarios::design_report(h.robot)); }, py::arg("robot"),
       "the robot's design at its equilibrium, as flexctl design --json prints it");
 }
 

@@ -5,7 +5,7 @@
 #include "bindings.hpp"
 #include "flex/model/algorithms.hpp"
 #include "flex/model/urdf_loader.hpp"
-#include "model_handle.hpp"
+#include "handles.hpp"
 
 namespace flex::python {
 

@@ -30,7 +30,14 @@ void require_shape(const MatrixIn& m, Eigen::Index rows, Eigen::Index cols, cons
 
 }  // namespace
 
+void check_joints(Eigen::Index n, const char* what) {
+  if (n < 1 || n > model::kMaxJoints) {
+    throw py::value_error(std::string(what) + ": " + std::to_string(n) + " joints, not 1 to " + std::to_string(model::kMaxJoints));
+  }
+}
+
 model::VectorJ joint_vector(const VectorIn& v, int n, const char* what) {
+  check_joints(n, what);
   if (v.size() != n) {
     throw py::value_error(std::string(what) + ": " + std::to_string(v.size()) + " values for a model with " + std::to_string(n) + " joints");
   }
@@ -39,6 +46,7 @@ model::VectorJ joint_vector(const VectorIn& v, int n, const char* what) {
 }
 
 model::MatrixJ joint_matrix(const MatrixIn& m, int n, const char* what) {
+  check_joints(n, what);
   require_shape(m, n, n, what);
   return m;
 }
@@ -48,6 +56,11 @@ model::Matrix6 matrix6(const MatrixIn& m, const char* what) {
   return m;
 }
 
+double finite(double value, const char* what) {
+  if (!std::isfinite(value)) throw py::value_error(std::string(what) + " is " + std::to_string(value) + ", not a finite number");
+  return value;
+}
+
 model::Vector6 vector6(const VectorIn& v, const char* what) {
   if (v.size() != 6) throw py::value_error(std::string(what) + ": " + std::to_string(v.size()) + " values, not 6");
   require_finite(v, what);
@@ -55,9 +68,7 @@ model::Vector6 vector6(const VectorIn& v, const char* what) {
 }
 
 model::Jacobian jacobian_matrix(const MatrixIn& m, const char* what) {
-  if (m.cols() < 1 || m.cols() > model::kMaxJoints) {
-    throw py::value_error(std::string(what) + " has " + std::to_string(m.cols()) + " columns, not 1 to " + std::to_string(model::kMaxJoints));
-  }
+  check_joints(m.cols(), what);
   require_shape(m, 6, m.cols(), what);
   return m;
 }

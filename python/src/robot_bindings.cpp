@@ -6,7 +6,7 @@
 #include "flex/robot/board_setup.hpp"
 #include "flex/robot/controller_setup.hpp"
 #include "flex/robot/robot.hpp"
-#include "model_handle.hpp"
+#include "handles.hpp"
 
 namespace flex::python {
 
@@ -42,21 +42,24 @@ py::dict controller(const robot::Robot& r) {
 }  // namespace
 
 void bind_robot(py::module_& m) {
-  py::class_<robot::Robot>(m, "Robot", "A robot file (ROBOT.yaml) and its URDF, checked as flexctl checks them")
-      .def(py::init([](const std::string& config, const std::vector<std::string>& overrides) { return robot::load_robot(config, overrides); }),
+  py::class_<RobotHandle>(m, "Robot", "A robot file (ROBOT.yaml) and its URDF, checked as flexctl checks them")
+      .def(py::init([](const std::string& config, const std::vector<std::string>& overrides) {
+             return RobotHandle(robot::load_robot(config, overrides));
+           }),
            py::arg("config") = "", py::arg("overrides") = std::vector<std::string>{},
            "config: ROBOT.yaml (default: the project's lwr7); overrides: KEY=VALUE as flexctl's --set")
-      .def_property_readonly("model", [](const robot::Robot& r) { return ModelHandle(r.model); }, "its chain (a copy, with its own buffers)")
-      .def_property_readonly("name", [](const robot::Robot& r) { return r.config.name; })
-      .def_property_readonly("config_path", [](const robot::Robot& r) { return r.config.source; })
-      .def_property_readonly("urdf_path", [](const robot::Robot& r) { return r.config.urdf_path; })
-      .def_property_readonly("node_rate_hz", [](const robot::Robot& r) { return r.config.node_rate_hz; })
-      .def_property_readonly("joint_rate_hz", [](const robot::Robot& r) { return r.config.joint_rate_hz; })
-      .def_property_readonly("equilibrium_rad", [](const robot::Robot& r) { return robot::equilibrium(r.config); })
-      .def_property_readonly("joint_stiffness_Nm_per_rad", [](const robot::Robot& r) { return robot::stiffness(r.config); },
+      .def_property_readonly("model", [](RobotHandle& h) -> ModelHandle& { return h.model; }, py::return_value_policy::reference_internal,
+                             "its chain (with its own buffers: one thread at a time)")
+      .def_property_readonly("name", [](const RobotHandle& h) { return h.robot.config.name; })
+      .def_property_readonly("config_path", [](const RobotHandle& h) { return h.robot.config.source; })
+      .def_property_readonly("urdf_path", [](const RobotHandle& h) { return h.robot.config.urdf_path; })
+      .def_property_readonly("node_rate_hz", [](const RobotHandle& h) { return h.robot.config.node_rate_hz; })
+      .def_property_readonly("joint_rate_hz", [](const RobotHandle& h) { return h.robot.config.joint_rate_hz; })
+      .def_property_readonly("equilibrium_rad", [](const RobotHandle& h) { return robot::equilibrium(h.robot.config); })
+      .def_property_readonly("joint_stiffness_Nm_per_rad", [](const RobotHandle& h) { return robot::stiffness(h.robot.config); },
                              "K, the joints' springs")
-      .def("controller", &controller, "the node's controller as designed (robot::node_params): K_x, xi, B_theta, K, ...")
-      .def("__repr__", [](const robot::Robot& r) { return "<flexjoint.Robot " + r.config.name + " from " + r.config.source + ">"; });
+      .def("controller", [](const RobotHandle& h) { return controller(h.robot); }, "the node's controller as designed (robot::node_params): K_x, xi, B_theta, K, ...")
+      .def("__repr__", [](const RobotHandle& h) { return "<flexjoint.Robot " + h.robot.config.name + " from " + h.robot.config.source + ">"; });
 }
 
 }  // namespace flex::python

@@ -4,6 +4,10 @@
 // C++ with the GIL released.
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
 #include <memory>
 #include <mutex>
 
@@ -12,6 +16,8 @@
 #include "flex/api/robot_session.hpp"
 #include "flex/sim/contacts.hpp"
 #include "flex/scenarios/scenario_setup.hpp"
+#include "flex/trace/node_inputs.hpp"
+#include "handles.hpp"
 
 namespace flex::python {
 
@@ -30,22 +36,17 @@ py::dict trace_arrays(const scenarios::Recorder& trace) {
   return columns;
 }
 
-// flexctl sim's run without its files: the same setup (scenario_setup.hpp), the same numbers.
+// flexctl sim's run without its files: the same set-up (scenario_setup.hpp), the same numbers.
+// A node that faulted in a scenario that injects no fault is flexctl sim's error: a RuntimeError
+// with its message, the run attached as its `result`.
 py::dict run_scenario(const std::string& scenario, const std::string& config, const std::vector<std::string>& overrides,
                       const std::string& transport) {
-  if (!transport.empty() && transport != "can" && transport != "direct") {
-    throw py::value_error("transport '" + transport + "': can or direct");
-  }
   std::unique_ptr<scenarios::ScenarioResult> result;
   {
     py::gil_scoped_release release;
-    scenarios::ScenarioFile setup = scenarios::scenario_setup(scenario);
-    if (!config.empty()) setup.config = config;
-    if (!transport.empty()) setup.options.can_bus = transport == "can";
-    const robot::Robot robot = robot::load_robot(setup.config, overrides);
-    scenarios::apply_robot_bus(setup.options, robot);
+    const scenarios::PreparedScenario run = scenarios::prepare_scenario(scenario, config, overrides, transport);
     result = std::make_unique<scenarios::ScenarioResult>(
-        scenarios::simulate_scenario(setup.scenario, robot, setup.options, scenarios::scenario_context(setup.config, overrides)));
+        scenarios::simulate_scenario(run.setup.scenario, run.robot, run.setup.options, run.context));
   }
   py::dict out, runs;
   out["summary"] = to_python(result->summary);
@@ -53,14 +54,20 @@ py::dict run_scenario(const std::string& scenario, const std::string& config, co
     py::dict r;
     r["trace"] = trace_arrays(run.trace);
     r["can_log"] = run.can_log;
+    r["node_inputs"] = run.can_log.empty() ? py::object(py::none()) : to_python(trace::to_json(run.node_inputs));
     r["figures"] = to_python(run.figures);
     runs[py::str(run.name)] = r;
   }
   out["runs"] = runs;
-  out["trace"] = runs[py::str(result->runs.front().name)]["trace"];  // the (first) run's
+  if (!result->runs.empty()) out["trace"] = runs[py::str(result->runs.front().name)]["trace"];  // the (first) run's
+  if (const std::string fault = scenarios::unexpected_fault(result->summary); !fault.empty()) {
+    py::object error = py::reinterpret_steal<py::object>(PyObject_CallFunction(PyExc_RuntimeError, "s", fault.c_str()));
+    error.attr("result") = out;
+    PyErr_SetObject(PyExc_RuntimeError, error.ptr());
+    throw py::error_already_set();
+  }
   return out;
 }
-
 
 // The simulated robot under the Cartesian impedance law, one node cycle per step.
 class Simulation {
@@ -73,14 +80,24 @@ class Simulation {
     control_ = session_->start(law_, options);
   }
 
-  // Up to `cycles` node cycles (start-up included); false once the run has ended.
-  bool step(int cycles) {
+  // Up to `cycles` node cycles (start-up included); false once the run has ended. Between chunks
+  // of cycles it takes the GIL back to see a signal (Ctrl-C raises KeyboardInterrupt there).
+  bool step(std::int64_t cycles) {
     if (cycles < 0) throw py::value_error("cycles: " + std::to_string(cycles) + ", not >= 0");
-    py::gil_scoped_release release;
-    const std::lock_guard<std::mutex> lock(mutex_);
-    for (int k = 0; k < cycles; ++k) {
-      if (!control_->step()) return false;
+    constexpr std::int64_t kChunk = 100;  // 0.1 s of robot time at 1 kHz: a few ms of CPU
+    for (std::int64_t done = 0; done < cycles;) {
+      const std::int64_t chunk = std::min(kChunk, cycles - done);
+      {
+        py::gil_scoped_release release;
+        const std::lock_guard<std::mutex> lock(mutex_);
+        for (std::int64_t k = 0; k < chunk; ++k) {
+          if (!control_->step()) return false;
+        }
+      }
+      done += chunk;
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     }
+    const std::lock_guard<std::mutex> lock(mutex_);
     return !control_->done();
   }
 
@@ -92,30 +109,57 @@ class Simulation {
     session_->simulation().set_tip_force(value.isZero(0.0) ? nullptr : &wrench_);
   }
 
+  // The state and the run so far, copied under the lock with the GIL released (a step in another
+  // thread holds the lock), then made Python objects.
   py::dict state() {
+    struct Snapshot {
+      double t_s = 0.0, tip_error_m = 0.0;
+      std::uint64_t cycle = 0;
+      bool running = false;
+      sim::PlantState plant;
+      Eigen::Matrix4d tip;
+      model::Vector6 wrench;
+      model::VectorJ u;
+    } s;
+    {
+      py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(mutex_);
+      closedloop::ClosedLoop& loop = session_->simulation();
+      s.t_s = loop.time_s();
+      s.cycle = control_->result().cycles;
+      s.running = !control_->done();
+      s.plant = loop.plant().state();
+      s.tip = loop.plant().tip_pose().matrix();
+      s.wrench = loop.plant().tip_wrench();
+      s.u = loop.command();
+      s.tip_error_m = law_.tip_error_m();
+    }
     py::dict d;
-    const std::lock_guard<std::mutex> lock(mutex_);
-    closedloop::ClosedLoop& loop = session_->simulation();
-    const sim::PlantState& s = loop.plant().state();
-    d["t_s"] = loop.time_s();
-    d["cycle"] = control_->result().cycles;
-    d["running"] = !control_->done();
-    d["theta_rad"] = model::VectorJ(s.theta);
-    d["theta_dot_rad_per_s"] = model::VectorJ(s.theta_d);
-    d["q_rad"] = model::VectorJ(s.q);
-    d["qd_rad_per_s"] = model::VectorJ(s.qd);
-    d["tip"] = Eigen::Matrix4d(loop.plant().tip_pose().matrix());
-    d["tip_wrench"] = model::Vector6(loop.plant().tip_wrench());
-    d["u_Nm"] = model::VectorJ(loop.command());
-    d["tip_error_m"] = law_.tip_error_m();
+    d["t_s"] = s.t_s;
+    d["cycle"] = s.cycle;
+    d["running"] = s.running;
+    d["theta_rad"] = s.plant.theta;
+    d["theta_dot_rad_per_s"] = s.plant.theta_d;
+    d["q_rad"] = s.plant.q;
+    d["qd_rad_per_s"] = s.plant.qd;
+    d["tip"] = s.tip;
+    d["tip_wrench"] = s.wrench;
+    d["u_Nm"] = s.u;
+    d["tip_error_m"] = s.tip_error_m;
     return d;
   }
 
-  py::dict result() const {
-    const api::ControlResult r = [this] {
+  py::dict result() {
+    api::ControlResult r;
+    std::uint64_t changes = 0;
+    double max_tip_error_m = 0.0;
+    {
+      py::gil_scoped_release release;
       const std::lock_guard<std::mutex> lock(mutex_);
-      return control_->result();
-    }();
+      r = control_->result();
+      changes = law_.changes_taken();
+      max_tip_error_m = law_.max_tip_error_m();
+    }
     py::dict d;
     d["started"] = r.started;
     d["completed"] = r.completed;
@@ -123,8 +167,8 @@ class Simulation {
     d["stopped_for_joint"] = r.stopped_for_joint;
     d["cycles"] = r.cycles;
     d["robot_time_s"] = r.robot_time_s;
-    d["stiffness_changes_taken"] = law_.changes_taken();
-    d["max_tip_error_m"] = law_.max_tip_error_m();
+    d["stiffness_changes_taken"] = changes;
+    d["max_tip_error_m"] = max_tip_error_m;
     return d;
   }
 
@@ -137,11 +181,11 @@ class Simulation {
   api::CartesianImpedance& law() { return law_; }
 
  private:
+  sim::ConstantWrench wrench_;  // before the session, whose plant may point at it: outlives it
   std::unique_ptr<api::RobotSession> session_;
   api::CartesianImpedance law_;  // refers to session_'s robot
   std::unique_ptr<api::ControlSession> control_;
-  sim::ConstantWrench wrench_;
-  mutable std::mutex mutex_;  // the loop and the plant's tip force: one step or change at a time
+  std::mutex mutex_;  // the loop, the plant's tip force, the law's cycle data: one step, change or read at a time
 };
 
 }  // namespace
@@ -169,8 +213,14 @@ void bind_simulation(py::module_& m) {
   py::class_<Simulation>(m, "Simulation",
                          "The simulated robot (its boards behind the simulated CAN bus) under the robot file's Cartesian "
                          "impedance law, one node cycle a step; the loop runs in C++ with the GIL released")
-      .def(py::init<const robot::Robot&, double, bool>(), py::arg("robot"), py::arg("duration_s") = 10.0, py::arg("fd") = true,
-           "duration_s: robot time from the enable, then every joint disabled")
+      .def(py::init([](const RobotHandle& h, double duration_s, std::optional<bool> fd) {
+             if (!std::isfinite(duration_s) || duration_s < 0.0) {
+               throw py::value_error("duration_s is " + std::to_string(duration_s) + ", not a finite number >= 0");
+             }
+             return std::make_unique<Simulation>(h.robot, duration_s, fd.value_or(h.robot.config.bus.format == "fd"));
+           }),
+           py::arg("robot"), py::arg("duration_s") = 10.0, py::arg("fd") = py::none(),
+           "duration_s: robot time from the enable, then every joint disabled; fd: CAN FD or classic (default: the robot file's bus)")
       .def("step", &Simulation::step, py::arg("cycles") = 1, "runs up to `cycles` node cycles; False once the run has ended")
       .def(
           "set_target",

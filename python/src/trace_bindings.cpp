@@ -34,13 +34,17 @@ py::dict summary_dict(const trace::DecodeSummary& s) {
 }  // namespace
 
 void bind_traces(py::module_& m) {
-  m.def("signal_names", &trace::signal_columns, py::arg("joints") = 7, "every signal's name, in the CSV's column order");
+  m.def(
+      "signal_names",
+      [](int joints) {
+        check_joints(joints, "joints");
+        return trace::signal_columns(joints);
+      },
+      py::arg("joints") = 7, "every signal's name, in the CSV's column order");
   m.def(
       "decode_candump",
       [](const std::string& path, int joints, bool lenient) {
-        if (joints < 1 || joints > model::kMaxJoints) {
-          throw py::value_error("joints: " + std::to_string(joints) + ", not 1 to " + std::to_string(model::kMaxJoints));
-        }
+        check_joints(joints, "joints");
         trace::ReadResult log;
         trace::SignalTable table;
         {
@@ -53,7 +57,7 @@ void bind_traces(py::module_& m) {
           if (table.values[c].empty()) continue;
           py::dict signal;
           signal["t_ns"] = array_of(table.t_ns[c]);
-          signal["t_s"] = array_of(table.t_ns[c]).attr("__mul__")(1e-9);
+          signal["t_s"] = array_of(table.t_ns[c]).attr("__truediv__")(1e9);  // correctly rounded below 2^53 ns
           signal["value"] = array_of(table.values[c]);
           signals[py::str(table.names[c])] = signal;
         }

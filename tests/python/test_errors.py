@@ -64,5 +64,22 @@ def test_arrays_of_the_wrong_size_or_not_finite(fj):
         fj.cartesian_mass(np.zeros((6, 7)), np.ones(7), np.zeros((6, 7)))
     with pytest.raises(TypeError):
         model.gravity("seven")
-    with pytest.raises(ValueError, match="joints: 0, not 1 to 12"):
+    with pytest.raises(ValueError, match="joints: 0 joints, not 1 to 12"):
         fj.decode_candump("x.log", joints=0)
+    with pytest.raises(ValueError, match="joints: 13 joints, not 1 to 12"):
+        fj.signal_names(13)
+
+
+def test_joint_counts_and_sizes_that_do_not_fit(fj):
+    with pytest.raises(ValueError, match="13 joints, not 1 to 12"):
+        fj.condition18_margin(np.ones(13), np.ones(13), np.eye(13))
+    with pytest.raises(ValueError, match="0 joints, not 1 to 12"):
+        fj.condition18_margin(np.ones(0), np.ones(0), np.eye(0))
+    with pytest.raises(ValueError, match="link_stiffness: 3 values for a model with 4 joints"):
+        fj.joint_stiffness_for_link_stiffness([1.0, 2.0, 3.0], [10.0, 20.0, 30.0, 40.0])
+    with pytest.raises(ValueError, match="joint_stiffness: 6 values for a model with 7 joints"):
+        fj.cartesian_stiffness_for_link_stiffness(np.eye(6), np.zeros((6, 7)), np.ones(6))
+    with pytest.raises(ValueError, match="J: 13 joints"):
+        fj.link_stiffness_of(np.eye(6), np.zeros((6, 13)), np.ones(13))
+    with pytest.raises(ValueError, match="nullspace_damping is nan"):
+        fj.joint_damping(np.zeros((6, 7)), np.eye(6), float("nan"))

@@ -42,8 +42,10 @@ def test_a_robots_model_is_its_urdfs_chain(fj):
     assert same_bits(robot.model.gravity(q), ref["gravity"])
 
 
-def test_inputs_are_read_in_place_and_results_are_the_callers(fj):
-    model = fj.Robot().model
+def test_results_are_the_callers_and_any_array_like_is_taken(fj):
+    robot = fj.Robot()
+    assert robot.model is robot.model  # the robot's one model, not a copy per access
+    model = robot.model
     q = np.zeros(model.n)
     g = model.gravity(q)
     g[:] = 1.0  # the caller's array: the model's buffers are not behind it

@@ -5,6 +5,7 @@ import json
 import os
 import subprocess
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -95,15 +96,25 @@ def test_the_run_ends_at_its_duration_and_every_joint_is_disabled(fj):
 
 
 def test_the_gil_is_released_while_the_loop_runs(fj):
+    """Python runs beside the C++ loop only if the loop let go of the GIL: the main thread's
+    clock readings fall inside the step, spread over it (held, they would all come after)."""
     sim = fj.Simulation(fj.Robot(), duration_s=10.0)
-    done = threading.Event()
-    worker = threading.Thread(target=lambda: (sim.step(3000), done.set()))
-    ticks = 0
+    span = {}
+
+    def run():
+        span["start"] = time.perf_counter()
+        sim.step(3000)
+        span["end"] = time.perf_counter()
+
+    worker = threading.Thread(target=run)
+    readings = []
     worker.start()
-    while not done.is_set():
-        ticks += 1  # Python runs beside the C++ loop only if the loop let go of the GIL
+    while worker.is_alive():
+        readings.append(time.perf_counter())
     worker.join()
-    assert ticks > 1000, ticks
+    inside = [t for t in readings if span["start"] < t < span["end"]]
+    assert span["end"] - span["start"] > 0.05  # long enough to see
+    assert len(inside) > 1000 and inside[-1] - inside[0] > 0.8 * (span["end"] - span["start"]), (len(inside), span)
 
 
 def test_bad_changes_raise_and_change_nothing(fj):
@@ -117,4 +128,13 @@ def test_bad_changes_raise_and_change_nothing(fj):
         sim.set_link_stiffness(-np.eye(6))
     with pytest.raises(ValueError, match="cycles: -1"):
         sim.step(-1)
+    with pytest.raises(ValueError, match="position: 2 values, not 3"):
+        sim.set_target([0.1, 0.2], [1, 0, 0, 0])
+    with pytest.raises(ValueError, match="orientation_wxyz: 3 values, not 4"):
+        sim.set_target([0.1, 0.2, 0.3], [1, 0, 0])
     assert sim.step(10) and sim.result()["stiffness_changes_taken"] == 0
+    for duration in (float("inf"), float("nan"), -1.0):
+        with pytest.raises(ValueError, match="duration_s is"):
+            fj.Simulation(fj.Robot(), duration_s=duration)
+    with pytest.raises(ValueError, match="transport 'wire': can or direct"):
+        fj.run_scenario("impact", transport="wire")

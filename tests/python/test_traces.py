@@ -9,10 +9,11 @@ from conftest import cli_error, flexctl, same_bits
 
 
 def csv_columns(path):
-    """The wide CSV by column: (t_ns, values) of its non-empty cells (float(text) is exact)."""
+    """The wide CSV by column: (t_ns, t_s, values) of its non-empty cells; float(text) is the
+    double nearest the text (t_s) and exact for the values (the writer's round-trip text)."""
     with open(path) as fh:
         names = fh.readline().strip().split(",")[1:]
-        columns = {n: ([], []) for n in names}
+        columns = {n: ([], [], []) for n in names}
         for line in fh:
             cells = line.rstrip("\n").split(",")
             seconds, fraction = cells[0].split(".")
@@ -20,7 +21,8 @@ def csv_columns(path):
             for name, cell in zip(names, cells[1:]):
                 if cell:
                     columns[name][0].append(t_ns)
-                    columns[name][1].append(float(cell))
+                    columns[name][1].append(float(cells[0]))
+                    columns[name][2].append(float(cell))
     return names, columns
 
 
@@ -46,10 +48,10 @@ def test_every_signal_equals_the_csv_column(fj, sim_log, tmp_path):
     assert fj.signal_names() == names
     assert sorted(log["signals"]) == sorted(n for n in names if ref[n][1])
     for name, signal in log["signals"].items():
-        t_ns, values = ref[name]
+        t_ns, t_s, values = ref[name]
         assert np.array_equal(signal["t_ns"], np.array(t_ns, dtype=np.int64)), name
+        assert same_bits(signal["t_s"], t_s), name
         assert same_bits(signal["value"], values), name
-        assert same_bits(signal["t_s"], signal["t_ns"] * 1e-9), name
     s = log["summary"]
     for key in ("frames", "accepted", "rejected", "unknown", "not_protocol", "rejected_by_reason"):
         assert s[key] == summary[key], key

@@ -153,36 +153,27 @@ void add_sim_command(CLI::App& app, Action& action) {
         for (const auto& s : scenarios::registry()) std::cout << s.name << ": " << s.description << "\n";
         return 0;
       }
-      scenarios::ScenarioFile setup = scenarios::scenario_setup(o->scenario);
+      const scenarios::PreparedScenario run = scenarios::prepare_scenario(o->scenario, o->config, o->sets, o->transport);
+      const scenarios::ScenarioFile& setup = run.setup;
+      const robot::Robot& robot = run.robot;
       const bool is_file = scenarios::is_scenario_file(o->scenario);
-      if (!o->config.empty()) setup.config = o->config;
-      if (!o->transport.empty()) setup.options.can_bus = o->transport == "can";
-      const robot::Robot robot = robot::load_robot(setup.config, o->sets);
       refuse_input_in_out_folder(o->out, {{"--scenario", is_file ? o->scenario : ""},
                                           {"the config", robot.config.source},
                                           {"the config's URDF", robot.config.urdf_path}});
       check_out_folder(o->out, o->force);
-      scenarios::apply_robot_bus(setup.options, robot);
-      const scenarios::ScenarioContext context = scenarios::scenario_context(setup.config, o->sets);
       const nlohmann::json summary = scenarios::run_scenario(
-          setup.scenario, robot, setup.options, o->out, [o] { if (o->force) clear_previous_run(o->out); }, context);
+          setup.scenario, robot, setup.options, o->out, [o] { if (o->force) clear_previous_run(o->out); }, run.context);
       if (!o->no_plots) std::cerr << "flexctl sim: plotting into " << o->out << " ...\n";
       const bool plotted = o->no_plots || write_plots(o->out);
       nlohmann::json figures = summary;
       for (const char* bulky : {"ideal_impedance", "robot", "options", "runs"}) figures.erase(bulky);
       std::cout << figures.dump(2) << "\n";
-      const std::size_t faulted = summary["loop"]["faulted_cycles"].get<std::size_t>();
-      const bool injects_faults = scenarios::find_scenario(setup.scenario)->injects_faults;
-      if (faulted > 0 && !injects_faults) {
-        std::cerr << "flexctl sim: error: the node faulted in " << faulted << " of " << summary["loop"]["cycles"].get<std::size_t>()
-                  << " cycles of " << setup.scenario << ", which injects no fault (gbar did not converge within "
-                     "gravity_max_iterations, or over CAN it lost a joint; the trace and summary say when): check the "
-                     "config's equilibrium, limits and bus\n";
-      }
+      const std::string fault = scenarios::unexpected_fault(summary);
+      if (!fault.empty()) std::cerr << "flexctl sim: error: " << fault << "\n";
       if (!plotted) std::cerr << "flexctl sim: error: the plots were not written (trace and summary were; --no-plots skips the plots)\n";
       std::cerr << "flexctl sim: " << setup.scenario << " -> " << o->out << ": " << written_files(summary, plotted && !o->no_plots)
                 << "\n";
-      if (faulted > 0 && !injects_faults) return 1;
+      if (!fault.empty()) return 1;
       return plotted ? 0 : 1;
     };
   });

@@ -79,15 +79,13 @@ DecodeSummary decode_frames(const std::vector<TraceFrame>& frames, int joints,
 }
 
 DecodeSummary decode_trace(const std::vector<TraceFrame>& frames, std::ostream* csv, int joints) {
-  const std::size_t columns = signal_columns(joints).size();
-  if (csv != nullptr) {
-    *csv << "t_s";
-    for (const auto& n : signal_columns(joints)) *csv << "," << n;
-    *csv << "\n";
-  }
-  std::vector<std::string> row(columns);
+  if (csv == nullptr) return decode_frames(frames, joints, [](const DecodedFrame&) {});
+  const std::vector<std::string> names = signal_columns(joints);
+  *csv << "t_s";
+  for (const auto& n : names) *csv << "," << n;
+  *csv << "\n";
+  std::vector<std::string> row(names.size());
   return decode_frames(frames, joints, [&](const DecodedFrame& d) {
-    if (csv == nullptr) return;
     for (auto& cell : row) cell.clear();
     for (int k = 0; k < d.count; ++k) row[d.first_column + static_cast<std::size_t>(k)] = io::format_double(d.values[k]);  // reads back exactly
     char t[40];
