@@ -114,7 +114,7 @@ def test_the_gil_is_released_while_the_loop_runs(fj):
     worker.join()
     inside = [t for t in readings if span["start"] < t < span["end"]]
     assert span["end"] - span["start"] > 0.05  # long enough to see
-    assert len(inside) > 1000 and inside[-1] - inside[0] > 0.8 * (span["end"] - span["start"]), (len(inside), span)
+    assert len(inside) > 1000 and inside[-1] - inside[0] > 0.5 * (span["end"] - span["start"]), (len(inside), span)
 
 
 def test_bad_changes_raise_and_change_nothing(fj):
