@@ -293,6 +293,9 @@ if(FLEX_PYTHON)
   flex_warnings(step_reference)
   set(FLEX_PYTHON_TEST_ENV "PYTHONPATH=${FLEX_PYTHON_DIR}" "FLEXCTL=$<TARGET_FILE:flexctl>" "STEP_REFERENCE=$<TARGET_FILE:step_reference>"
       "MPLBACKEND=Agg")
+  if(FLEX_BUILD_BENCH)
+    list(APPEND FLEX_PYTHON_TEST_ENV "BENCH_MODEL=${PROJECT_BINARY_DIR}/bench/bench_model")  # bench/ is added after tests/
+  endif()
   foreach(file model design simulation traces errors examples)
     add_test(NAME "python: test_${file}.py"
              COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${file}.py)

@@ -5,6 +5,8 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
+
 from conftest import REPO
 
 
@@ -34,3 +36,18 @@ def test_the_readmes_python_section_runs_as_written(tmp_path):
     done = subprocess.run([sys.executable, "-c", block], capture_output=True, text=True, cwd=tmp_path, env=os.environ)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "can.log").stat().st_size > 0
+
+
+def test_the_call_overhead_benchmark_prints_its_json():
+    """The benchmark's output, not its timing (benchmarks print JSON; tests do not time)."""
+    bench_model = os.environ.get("BENCH_MODEL")
+    if not bench_model:
+        pytest.skip("no bench_model in this build (FLEX_BUILD_BENCH=OFF)")
+    done = subprocess.run([sys.executable, REPO / "bench" / "bench_python_calls.py", bench_model, "--seconds", "0.05"],
+                          capture_output=True, text=True, env=os.environ)
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    names = [a["name"] for a in report["algorithms"]]
+    assert names == ["fk", "jacobian", "rnea", "crba", "gravity", "coriolis"]
+    for a in report["algorithms"]:
+        assert a["python_ns"] > 0 and a["calls_per_s"] > 0 and a["cpp_ns"] > 0 and "overhead_ns" in a

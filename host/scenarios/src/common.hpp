@@ -9,6 +9,7 @@
 #include "flex/model/algorithms.hpp"
 #include "flex/robot/controller_setup.hpp"
 #include "flex/scenarios/scenario.hpp"
+#include "flex/sim/contacts.hpp"
 
 namespace flex::scenarios {
 
@@ -16,14 +17,7 @@ namespace flex::scenarios {
 inline std::string fixed(double v, int digits) { return io::format_fixed(v, digits); }
 
 // A constant wrench at the tip (the stiffness probe's load).
-class ConstantWrench : public sim::TipForce {
- public:
-  explicit ConstantWrench(const model::Vector6& w) : w_(w) {}
-  model::Vector6 wrench(double, const Eigen::Isometry3d&, const model::Vector6&) override { return w_; }
-
- private:
-  model::Vector6 w_;
-};
+using sim::ConstantWrench;
 
 // The link-side tip pose (what a tool or a hand at the tip sees).
 inline Eigen::Isometry3d link_tip(closedloop::ClosedLoop& loop) { return loop.plant().tip_pose(); }

@@ -11,8 +11,9 @@ namespace flex::sim {
 // A constant wrench [force; moment] (N, Nm): a payload's weight, a steady push from a script.
 class ConstantWrench final : public TipForce {
  public:
+  explicit ConstantWrench(const model::Vector6& w = model::Vector6::Zero()) : value(w) {}
   model::Vector6 wrench(double, const Eigen::Isometry3d&, const model::Vector6&) override { return value; }
-  model::Vector6 value = model::Vector6::Zero();
+  model::Vector6 value;
 };
 
 // A unilateral spring-damper against a plane (a table, a wooden board): force along the normal
