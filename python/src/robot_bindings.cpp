@@ -15,12 +15,7 @@ namespace {
 // The node's controller (robot::node_params) as numbers: what the design and the simulator use.
 py::dict controller(const robot::Robot& r) {
   const control::ImpedanceParams p = robot::node_params(r);
-  const int n = r.model.n;
-  model::VectorJ D(n), Ks(n);
-  for (int i = 0; i < n; ++i) {
-    D[i] = r.config.joints[static_cast<std::size_t>(i)].torque_loop.damping_Nms_per_rad;
-    Ks[i] = r.config.joints[static_cast<std::size_t>(i)].torque_loop.torque_derivative_gain_Nms_per_rad;
-  }
+  const robot::TorqueLoopGains gains = robot::torque_loop_gains(r.config);
   const Eigen::Quaterniond o = p.desired_orientation;
   py::dict d;
   d["cartesian_stiffness"] = model::Matrix6(p.cartesian_stiffness);
@@ -29,8 +24,8 @@ py::dict controller(const robot::Robot& r) {
   d["spring_stiffness_Nm_per_rad"] = model::VectorJ(p.spring_stiffness_Nm_per_rad);
   d["nullspace_stiffness_Nm_per_rad"] = p.nullspace_stiffness_Nm_per_rad;
   d["nullspace_damping_Nms_per_rad"] = p.nullspace_damping_Nms_per_rad;
-  d["joint_damping_Nms_per_rad"] = D;  // the torque loops' D and K_s, for condition (18)
-  d["torque_derivative_gain_Nms_per_rad"] = Ks;
+  d["joint_damping_Nms_per_rad"] = gains.damping_Nms_per_rad;  // the torque loops' D and K_s, for condition (18)
+  d["torque_derivative_gain_Nms_per_rad"] = gains.torque_derivative_gain_Nms_per_rad;
   d["desired_position_m"] = Eigen::Vector3d(p.desired_position_m);
   d["desired_orientation_wxyz"] = Eigen::Vector4d(o.w(), o.x(), o.y(), o.z());
   d["torque_limit_Nm"] = model::VectorJ(p.torque_limit_Nm);

@@ -97,6 +97,7 @@ class Simulation {
       done += chunk;
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     }
+    py::gil_scoped_release release;  // as above: a step in another thread may hold the lock
     const std::lock_guard<std::mutex> lock(mutex_);
     return !control_->done();
   }

@@ -83,15 +83,24 @@ control::ImpedanceParams impedance_params(const Robot& robot, const model::Matri
   return p;
 }
 
+TorqueLoopGains torque_loop_gains(const io::RobotConfig& config) {
+  const auto n = static_cast<Eigen::Index>(config.joints.size());
+  TorqueLoopGains g{model::VectorJ(n), model::VectorJ(n)};
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const TorqueLoopParams& loop = config.joints[static_cast<std::size_t>(i)].torque_loop;
+    g.damping_Nms_per_rad[i] = loop.damping_Nms_per_rad;
+    g.torque_derivative_gain_Nms_per_rad[i] = loop.torque_derivative_gain_Nms_per_rad;
+  }
+  return g;
+}
+
 double condition18_margin_at_equilibrium(const Robot& robot, const control::ImpedanceParams& p) {
   const model::Model& m = robot.model;
   model::Data data(m);
   const model::VectorJ theta0 = equilibrium(robot.config);
-  model::VectorJ D(m.n), Ks(m.n);
-  for (int i = 0; i < m.n; ++i) {
-    D[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.damping_Nms_per_rad;
-    Ks[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.torque_derivative_gain_Nms_per_rad;
-  }
+  const TorqueLoopGains gains = torque_loop_gains(robot.config);
+  const model::VectorJ& D = gains.damping_Nms_per_rad;
+  const model::VectorJ& Ks = gains.torque_derivative_gain_Nms_per_rad;
   if (p.mode == control::Mode::kJoint) {
     return design::condition18_margin(D, Ks, model::MatrixJ(p.joint_damping_Nms_per_rad.asDiagonal()));
   }

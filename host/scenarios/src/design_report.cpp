@@ -20,11 +20,9 @@ nlohmann::json design_report(const robot::Robot& robot) {
   const model::Jacobian J = model::jacobian(m, data, theta0);
   const model::Matrix6 lambda = design::cartesian_mass(model::crba(m, data, theta0), params.desired_motor_inertia, J);
   const model::MatrixJ N = control::nullspace_projector(J);
-  model::VectorJ D(m.n), Ks(m.n);
-  for (int i = 0; i < m.n; ++i) {
-    D[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.damping_Nms_per_rad;
-    Ks[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.torque_derivative_gain_Nms_per_rad;
-  }
+  const robot::TorqueLoopGains gains = robot::torque_loop_gains(robot.config);
+  const model::VectorJ& D = gains.damping_Nms_per_rad;
+  const model::VectorJ& Ks = gains.torque_derivative_gain_Nms_per_rad;
   nlohmann::json out;
   out["robot"] = robot.config.name;
   out["equilibrium_rad"] = json_vector(theta0);

@@ -49,6 +49,9 @@ nlohmann::json stats_json(const LoopStats& st) {
           {"max_gravity_iterations", st.max_gravity_iterations}};
 }
 
+// A scenario of one unnamed run: its files in the output folder itself, not in runs/NAME/.
+bool only_run(const ScenarioResult& result) { return result.runs.size() == 1 && result.runs.front().name.empty(); }
+
 }  // namespace
 
 ScenarioResult simulate_scenario(const std::string& name, const robot::Robot& robot, const closedloop::ClosedLoopOptions& options,
@@ -73,7 +76,7 @@ ScenarioResult simulate_scenario(const std::string& name, const robot::Robot& ro
   result.summary["robot"] = {{"config", robot.config.source}, {"name", robot.config.name},
                              {"joints", robot.model.n}, {"node_rate_hz", robot.config.node_rate_hz}, {"joint_rate_hz", robot.config.joint_rate_hz}};
   nlohmann::json can_logs = nlohmann::json::array();
-  const bool one_run = result.runs.size() == 1 && result.runs.front().name.empty();
+  const bool one_run = only_run(result);
   nlohmann::json index = nlohmann::json::array();
   for (const Run& run : result.runs) {
     if (!one_run && run.name.empty()) throw std::logic_error("scenario " + name + ": a run of several has no name");
@@ -104,10 +107,7 @@ ScenarioResult simulate_scenario(const std::string& name, const robot::Robot& ro
   return result;
 }
 
-std::string run_folder(const ScenarioResult& result, const Run& run) {
-  const bool one_run = result.runs.size() == 1 && result.runs.front().name.empty();
-  return one_run ? "" : "runs/" + run.name + "/";
-}
+std::string run_folder(const ScenarioResult& result, const Run& run) { return only_run(result) ? "" : "runs/" + run.name + "/"; }
 
 void write_scenario(const ScenarioResult& result, const std::string& out_dir) {
   const fs::path dir(out_dir);

@@ -29,6 +29,12 @@ control::ImpedanceParams design_impedance(const Robot& robot, const model::Matri
 // design::DesignError naming the condition and the margin when it does not hold; impedance_params
 // and the closed loop call it, so that a violating design is never applied.
 double condition18_margin_at_equilibrium(const Robot& robot, const control::ImpedanceParams& params);
+
+// The torque loops' D and K_s, one per joint (the joint side of condition (18)).
+struct TorqueLoopGains {
+  model::VectorJ damping_Nms_per_rad, torque_derivative_gain_Nms_per_rad;
+};
+TorqueLoopGains torque_loop_gains(const io::RobotConfig& config);
 void check_condition18(const Robot& robot, const control::ImpedanceParams& params);
 
 model::VectorJ equilibrium(const io::RobotConfig& config);
