@@ -83,7 +83,7 @@ add_library(flex_scenarios STATIC scenarios/src/recorder.cpp scenarios/src/desig
                                   scenarios/src/mode_fit.cpp scenarios/src/board_faults.cpp
                                   scenarios/src/stiffness_online.cpp)
 target_include_directories(flex_scenarios PUBLIC scenarios/include)
-target_link_libraries(flex_scenarios PUBLIC flex_closedloop flex_trace nlohmann_json::nlohmann_json PRIVATE flex_io)
+target_link_libraries(flex_scenarios PUBLIC flex_closedloop flex_trace nlohmann_json::nlohmann_json PRIVATE flex_api flex_io)
 flex_warnings(flex_scenarios)
 
 # CAN bus tooling on the host: the DBC text, bus timing budgets.

@@ -98,7 +98,7 @@ set_tests_properties("cli: flexctl sim over CAN" PROPERTIES LABELS sim)
 # The node's protocol side against the virtual robot in process (lockstep).
 flex_test(test_node sim SOURCES node/test_node_lockstep.cpp LIBS flex_closedloop flex_node)
 # The robot API in one executable (one link of the host libraries per build: CI time).
-flex_test(test_robot_api sim SOURCES node/test_robot_api.cpp node/test_impedance_laws.cpp node/test_config_reloader.cpp
+flex_test(test_robot_api sim SOURCES node/test_robot_api.cpp node/test_simulated_session.cpp node/test_impedance_laws.cpp node/test_config_reloader.cpp
           trace/test_law_replay.cpp LIBS flex_api)
 flex_test(test_board_client unit SOURCES node/test_board_client.cpp LIBS flex_boards flex_firmware flex_hal_sim)
 flex_test(test_board_flasher sim SOURCES node/test_board_flasher.cpp LIBS flex_boards)

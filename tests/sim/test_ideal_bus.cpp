@@ -4,6 +4,7 @@
 // checks (the wire's quantization, the watchdog) hold on it.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <memory>
 #include <vector>
 
 #include "flex/closedloop/closed_loop.hpp"
@@ -20,10 +21,11 @@ struct Tapped {
   std::vector<int> command_ticks;  // the tick of its cycle in which joint 1 got a command frame
 };
 
-closedloop::ClosedLoop moving_loop(const robot::Robot& robot, int delay, Tapped& tap) {
+std::unique_ptr<closedloop::ClosedLoop> moving_loop(const robot::Robot& robot, int delay, Tapped& tap) {
   closedloop::ClosedLoopOptions o;
   o.transport_delay_cycles = delay;
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
+  auto made = std::make_unique<closedloop::ClosedLoop>(robot, robot::impedance_params(robot), o);
+  closedloop::ClosedLoop& loop = *made;
   loop.params().desired_position_m += Eigen::Vector3d(0.0, 0.002, 0.0);  // 2 mm sideways: joint 1 turns, within every rate limit
   loop.set_board_tap([&tap](int joint, const fw::JointInputs& in, const protocol::CanFrame* frames, int count) {
     if (joint != 1) return;
@@ -32,7 +34,7 @@ closedloop::ClosedLoop moving_loop(const robot::Robot& robot, int delay, Tapped&
     }
     tap.theta1.push_back(in.theta.to_double());
   });
-  return loop;
+  return made;
 }
 
 }  // namespace
@@ -40,7 +42,8 @@ closedloop::ClosedLoop moving_loop(const robot::Robot& robot, int delay, Tapped&
 TEST_CASE("ideal bus: the node's theta is the boards' sample of the last tick before its cycle", "[sim][ideal-bus]") {
   const robot::Robot robot = robot::load_robot();
   Tapped tap;
-  closedloop::ClosedLoop loop = moving_loop(robot, 1, tap);
+  const auto made = moving_loop(robot, 1, tap);
+  closedloop::ClosedLoop& loop = *made;
   for (int c = 0; c < 50; ++c) {
     const bool has_previous = !tap.theta1.empty();
     const double last = has_previous ? tap.theta1.back() : 0.0;
@@ -56,7 +59,8 @@ TEST_CASE("ideal bus: u reaches the boards transport_delay_cycles after the thet
   for (const int delay : {0, 1, 3}) {
     INFO("delay " << delay);
     Tapped tap;
-    closedloop::ClosedLoop loop = moving_loop(robot, delay, tap);
+    const auto made = moving_loop(robot, delay, tap);
+    closedloop::ClosedLoop& loop = *made;
     std::vector<double> u1;  // the node's u for joint 1, cycle by cycle
     std::vector<double> applied_after_delivery;
     for (int c = 0; c < 40; ++c) {

@@ -1,27 +1,29 @@
 #include "flex/api/robot_session.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <thread>
 
 #include "flex/io/input_error.hpp"
 #include "flex/model/algorithms.hpp"
+#include "flex/robot/controller_setup.hpp"
 #include "flex/trace/candump_log.hpp"
 
 namespace flex::api {
 
-namespace {
-
-closedloop::ClosedLoopOptions simulated_robot(bool fd) {
-  closedloop::ClosedLoopOptions o;
-  o.can_bus = true;
-  o.external_node = true;  // the session's node drives it, as flexctl node drives flexctl virtual-robot
-  o.bus.fd = fd;
+SimulationOptions simulated_can_bus(bool fd) {
+  SimulationOptions o;
+  o.loop.can_bus = true;
+  o.loop.bus.fd = fd;
   return o;
 }
 
-constexpr int kMaxFramesPerTick = 64;  // every board's frames of one tick (7 boards: a state, acks, an emergency)
-
-}  // namespace
+std::uint64_t running_cycles(double duration_s, double period_s) {
+  const double cycles = duration_s / period_s;
+  if (!(cycles < 1e18)) return std::numeric_limits<std::uint64_t>::max();  // infinity: until finish()
+  return static_cast<std::uint64_t>(std::llround(cycles));
+}
 
 std::string stop_text(node::StopReason reason, int joint) {
   if (reason == node::StopReason::kNone) return "";
@@ -71,18 +73,26 @@ node::LawStatus CallbackLaw::compute(const node::RobotState& state, model::Vecto
   return node::LawStatus::kOk;
 }
 
-RobotSession::RobotSession(const robot::Robot& description, bool fd)
-    : robot_(description), fd_(fd), params_(robot::node_params(description)),
-      loop_(std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulated_robot(fd_))) {}
+RobotSession::RobotSession(const robot::Robot& description, const SimulationOptions& options)
+    : robot_(description), fd_(options.loop.bus.fd), params_(options.params ? *options.params : robot::node_params(description)),
+      simulation_(options.loop), rest_theta_(options.rest_theta_rad) {
+  if (simulation_.external_node) throw std::invalid_argument("robot session: the simulated robot's node is the session's (external_node)");
+  simulation_.law = nullptr;
+  loop_ = std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulation_);  // at rest, until a run starts
+}
 
 std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& description, bool fd) {
-  return std::unique_ptr<RobotSession>(new RobotSession(description, fd));
+  return simulated(description, simulated_can_bus(fd));
+}
+
+std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& description, const SimulationOptions& options) {
+  return std::unique_ptr<RobotSession>(new RobotSession(description, options));
 }
 
 std::unique_ptr<RobotSession> RobotSession::socketcan(const robot::Robot& description, const std::string& iface,
                                                       const SocketCanOptions& options) {
   const bool fd = description.config.bus.format == "fd";
-  std::unique_ptr<RobotSession> s(new RobotSession(description, fd));
+  std::unique_ptr<RobotSession> s(new RobotSession(description, simulated_can_bus(fd)));
   s->loop_.reset();
   s->port_ = std::make_unique<hal::socketcan::SocketCanPort>(iface, hal::socketcan::PortOptions{fd, 0});
   s->can_ = options;
@@ -90,7 +100,7 @@ std::unique_ptr<RobotSession> RobotSession::socketcan(const robot::Robot& descri
 }
 
 std::unique_ptr<RobotSession> RobotSession::replay(const robot::Robot& description, const std::string& trace_path) {
-  std::unique_ptr<RobotSession> s(new RobotSession(description, description.config.bus.format == "fd"));
+  std::unique_ptr<RobotSession> s(new RobotSession(description, simulated_can_bus(description.config.bus.format == "fd")));
   s->loop_.reset();
   s->trace_ = trace::read_log_file(trace_path).frames;
   if (s->trace_.empty()) throw io::InputError(trace_path, 0, "the trace holds no frame");
@@ -116,7 +126,7 @@ ControlResult RobotSession::run_replay(node::ControlLaw& law, const ControlOptio
 }
 
 const closedloop::ClosedLoop& RobotSession::simulation() const {
-  if (!loop_) throw std::logic_error("robot session: a robot on a bus has no simulation");
+  if (!loop_) throw std::logic_error("robot session: a robot on a bus or a replay has no simulation");
   return *loop_;
 }
 
@@ -124,12 +134,22 @@ closedloop::ClosedLoop& RobotSession::simulation() {
   return const_cast<closedloop::ClosedLoop&>(static_cast<const RobotSession&>(*this).simulation());
 }
 
-std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const ControlOptions& options) {
+std::unique_ptr<ControlSession> RobotSession::start_run(node::ControlLaw* law, const ControlOptions& options) {
   if (!loop_) throw std::logic_error("robot session: a run cycle by cycle is for the simulated robot (on a bus or a replay the library keeps the clock)");
-  // Every run but the first on a fresh simulated robot: at rest at the robot file's equilibrium, its boards in boot.
-  if (runs_++ > 0) loop_ = std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulated_robot(fd_));
-  return std::make_unique<ControlSession>(robot_, *loop_, law, options, fd_);
+  if (!(options.duration_s >= 0.0) || !(options.budget_s > 0.0)) {
+    throw std::invalid_argument("robot session: duration_s must be >= 0 and budget_s > 0");
+  }
+  // The simulated robot at rest again, its boards powered up anew; the start-up runs the law
+  // (which may read simulation() meanwhile).
+  loop_->set_law(law);
+  loop_->reset_at_rest(rest_theta_ ? *rest_theta_ : robot::equilibrium(robot_.config));
+  ++runs_;
+  return std::make_unique<ControlSession>(*loop_, options);
 }
+
+std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const ControlOptions& options) { return start_run(&law, options); }
+
+std::unique_ptr<ControlSession> RobotSession::start(const ControlOptions& options) { return start_run(nullptr, options); }
 
 ControlResult RobotSession::control(node::ControlLaw& law, const ControlOptions& options) {
   if (port_) return run_on_bus(law, options);
@@ -148,25 +168,11 @@ ControlResult RobotSession::control(const Callback& callback, const ControlOptio
   return r;
 }
 
-ControlSession::ControlSession(const robot::Robot& robot, closedloop::ClosedLoop& loop, node::ControlLaw& law,
-                               const ControlOptions& options, bool fd)
-    : loop_(loop), law_(law), options_(options), core_(robot::node_core_options(robot, fd, true)),
-      period_s_(1.0 / robot.config.node_rate_hz), next_(std::chrono::steady_clock::now()) {
-  if (!(options.duration_s >= 0.0) || !(options.budget_s > 0.0)) {
-    throw std::invalid_argument("robot session: duration_s must be >= 0 and budget_s > 0");
-  }
-  core_.set_period(period_s_);
-  back_.reserve(static_cast<std::size_t>(kMaxFramesPerTick * loop.ticks_per_cycle()));
-  cycles_limit_ = static_cast<std::uint64_t>(std::llround(options.duration_s / period_s_));
-}
-
-void ControlSession::exchange(const node::NodeCore::Output& out) {
-  back_.clear();
-  protocol::CanFrame tx[kMaxFramesPerTick];
-  for (int k = 0; k < loop_.ticks_per_cycle(); ++k) {
-    const int sent = k == 0 ? loop_.external_tick(out.frames, out.count, tx, kMaxFramesPerTick) : loop_.external_tick(nullptr, 0, tx, kMaxFramesPerTick);
-    for (int i = 0; i < sent && back_.size() < back_.capacity(); ++i) back_.push_back(tx[i]);
-  }
+ControlSession::ControlSession(closedloop::ClosedLoop& loop, const ControlOptions& options)
+    : loop_(loop), options_(options), period_s_(loop.tick_s() * loop.ticks_per_cycle()), next_(std::chrono::steady_clock::now()) {
+  cycles_limit_ = running_cycles(options.duration_s, period_s_);
+  started_ = loop_.started();
+  done_ = !started_;  // the start-up failed: nothing was enabled (result() says why)
 }
 
 bool ControlSession::step() {
@@ -175,23 +181,14 @@ bool ControlSession::step() {
     next_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s_));
     std::this_thread::sleep_until(next_);
   }
-  node::NodeCore::Output out;
-  core_.cycle(law_, back_.data(), static_cast<int>(back_.size()), out);
-  const node::NodePhase phase = core_.phase();
-  if (phase == node::NodePhase::kRunning) started_ = true;
-  if (phase == node::NodePhase::kStopped) {
-    exchange(out);  // the stop reaches the boards
+  loop_.cycle();
+  const node::NodePhase phase = loop_.node().phase();
+  if (phase == node::NodePhase::kStopped || phase == node::NodePhase::kFinished) {  // the stop went out this cycle
     done_ = true;
     return false;
   }
-  exchange(out);
-  if (phase == node::NodePhase::kRunning && (core_.stats().cycles >= cycles_limit_ || law_.finished())) {
+  if (phase == node::NodePhase::kRunning && (loop_.node().stats().cycles >= cycles_limit_ || loop_.law().finished())) {
     finish();
-    return false;
-  }
-  if (phase == node::NodePhase::kStarting && core_.stats().starting_cycles > kStartCycles) {
-    start_timed_out_ = true;
-    done_ = true;
     return false;
   }
   return true;
@@ -199,21 +196,33 @@ bool ControlSession::step() {
 
 void ControlSession::finish() {
   if (done_) return;
-  node::NodeCore::Output last;
-  core_.finish(last);  // disable: motors off, brakes on
-  exchange(last);
+  loop_.finish();  // disable: motors off, brakes on
+  for (int k = 0; k < loop_.cycles_to_deliver(); ++k) loop_.cycle();
   completed_ = started_;
   done_ = true;
 }
 
+void ControlSession::coast() {
+  if (!done_) throw std::logic_error("control session: coast() is for after the run (step() while it runs)");
+  loop_.cycle();
+}
+
+bool ControlSession::restart() {
+  if (!done_ || completed_ || !loop_.restart_node()) return false;
+  done_ = false;
+  return true;
+}
+
 ControlResult ControlSession::result() const {
   ControlResult r;
-  const node::NodeStats& s = core_.stats();
+  const node::NodeStats& s = loop_.node().stats();
   r.started = started_;
   r.completed = completed_;
   r.stop_reason = s.stop_reason;
   r.stopped_for_joint = s.stopped_for_joint;
-  if (start_timed_out_) r.reason = "the boards did not all become ready within " + std::to_string(kStartCycles) + " node cycles";
+  if (!started_ && s.stop_reason == node::StopReason::kNone) {
+    r.reason = "the start-up did not end: the law gave no u for the boards to enable on";
+  }
   if (s.stop_reason != node::StopReason::kNone) {
     r.reason = stop_text(s.stop_reason, s.stopped_for_joint);
   }

@@ -10,11 +10,14 @@ ControlResult RobotSession::run_on_bus(node::ControlLaw& law, const ControlOptio
   if (!(options.duration_s >= 0.0) || !(options.budget_s > 0.0) || !(options.wall_limit_s >= 0.0)) {
     throw std::invalid_argument("robot session: duration_s and wall_limit_s must be >= 0 and budget_s > 0");
   }
+  if (!std::isfinite(options.duration_s) && !(options.wall_limit_s > 0.0 && std::isfinite(options.wall_limit_s))) {
+    throw std::invalid_argument("robot session: on a bus, a duration_s without end needs a finite wall_limit_s");
+  }
   node::NodeCoreOptions core = robot::node_core_options(robot_, fd_, true);
   core.pace_when_stopped = true;  // a lockstep virtual robot keeps its time through the safe stop
   const double period_s = 1.0 / robot_.config.node_rate_hz;
   node::NodeRunOptions run;
-  run.running_cycles = static_cast<std::uint64_t>(std::llround(options.duration_s / period_s));
+  run.running_cycles = running_cycles(options.duration_s, period_s);
   run.duration_s = options.wall_limit_s > 0.0 ? options.wall_limit_s : options.duration_s + can_.start_timeout_s;
   run.start_timeout_s = can_.start_timeout_s;
   run.realtime = can_.realtime;

@@ -18,7 +18,8 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
       params_(std::move(params)),
       options_(options),
       plant_side_(robot, options_),
-      controller_(robot.model) {
+      controller_(robot.model),
+      builtin_law_(robot.model, params_, controller_) {
   const int n = robot.model.n;
   const double ratio = robot.config.joint_rate_hz / robot.config.node_rate_hz;
   ticks_per_cycle_ = static_cast<int>(std::lround(ratio));
@@ -145,6 +146,8 @@ void ClosedLoop::start_boards() {
   node_options.board_params.joints = n;
   for (int j = 0; j < n; ++j) node_options.board_params.params[j] = board_config(robot_, j, params_, options_).params;
   node_ = std::make_unique<node::NodeCore>(node_options);
+  node_->set_period(1.0 / robot_.config.node_rate_hz);  // the law's RobotState::time_s
+  finishing_ = false;
   joint_silent_.assign(static_cast<std::size_t>(n), false);
   board_held_.assign(static_cast<std::size_t>(n), false);
   // The node's frames in flight (see delivery_tick): over CAN the bus carries them (the
@@ -154,6 +157,7 @@ void ClosedLoop::start_boards() {
   in_flight_.assign(static_cast<std::size_t>(std::max(delay, 1)), node::NodeCore::Output{});
   to_node_.clear();
   to_node_.reserve(hal::sim::SimBus::kQueueDepth);
+  ideal_bus_dropped_ = 0;
   external_ticks_ = 0;
   if (options_.external_node) {
     plant_side_.engage_brakes(time_s());  // the boards wait in boot for the real node; their brakes hold from power-on
@@ -199,6 +203,11 @@ void ClosedLoop::start_up(int delay) {
   const std::uint64_t max_start_cycles = 4 * (kTorqueLoopFieldCount + 8) * static_cast<std::uint64_t>(delay + 1);
   std::vector<protocol::CanFrame> states;
   std::uint64_t enabled_at = 0;  // the cycle whose frames carry the enable, + 1 (0: not yet)
+  started_ = false;
+  const auto not_started = [&](const std::string& why) {
+    if (options_.law == nullptr) throw std::runtime_error("closed loop: the node did not start" + why);
+    plant_side_.engage_brakes(time_s());  // the given law's failure: reported by started() and the node's stats
+  };
   while (true) {
     const std::uint64_t cycle = node_cycles_;
     node::NodeCore::Output& sent = outbox(cycle);
@@ -208,11 +217,10 @@ void ClosedLoop::start_up(int delay) {
     const bool running = node_->phase() == node::NodePhase::kRunning;
     if (!running && node_->phase() != node::NodePhase::kConfiguring && node_->phase() != node::NodePhase::kStarting) {
       const node::NodeStats& s = node_->stats();
-      throw std::runtime_error(std::string("closed loop: the node did not start: ") +
-                               (s.stop_reason == node::StopReason::kConfiguration ? boards::configuration_text(s.config)
-                                                                                   : node::describe(s.stop_reason)));
+      return not_started(std::string(": ") + (s.stop_reason == node::StopReason::kConfiguration ? boards::configuration_text(s.config)
+                                                                                             : node::describe(s.stop_reason)));
     }
-    if (node_cycles_ >= max_start_cycles) throw std::runtime_error("closed loop: the node did not start (its start-up did not end)");
+    if (node_cycles_ >= max_start_cycles) return not_started(" (its start-up did not end)");
     if (running && enabled_at == 0) enabled_at = cycle + 1;
     // The start-up ends with the tick that takes the enable (the cycle it is due in).
     const bool enable_due = running && cycle + 1 == enabled_at + (delay > 0 ? delay - 1 : 0);
@@ -237,8 +245,9 @@ void ClosedLoop::start_up(int delay) {
       throw std::runtime_error("closed loop: a board did not enable at start-up");
     }
   }
-  u_applied_ = controller_.u;
+  u_applied_ = node_->u();
   plant_side_.release_brakes();
+  started_ = true;
 }
 
 hal::sim::SimBus& ClosedLoop::sim_bus() const {
@@ -269,7 +278,16 @@ void ClosedLoop::deliver_to_node(const protocol::CanFrame& f) {
 void ClosedLoop::node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out) {
   if (options_.node_params_monitor) options_.node_params_monitor(node_cycles_, params_);
   ++node_cycles_;
-  node_->cycle(robot_.model, params_, controller_, rx, count, out);
+  if (finishing_) {
+    finishing_ = false;
+    node_->finish(out);
+    return;
+  }
+  if (options_.law != nullptr) {
+    node_->cycle(*options_.law, rx, count, out);
+  } else {
+    node_->cycle(builtin_law_, rx, count, out);
+  }
 }
 
 void ClosedLoop::bus_cycle() {

@@ -87,15 +87,16 @@ struct Outcome {
 };
 
 // Runs the loop from rest to kEnd_s with the fault armed at kFaultAt_s on `joint`:
-// arm(plan, onset_s) puts it into the run's fault plan, its hook writes the time of the first
+// inject(plan, onset_s) puts it into the run's fault plan, its hook writes the time of the first
 // faulty reading to onset_s; contact, if any, pushes on the tip.
-template <typename Arm>
-Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, int joint, Recorder& trace, Arm&& arm,
+template <typename Inject>
+Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, int joint, Recorder& trace, Inject&& inject,
                   sim::TipForce* contact = nullptr) {
   o.can_bus = true;
   Outcome out;
-  arm(o.faults, out.onset_s);
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
+  inject(o.faults, out.onset_s);
+  Arm arm(robot, robot::impedance_params(robot), o);
+  closedloop::ClosedLoop& loop = arm.loop();
   if (contact != nullptr) loop.set_tip_force(contact);
   const fw::JointAppConfig board = closedloop::board_config(robot, joint - 1, loop.params(), o);
   const double tick_s = loop.tick_s(), limit_Nm = fw::TorqueQ::from_double(board.params.residual_limit_Nm).to_double();
@@ -116,7 +117,7 @@ Outcome run_fault(const robot::Robot& robot, closedloop::ClosedLoopOptions o, in
     if (out.onset_s >= 0.0 && out.board_stop_s < 0.0) out.max_error_Nm = std::max(out.max_error_Nm, std::abs(error));
     previous_tick_s = t;
   });
-  Hold hold(loop);
+  Hold hold(arm);
   hold.run(kEnd_s, trace);
   loop.set_board_tap({});
   out.node_stop_s = hold.node_stop_s;
@@ -262,7 +263,8 @@ nlohmann::json bus_off(const robot::Robot& robot, Run& run) {
   constexpr int kJoint = 3;
   o.can_bus = true;
   o.faults.bus_off.push_back({kJoint, {kFaultAt_s, kFaultAt_s + 5e-3}});
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
+  Arm arm(robot, robot::impedance_params(robot), o);
+  closedloop::ClosedLoop& loop = arm.loop();
   const double tick_s = loop.tick_s();
   double onset_s = -1.0, board_stop_s = -1.0, previous_tick_s = loop.time_s();
   loop.set_board_tap([&](int j, const fw::JointInputs& in, const protocol::CanFrame*, int) {
@@ -271,7 +273,7 @@ nlohmann::json bus_off(const robot::Robot& robot, Run& run) {
     if (board_stop_s < 0.0 && loop.board(kJoint).state() != protocol::JointState::kEnabled) board_stop_s = previous_tick_s;
     previous_tick_s = loop.time_s();
   });
-  Hold hold(loop);
+  Hold hold(arm);
   hold.run(kFaultAt_s, trace);
   const std::uint64_t onset_cycle = loop.node_stats().cycles;
   hold.run(kRestartAt_s - kFaultAt_s, trace);
@@ -280,8 +282,8 @@ nlohmann::json bus_off(const robot::Robot& robot, Run& run) {
   const protocol::FaultCode fault = loop.board(kJoint).fault();
   const int n = robot.model.n;
   const bool all_stopped = all_in(loop, n, protocol::JointState::kFault);
-  const bool restarted = loop.restart_node();
-  Hold after(loop);
+  const bool restarted = arm.restart();
+  Hold after(arm);
   after.run(kEnd_s - kRestartAt_s, trace);
   const bool running = loop.node().phase() == node::NodePhase::kRunning && all_in(loop, n, protocol::JointState::kEnabled);
   const std::uint32_t count = loop.board(kJoint).bus_off_count();

@@ -72,12 +72,13 @@ closedloop::ClosedLoopOptions over_can(const closedloop::ClosedLoopOptions& give
 void node_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summary) {
   closedloop::ClosedLoopOptions options = over_can(run.options);
   options.faults.node_silent.push_back({kFailAt_s, kResumeAt_s});  // then commands flow again (no reset, no enable)
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
+  Arm arm(robot, robot::impedance_params(robot), options);
+  closedloop::ClosedLoop& loop = arm.loop();
   Recorder& trace = run.trace;
   trace.record(loop, loop.energy().total());
-  run_for(loop, kResumeAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
+  run_for(arm, kResumeAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
   const nlohmann::json boards_after_failure = boards_json(loop, robot.model.n);
-  run_for(loop, kEnd_s - kResumeAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
+  run_for(arm, kEnd_s - kResumeAt_s, trace, "node-silent", [](closedloop::ClosedLoop&) {});
   const Motion failure = motion_after(trace, kFailAt_s, kResumeAt_s);
   const Motion resumed = motion_after(trace, kResumeAt_s, kEnd_s);
   summary["max_tip_displacement_m"] = failure.max_displacement_m;
@@ -96,12 +97,13 @@ void joint_silent_run(const robot::Robot& robot, Run& run, nlohmann::json& summa
   closedloop::ClosedLoopOptions options = over_can(run.options);
   const int silent_joint = std::min(3, robot.model.n);
   options.faults.joint_silent.push_back({silent_joint, {kFailAt_s}});
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), options);
+  Arm arm(robot, robot::impedance_params(robot), options);
+  closedloop::ClosedLoop& loop = arm.loop();
   Recorder& trace = run.trace;
   trace.record(loop, loop.energy().total());
-  run_for(loop, kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
+  run_for(arm, kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
   const std::uint64_t failed_cycle = loop.node_stats().cycles;
-  run_for(loop, kEnd_s - kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
+  run_for(arm, kEnd_s - kFailAt_s, trace, "joint-silent", [](closedloop::ClosedLoop&) {});
   const Motion failure = motion_after(trace, kFailAt_s, kEnd_s);
   const auto& node = loop.node_stats();
   summary["silent_joint"] = silent_joint;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "arm.hpp"
 #include "flex/closedloop/closed_loop.hpp"
 #include "flex/io/numbers.hpp"
 #include "flex/model/algorithms.hpp"
@@ -33,11 +34,12 @@ inline model::Vector6 displacement(const Eigen::Isometry3d& pose, const Eigen::I
 
 // Runs `seconds` of node cycles, recording every cycle (energy with V of (15) every cycle).
 template <typename PerCycle>
-void run_for(closedloop::ClosedLoop& loop, double seconds, Recorder& trace, const std::string& name, PerCycle per_cycle) {
+void run_for(Arm& arm, double seconds, Recorder& trace, const std::string& name, PerCycle per_cycle) {
+  closedloop::ClosedLoop& loop = arm.loop();
   const double end = loop.time_s() + seconds;
   while (loop.time_s() < end - 1e-9) {
     per_cycle(loop);
-    loop.cycle();
+    arm.cycle();
     trace.record(loop, loop.energy().total());
     trace.progress(name, loop.time_s(), end);
   }

@@ -45,13 +45,13 @@ ScenarioResult damping_modes(const robot::Robot& robot, const closedloop::Closed
       const model::VectorJ theta = theta0 + J.completeOrthogonalDecomposition().solve(x0);
       // Modes counted from 1, as in the README's tables: runs/xi0.7-mode1 ... xi1.0-mode6.
       Run& run = r.start_run("xi" + fixed(xi, 1) + "-mode" + std::to_string(mode + 1), options);
-      closedloop::ClosedLoop loop(robot, params, run.options);
-      loop.reset_at_rest(theta);
+      Arm arm(robot, params, run.options, theta);
+      closedloop::ClosedLoop& loop = arm.loop();
       std::vector<double> w;
       control::ControllerData probe(robot.model);
       const double end = loop.time_s() + kDuration_s;
       while (loop.time_s() < end - 1e-9) {
-        loop.cycle();
+        arm.cycle();
         // x~ at the plant's motor positions (the node's view is one cycle older and quantized).
         control::compute(robot.model, loop.params(), probe, loop.plant().state().theta, loop.plant().state().theta_d);
         w.push_back((basis.Q.transpose() * probe.pose_error)[mode]);

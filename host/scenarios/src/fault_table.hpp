@@ -34,11 +34,12 @@ inline nlohmann::json report(const std::string& name, const std::string& expecte
 // ordered its stop: the start of the node cycle in which it did (the node decides at its cycle
 // start; -1: not yet).
 struct Hold {
+  Arm& arm;
   closedloop::ClosedLoop& loop;
   Eigen::Vector3d start;
   double max_m = 0.0;
   double node_stop_s = -1.0;
-  explicit Hold(closedloop::ClosedLoop& l) : loop(l), start(link_tip(l).translation()), cycle_start_s_(l.time_s()) {}
+  explicit Hold(Arm& a) : arm(a), loop(a.loop()), start(link_tip(loop).translation()), cycle_start_s_(loop.time_s()) {}
   // Once per node cycle, before it runs (run_for's hook), and after the last.
   void observe(closedloop::ClosedLoop& c, bool track = true) {
     if (track) max_m = std::max(max_m, now_m());
@@ -46,7 +47,7 @@ struct Hold {
     cycle_start_s_ = c.time_s();
   }
   void run(double seconds, Recorder& trace, bool track = true) {
-    run_for(loop, seconds, trace, "faults", [&](closedloop::ClosedLoop& c) { observe(c, track); });
+    run_for(arm, seconds, trace, "faults", [&](closedloop::ClosedLoop& c) { observe(c, track); });
     observe(loop, track);
   }
   double now_m() { return (link_tip(loop).translation() - start).norm(); }

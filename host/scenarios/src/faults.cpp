@@ -92,13 +92,14 @@ nlohmann::json corrupted_burst(const robot::Robot& robot, Run& run, int cycles) 
   o.can_bus = true;
   constexpr double kBurstAt_s = 0.3;  // held from rest until then
   o.faults.bus_bursts.push_back({{kBurstAt_s, kBurstAt_s + cycles * cycle_s(robot)}, 0.0, 1.0});  // every frame corrupted
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
+  Arm arm(robot, robot::impedance_params(robot), o);
+  closedloop::ClosedLoop& loop = arm.loop();
   const int n = robot.model.n;
   std::uint64_t must_reject = 0;
   loop.bus().set_fault_monitor([&](const protocol::CanFrame& f, SimBus::Fault fault, double) {
     if (fault == SimBus::Fault::kCorrupted) must_reject += static_cast<std::uint64_t>(receivers(f, n));
   });
-  Hold hold(loop);
+  Hold hold(arm);
   hold.run(kBurstAt_s, trace);
   const Rejections before = rejections(loop, n);
   const hal::sim::SimBusStats bus_before = loop.bus().stats();
@@ -197,7 +198,8 @@ nlohmann::json loss(const robot::Robot& robot, Run& run, double p, UnderLoss pro
   Recorder& trace = run.trace;
   o.can_bus = true;
   o.bus.loss_probability = p;
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
+  Arm arm(robot, robot::impedance_params(robot), o);
+  closedloop::ClosedLoop& loop = arm.loop();
   const int n = robot.model.n;
   const double period = cycle_s(robot);
   // A frame belongs to the node cycle its transmission ends in (the node reads at cycle starts).
@@ -210,9 +212,9 @@ nlohmann::json loss(const robot::Robot& robot, Run& run, double p, UnderLoss pro
   });
   constexpr double kRun_s = 2.0;
   const double t0 = loop.time_s();
-  Hold hold(loop);
+  Hold hold(arm);
   double running_max_m = 0.0;
-  run_for(loop, kRun_s, trace, "faults", [&](closedloop::ClosedLoop& c) {
+  run_for(arm, kRun_s, trace, "faults", [&](closedloop::ClosedLoop& c) {
     hold.observe(c);
     if (hold.node_stop_s < 0.0) running_max_m = std::max(running_max_m, hold.now_m());
   });
@@ -289,16 +291,17 @@ nlohmann::json delay(const robot::Robot& robot, Run& run, int cycles) {
   Recorder& trace = run.trace;
   o.can_bus = false;
   o.transport_delay_cycles = cycles;
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), o);
+  Arm arm(robot, robot::impedance_params(robot), o);
+  closedloop::ClosedLoop& loop = arm.loop();
   // Release from 3 cm: 2 s holding a set point 3 cm off in x, then the set point back at once.
   control::ImpedanceParams& params = loop.params();
   const Eigen::Vector3d target = params.desired_position_m;
   params.desired_position_m = target + Eigen::Vector3d(0.03, 0.0, 0.0);
-  run_for(loop, 2.0, trace, "faults", [](closedloop::ClosedLoop&) {});
+  run_for(arm, 2.0, trace, "faults", [](closedloop::ClosedLoop&) {});
   params.desired_position_m = target;
   double max_after_m = 0.0;
   bool diverged = false;
-  run_for(loop, 4.0, trace, "faults", [&](closedloop::ClosedLoop& c) {
+  run_for(arm, 4.0, trace, "faults", [&](closedloop::ClosedLoop& c) {
     const double e = c.controller().pose_error.head<3>().norm();
     max_after_m = std::max(max_after_m, e);
     diverged = diverged || !std::isfinite(e) || e > 0.5;

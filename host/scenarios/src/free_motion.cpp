@@ -9,15 +9,15 @@ ScenarioResult free_motion(const robot::Robot& robot, const closedloop::ClosedLo
   options.ideal_sensors = true;  // the energy check is about the control law, not sensor noise
   ScenarioResult r(robot);
   Run& run = r.start_run("", options);
-  closedloop::ClosedLoop loop(robot, robot::impedance_params(robot), run.options);
   model::VectorJ theta = robot::equilibrium(robot.config);
   theta[0] += 0.05;  // ~3 deg on three joints: a few cm and degrees at the tip
   theta[3] += 0.05;
   theta[5] -= 0.05;
-  loop.reset_at_rest(theta);
+  Arm arm(robot, robot::impedance_params(robot), run.options, theta);
+  closedloop::ClosedLoop& loop = arm.loop();
   const double e0 = loop.energy().total();
   run.trace.record(loop, e0);
-  run_for(loop, 10.0, run.trace, "free-motion", [](closedloop::ClosedLoop&) {});
+  run_for(arm, 10.0, run.trace, "free-motion", [](closedloop::ClosedLoop&) {});
   // The largest rise of V anywhere: V(t) minus the lowest V before t (0 if V never rises).
   double max_increase = 0.0;
   double max_step_increase = 0.0;

@@ -84,8 +84,8 @@ ScenarioResult human_interaction(const robot::Robot& robot, const closedloop::Cl
   const model::Matrix6& stiffness = gains.link_stiffness;
   ScenarioResult r(robot);
   Run& run = r.start_run("", options);
-  closedloop::ClosedLoop loop(robot, params, run.options);
-  loop.reset_at_rest(robot::equilibrium(robot.config));
+  Arm arm(robot, params, run.options, robot::equilibrium(robot.config));
+  closedloop::ClosedLoop& loop = arm.loop();
   const double duration = 16.0;
   sim::HandForceProfile hand = pushes({{0.5, 3.0, {20, 0, 1.5}},
                                        {4.0, 2.5, {-15, 2, 0}},
@@ -96,7 +96,7 @@ ScenarioResult human_interaction(const robot::Robot& robot, const closedloop::Cl
   loop.set_tip_force(&hand);
   r.summary["gains"] = gains.summary;
   run.trace.record(loop, loop.energy().total());
-  run_for(loop, duration, run.trace, "human-interaction", [](closedloop::ClosedLoop&) {});
+  run_for(arm, duration, run.trace, "human-interaction", [](closedloop::ClosedLoop&) {});
   model::Data data(robot.model);
   const model::VectorJ theta0 = robot::equilibrium(robot.config);
   const model::Jacobian J = model::jacobian(robot.model, data, theta0);

@@ -53,8 +53,8 @@ ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   ScenarioResult r(robot);
   Run& run = r.start_run("", options);
   r.summary["gains"] = gains.summary;
-  closedloop::ClosedLoop loop(robot, params, run.options);
-  loop.reset_at_rest(robot::equilibrium(robot.config));
+  Arm arm(robot, params, run.options, robot::equilibrium(robot.config));
+  closedloop::ClosedLoop& loop = arm.loop();
   const Eigen::Vector3d start = params.desired_position_m;
   const double link_start_z = link_tip(loop).translation().z();
   const double surface_z = link_start_z - 0.02;
@@ -70,7 +70,7 @@ ScenarioResult impact(const robot::Robot& robot, const closedloop::ClosedLoopOpt
   double t0 = loop.time_s();
   bool touched = false, lost = false;
   Eigen::VectorXd contact_theta;
-  run_for(loop, move_s + hold_s, run.trace, "impact", [&](closedloop::ClosedLoop& l) {
+  run_for(arm, move_s + hold_s, run.trace, "impact", [&](closedloop::ClosedLoop& l) {
     const double s = std::min(1.0, (l.time_s() - t0) / move_s);
     const double smooth = s * s * (3.0 - 2.0 * s);  // zero velocity at both ends
     l.params().desired_position_m = Eigen::Vector3d(start.x(), start.y(), start.z() + smooth * move_down_m);

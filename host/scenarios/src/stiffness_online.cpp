@@ -28,7 +28,8 @@ nlohmann::json stiffness_online(const robot::Robot& robot, Run& run) {
   Recorder& trace = run.trace;
   o.can_bus = true;
   o.plant_steps_per_tick = std::max(o.plant_steps_per_tick, 4);  // the stiff contact (as impact)
-  closedloop::ClosedLoop loop(robot, robot::node_params(robot), o);
+  Arm arm(robot, robot::node_params(robot), o);
+  closedloop::ClosedLoop& loop = arm.loop();
   const Eigen::Vector3d start = loop.params().desired_position_m;
   const double surface_z = link_tip(loop).translation().z() - 0.01;
   sim::StiffSurface board(Eigen::Vector3d(0, 0, surface_z), Eigen::Vector3d::UnitZ(), 1e6, 3500.0);
@@ -47,7 +48,7 @@ nlohmann::json stiffness_online(const robot::Robot& robot, Run& run) {
   bool started = false, softened = false;
   Eigen::Vector3d last_tip = link_tip(loop).translation();
   Eigen::Vector3d last_force = loop.plant().tip_wrench().head<3>();
-  run_for(loop, kEnd_s, trace, "faults", [&](closedloop::ClosedLoop& l) {
+  run_for(arm, kEnd_s, trace, "faults", [&](closedloop::ClosedLoop& l) {
     const double t = l.time_s() - t0;
     const double s = std::min(1.0, t / kMove_s);
     l.params().desired_position_m = start - Eigen::Vector3d(0, 0, 0.03 * s * s * (3.0 - 2.0 * s));

@@ -27,8 +27,8 @@ model::Matrix6 measure(const robot::Robot& robot, const control::ImpedanceParams
     model::Vector6 displaced[2];
     for (int sign = 0; sign < 2; ++sign) {
       Run& run = r.start_run(label + "-" + kAxis[axis] + (sign == 0 ? "+" : "-"), options);
-      closedloop::ClosedLoop loop(robot, params, run.options);
-      loop.reset_at_rest(theta0);
+      Arm arm(robot, params, run.options, theta0);
+      closedloop::ClosedLoop& loop = arm.loop();
       const Eigen::Isometry3d reference = link_tip(loop);
       model::Vector6 w = model::Vector6::Zero();
       w[axis] = (sign == 0 ? 1.0 : -1.0) * (axis < 3 ? kForce_N : kTorque_Nm);
@@ -36,7 +36,7 @@ model::Matrix6 measure(const robot::Robot& robot, const control::ImpedanceParams
       loop.set_tip_force(&load);
       model::Vector6 previous = model::Vector6::Zero();
       for (double t = 0.0; t < kSettleMax_s; t += kSettleChunk_s) {
-        run_for(loop, kSettleChunk_s, run.trace, "stiffness-probe", [](closedloop::ClosedLoop&) {});
+        run_for(arm, kSettleChunk_s, run.trace, "stiffness-probe", [](closedloop::ClosedLoop&) {});
         displaced[sign] = displacement(link_tip(loop), reference);
         const double change = (displaced[sign] - previous).norm();
         previous = displaced[sign];

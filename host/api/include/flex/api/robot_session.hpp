@@ -14,15 +14,18 @@
 //     return t;
 //   }, o);
 //
-// Backends: the simulated robot (its boards are the joint-board application behind the
-// simulated CAN bus, the flexible-joint plant behind them), as fast as the CPU allows or paced to
-// real time; a robot on a SocketCAN interface; a recorded trace (the law against the recording). One run's state is a ControlSession: step() is one node cycle and allocates nothing.
+// Backends: the simulated robot (closedloop::ClosedLoop: the session's node on the simulated CAN
+// bus, or the ideal one, its boards the joint-board application, the flexible-joint plant behind
+// them; `flexctl sim` runs its scenarios on it), as fast as the CPU allows or paced to real time; a
+// robot on a SocketCAN interface; a recorded trace (the law against the recording). One run's
+// state is a ControlSession: step() is one node cycle and allocates nothing.
 #pragma once
 
 #include <chrono>
 #include <csignal>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,7 +41,7 @@
 namespace flex::api {
 
 struct ControlOptions {
-  double duration_s = 1.0;   // robot time from the enable; then every joint disabled, brakes on
+  double duration_s = 1.0;   // robot time from the enable; then every joint disabled, brakes on (infinity: until finish())
   double budget_s = 0.5e-3;  // a callback that takes longer stops the arm (half a 1 kHz cycle)
   bool real_time = false;    // simulated: each cycle paced to the wall clock; else as fast as the CPU allows
   // A real interface: the run also ends after this much wall time, start-up included (0: the
@@ -114,7 +117,21 @@ struct ControlResult {
   trace::LawReplayResult replay{};
 };
 
+// The simulated robot: the closed loop's options (transport, sensors, seed, the fault plan, the
+// bus's monitors ...; its law is each run's, its node never external) and the impedance law's
+// parameters (empty: the robot file's, robot::node_params; the loop adds its delay correction).
+struct SimulationOptions {
+  closedloop::ClosedLoopOptions loop;
+  std::optional<control::ImpedanceParams> params;
+  std::optional<model::VectorJ> rest_theta_rad;  // each run starts at rest at these motor positions (empty: the equilibrium)
+};
+// The default simulated robot: its node and boards on the simulated CAN bus, FD or classic.
+SimulationOptions simulated_can_bus(bool fd = true);
+
 class ControlSession;
+
+// A run's duration in node cycles (infinity: no limit).
+std::uint64_t running_cycles(double duration_s, double period_s);
 
 // Why a run stopped, for people: the reason and the joint it names ("... (joint 3)"), or "".
 std::string stop_text(node::StopReason reason, int joint);
@@ -123,6 +140,10 @@ class RobotSession {
  public:
   // The simulated robot: fd false runs classic CAN.
   static std::unique_ptr<RobotSession> simulated(const robot::Robot& description, bool fd = true);
+  // The simulated robot as the options set it up (flexctl sim's scenarios). Throws
+  // std::invalid_argument for options the closed loop refuses, design::DesignError for a design
+  // that breaks condition (18).
+  static std::unique_ptr<RobotSession> simulated(const robot::Robot& description, const SimulationOptions& options);
   // The robot on a SocketCAN interface (vcan0, can0), in the robot file's bus format. Throws
   // std::runtime_error if the interface cannot be opened.
   static std::unique_ptr<RobotSession> socketcan(const robot::Robot& description, const std::string& iface,
@@ -135,26 +156,36 @@ class RobotSession {
 
   ControlResult control(const Callback& callback, const ControlOptions& options);
   ControlResult control(node::ControlLaw& law, const ControlOptions& options);
-  // A run cycle by cycle (the caller steps it); control() is start() and step() to the end.
-  // The simulated robot only (on a bus the library keeps the clock): std::logic_error otherwise.
+  // A run cycle by cycle (the caller steps it); control() is start() and step() to the end. Each
+  // run starts from rest (SimulationOptions::rest_theta_rad, else the robot file's equilibrium),
+  // its boards powered up anew; the start-up (every board configured, confirmed by CRC and enabled
+  // bumplessly on the law's first u) is done when start returns, outside the robot's clock. The
+  // simulated robot only (on a bus the library keeps the clock): std::logic_error otherwise.
   std::unique_ptr<ControlSession> start(node::ControlLaw& law, const ControlOptions& options);
+  // The same under the simulation's own impedance law (node::ImpedanceLaw on simulation().params(),
+  // which the caller may change between cycles; its data is simulation().controller()).
+  std::unique_ptr<ControlSession> start(const ControlOptions& options);
 
   const robot::Robot& description() const { return robot_; }
   const model::Model& model() const { return robot_.model; }
   const control::ImpedanceParams& impedance_params() const { return params_; }  // the robot file's law
-  const closedloop::ClosedLoop& simulation() const;  // the simulated robot's plant and boards (std::logic_error on a bus)
+  // The simulated robot: plant, boards, bus (std::logic_error on a bus or a replay).
+  const closedloop::ClosedLoop& simulation() const;
   closedloop::ClosedLoop& simulation();              // the same, for a tip force between cycles
   bool on_bus() const { return port_ != nullptr; }
   bool replaying() const { return !trace_.empty(); }
 
  private:
-  RobotSession(const robot::Robot& description, bool fd);
+  RobotSession(const robot::Robot& description, const SimulationOptions& options);
   ControlResult run_on_bus(node::ControlLaw& law, const ControlOptions& options);
   ControlResult run_replay(node::ControlLaw& law, const ControlOptions& options);
+  std::unique_ptr<ControlSession> start_run(node::ControlLaw* law, const ControlOptions& options);
   robot::Robot robot_;
   bool fd_;
   control::ImpedanceParams params_;
-  std::unique_ptr<closedloop::ClosedLoop> loop_;  // the simulated robot at rest, until a run starts
+  closedloop::ClosedLoopOptions simulation_;
+  std::optional<model::VectorJ> rest_theta_;
+  std::unique_ptr<closedloop::ClosedLoop> loop_;  // the simulated robot (at rest under the built-in law until a run starts)
   std::unique_ptr<hal::socketcan::SocketCanPort> port_;  // a real interface instead
   SocketCanOptions can_;
   std::vector<trace::TraceFrame> trace_;  // a replay's recording instead
@@ -163,24 +194,28 @@ class RobotSession {
 
 class ControlSession {
  public:
-  ControlSession(const robot::Robot& robot, closedloop::ClosedLoop& loop, node::ControlLaw& law, const ControlOptions& options, bool fd);
-  static constexpr std::uint64_t kStartCycles = 2000;  // configuring and starting: 2 s at 1 kHz (12 cycles on the simulated bus)
-  bool step();    // one node cycle; false once the run has ended (then every joint is disabled or stopped)
+  ControlSession(closedloop::ClosedLoop& loop, const ControlOptions& options);
+  // One node cycle; false once the run has ended: its duration run (every joint disabled), the
+  // law finished (the same), or the node stopped every joint (its stop on its way to the boards:
+  // over CAN it reaches them in this cycle, on the ideal bus with its delay).
+  bool step();
   void finish();  // ends a run early: every joint disabled (motor off, brake on)
+  // After the run ended: one more node cycle of the simulated world, the node stopped or
+  // finished (it sends nothing but what its phase sends); to watch the safe reaction.
+  void coast();
+  // After a stop: the node's recovery (node::NodeCore::restart: every joint reset, started again
+  // over the next cycles) and the run goes on; false (nothing done) if the node has not stopped.
+  bool restart();
   bool done() const { return done_; }
   ControlResult result() const;
-  const node::NodeCore& node() const { return core_; }
+  const node::NodeCore& node() const { return loop_.node(); }
 
  private:
-  void exchange(const node::NodeCore::Output& out);  // the node's frames to the boards, one cycle of ticks
   closedloop::ClosedLoop& loop_;
-  node::ControlLaw& law_;
   ControlOptions options_;
-  node::NodeCore core_;
-  std::vector<protocol::CanFrame> back_;  // the boards' frames for the next node cycle (capacity fixed at construction)
   std::uint64_t cycles_limit_ = 0;
   double period_s_;
-  bool done_ = false, started_ = false, completed_ = false, start_timed_out_ = false;
+  bool done_ = false, started_ = false, completed_ = false;
   std::chrono::steady_clock::time_point next_;
 };
 

@@ -30,7 +30,9 @@
 // 3 cycles of its last state), or a
 // failed gbar, makes it order every joint to a safe stop (control frame kStop) and go quiet.
 // From theta sampled to u applied this is again ~1.5 node cycles on average (1 ms + hold).
-// The node's side is flex/node/node_core.hpp, the same code `flexctl node` runs on SocketCAN.
+// The node's side is flex/node/node_core.hpp, the same code `flexctl node` runs on SocketCAN; its
+// law is the impedance law on params() or a given one (ClosedLoopOptions::law): api::RobotSession's
+// simulated robot is this loop, and flexctl sim's scenarios run on it through the session.
 //
 // At its start-up (either transport) the simulated node configures its boards as flexctl node does (every board's
 // parameter set written (board_params: the torque loop and the supervision limits), its
@@ -44,6 +46,7 @@
 // virtual-robot` puts this behind a SocketCAN interface.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -126,6 +129,11 @@ struct ClosedLoopOptions {
   // saved, if any. Empty: the boards keep nothing (a save is refused).
   std::function<fw::ParamsStorage*(int joint, TorqueLoopParams& params)> board_storage;
   FaultPlan faults;  // checked at construction: every joint it names exists
+  // The simulated node's control law (outliving the loop; api::RobotSession's run). Null: the
+  // impedance law (control::compute) on params(), its data controller(). A given law that fails
+  // at the start-up throws nothing: the boards stay disabled, their brakes on, started() is
+  // false and the node's stats say why.
+  node::ControlLaw* law = nullptr;
   // Each board's identity at its power-up (the image its flash starts); empty:
   // virtual_board_identity.
   std::function<fw::BoardIdentity(int joint)> board_identity;
@@ -149,6 +157,8 @@ struct Energy {
 class ClosedLoop {
  public:
   ClosedLoop(const robot::Robot& robot, control::ImpedanceParams params, ClosedLoopOptions options);
+  ClosedLoop(const ClosedLoop&) = delete;  // its law refers to its own parameters and data
+  ClosedLoop& operator=(const ClosedLoop&) = delete;
 
   // At rest in the static equilibrium of motor position theta: q = qbar(theta), the springs carry
   // gravity, the boards' filters primed, u = gbar(theta) in flight.
@@ -170,6 +180,20 @@ class ClosedLoop {
   // current theta: call after cycle()).
   Energy energy();
   bool faulted() const { return faulted_; }
+  // The node's law from its next cycle (null: the impedance law on params()); a reset_at_rest after
+  // it starts the robot up under it.
+  void set_law(node::ControlLaw* law) { options_.law = law; }
+  // The node's law: ClosedLoopOptions::law, or the impedance law on params().
+  const node::ControlLaw& law() const {
+    if (options_.law != nullptr) return *options_.law;
+    return builtin_law_;
+  }
+  // The start-up ended with every joint enabled (false only with a given law that failed it).
+  bool started() const { return started_; }
+  // Ends the node's run: its next cycle disables every joint (node::NodeCore::finish) instead of
+  // computing u; after cycles_to_deliver() cycles every board has the disable.
+  void finish() { finishing_ = true; }
+  int cycles_to_deliver() const { return options_.can_bus ? 1 : std::max(options_.transport_delay_cycles, 1); }
 
   // The boards, the bus (can_bus), what the node saw (faults: ClosedLoopOptions::faults).
   const fw::JointApp& board(int joint) const { return apps_.at(static_cast<std::size_t>(joint - 1)); }
@@ -225,7 +249,8 @@ class ClosedLoop {
   int ticks_per_cycle_ = 3;
   double tick_s_ = 1.0 / 3000.0;
   model::VectorJ u_applied_, desired_inertia_;
-  bool faulted_ = false;
+  bool faulted_ = false, started_ = false, finishing_ = false;
+  node::ImpedanceLaw builtin_law_;  // on params_ and controller_ (ClosedLoopOptions::law)
   // The node's frames of the last cycles, on their way to the boards (one slot a cycle, cycle %
   // size; on the ideal bus max(transport_delay_cycles, 1) slots), and the boards' frames for the
   // node's next cycle (ideal bus; a full queue drops and counts: ideal_bus_dropped()).

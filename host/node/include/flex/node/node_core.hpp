@@ -106,6 +106,7 @@ class NodeCore {
   const model::VectorJ& theta() const { return theta_; }          // as last reported (wire formats)
   const model::VectorJ& theta_dot() const { return theta_dot_; }
   const model::VectorJ& tau() const { return tau_; }
+  const model::VectorJ& u() const { return u_; }  // the law's last u (Nm)
   bool all_reported() const;  // every joint has reported a state since the start (or restart)
   int configuration_answers_awaited() const { return phase_ == NodePhase::kConfiguring ? configurator_.awaiting() : 0; }
   protocol::JointState joint_state(int j) const { return joint_state_[j]; }  // j: 0-based, as last reported

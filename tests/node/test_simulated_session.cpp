@@ -1,0 +1,119 @@
+// The simulated robot behind the session (api/robot_session.hpp) as flexctl sim's scenarios use it:
+// a run under the simulation's own law is the closed loop itself, cycle for cycle, on both
+// transports; after a stop the world runs on (coast) and restart() is the node's recovery; the
+// options the session cannot honour are refused.
+#include <catch2/catch.hpp>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+#include "flex/api/robot_session.hpp"
+#include "flex/robot/controller_setup.hpp"
+
+using namespace flex;
+
+namespace {
+
+const robot::Robot& lwr7() {
+  static const robot::Robot r = robot::load_robot();
+  return r;
+}
+
+bool same_bits(const model::VectorJ& a, const model::VectorJ& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+api::ControlOptions unlimited() {
+  api::ControlOptions o;
+  o.duration_s = std::numeric_limits<double>::infinity();
+  return o;
+}
+
+bool every_board_in(const closedloop::ClosedLoop& loop, protocol::JointState s) {
+  for (int j = 1; j <= lwr7().model.n; ++j) {
+    if (loop.board(j).state() != s) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("simulated session: a run under the simulation's own law is the closed loop itself, cycle for cycle", "[robot-api][sim]") {
+  const robot::Robot& robot = lwr7();
+  model::VectorJ rest = robot::equilibrium(robot.config);
+  rest[1] += 0.03;  // off the set point: the arm moves
+  rest[4] -= 0.04;
+  struct Transport {
+    const char* name;
+    bool can_bus;
+    int delay;
+  };
+  for (const Transport t : {Transport{"can", true, 1}, Transport{"direct", false, 1}, Transport{"direct, delay 2", false, 2}}) {
+    INFO(t.name);
+    closedloop::ClosedLoopOptions o;
+    o.can_bus = t.can_bus;
+    o.transport_delay_cycles = t.delay;
+    const control::ImpedanceParams params = robot::impedance_params(robot);
+    closedloop::ClosedLoop bare(robot, params, o);
+    bare.reset_at_rest(rest);
+    auto arm = api::RobotSession::simulated(robot, api::SimulationOptions{o, params, rest});
+    const auto run = arm->start(unlimited());
+    const closedloop::ClosedLoop& loop = arm->simulation();
+    REQUIRE(same_bits(loop.plant().state().theta, rest));
+    bool moved = false;
+    for (int c = 0; c < 400; ++c) {
+      REQUIRE(run->step());
+      bare.cycle();
+      REQUIRE(same_bits(loop.plant().state().q, bare.plant().state().q));
+      REQUIRE(same_bits(loop.plant().state().theta, bare.plant().state().theta));
+      REQUIRE(same_bits(loop.command(), bare.command()));
+      moved = moved || (loop.plant().state().theta - rest).norm() > 1e-3;
+    }
+    CHECK(moved);
+    CHECK(loop.node_stats().cycles == bare.node_stats().cycles);
+    CHECK(loop.node_counts().accepted == bare.node_counts().accepted);
+  }
+}
+
+TEST_CASE("simulated session: after a stop the world runs on (coast) and restart() starts the node again", "[robot-api][sim]") {
+  const robot::Robot& robot = lwr7();
+  constexpr int kJoint = 3;
+  api::SimulationOptions o = api::simulated_can_bus();
+  o.loop.faults.joint_silent.push_back({kJoint, {0.1, 0.12}});  // 20 cycles without joint 3's state
+  auto arm = api::RobotSession::simulated(robot, o);
+  const auto run = arm->start(unlimited());
+  CHECK_FALSE(run->restart());  // nothing to recover from while it runs
+  int steps = 0;
+  while (run->step()) ++steps;
+  CHECK(steps >= 100);
+  CHECK(steps <= 104);  // two states missing in a row (node_core.hpp), from the window's start
+  const api::ControlResult stopped = run->result();
+  CHECK(stopped.started);
+  CHECK_FALSE(stopped.completed);
+  CHECK(stopped.stop_reason == node::StopReason::kMissingStates);
+  CHECK(stopped.stopped_for_joint == kJoint);
+  CHECK(stopped.reason == api::stop_text(node::StopReason::kMissingStates, kJoint));
+  const closedloop::ClosedLoop& loop = arm->simulation();
+  const double t_stop_s = loop.time_s();
+  for (int c = 0; c < 100; ++c) run->coast();  // the safe reaction, past the silence
+  CHECK(loop.time_s() == Approx(t_stop_s + 0.1).margin(1e-9));
+  CHECK_FALSE(every_board_in(loop, protocol::JointState::kEnabled));
+  CHECK_FALSE(run->step());  // the run ended: step() does nothing more
+  REQUIRE(run->restart());
+  for (int c = 0; c < 300; ++c) REQUIRE(run->step());
+  CHECK(arm->simulation().node().phase() == node::NodePhase::kRunning);
+  CHECK(every_board_in(arm->simulation(), protocol::JointState::kEnabled));
+  run->finish();
+  CHECK(run->result().completed);
+  CHECK(every_board_in(arm->simulation(), protocol::JointState::kReady));
+  CHECK_FALSE(run->restart());  // a finished run is not a stop to recover from
+}
+
+TEST_CASE("simulated session: a duration without end runs until finish(), and an external node is refused", "[robot-api][sim]") {
+  CHECK(api::running_cycles(std::numeric_limits<double>::infinity(), 1e-3) == std::numeric_limits<std::uint64_t>::max());
+  CHECK(api::running_cycles(2.0, 1e-3) == 2000);
+  CHECK(api::running_cycles(0.0, 1e-3) == 0);
+  api::SimulationOptions o = api::simulated_can_bus();
+  o.loop.external_node = true;
+  CHECK_THROWS_AS(api::RobotSession::simulated(lwr7(), o), std::invalid_argument);
+}
