@@ -63,7 +63,7 @@ target_include_directories(flex_boards PUBLIC boards/include)
 target_link_libraries(flex_boards PUBLIC flex_node flex_common flex_firmware flex_hal_sim PRIVATE flex_io)
 flex_warnings(flex_boards)
 
-add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/plant_side.cpp closedloop/src/virtual_board_flash.cpp)
+add_library(flex_closedloop STATIC closedloop/src/closed_loop.cpp closedloop/src/joint_boards.cpp closedloop/src/plant_side.cpp closedloop/src/virtual_board_flash.cpp)
 target_include_directories(flex_closedloop PUBLIC closedloop/include)
 target_link_libraries(flex_closedloop PUBLIC flex_robot flex_firmware flex_control flex_node flex_hal_sim PRIVATE flex_boards)
 flex_warnings(flex_closedloop)

@@ -18,6 +18,7 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
       params_(std::move(params)),
       options_(options),
       plant_side_(robot, options_),
+      boards_(robot, options_),
       controller_(robot.model),
       builtin_law_(robot.model, params_, controller_) {
   const int n = robot.model.n;
@@ -45,7 +46,6 @@ ClosedLoop::ClosedLoop(const robot::Robot& robot, control::ImpedanceParams param
   if (!options_.torque_feedback) {
     for (int i = 0; i < n; ++i) desired_inertia_[i] = robot.config.joints[static_cast<std::size_t>(i)].torque_loop.motor_inertia_kgm2;
   }
-  u_applied_.setZero(n);
   for (const auto* windows : {&options_.faults.joint_silent, &options_.faults.bus_off}) {
     for (const JointWindow& w : *windows) {
       if (w.joint < 1 || w.joint > n) {
@@ -77,9 +77,9 @@ void ClosedLoop::apply_fault_plan(double t0_s) {
   bool node_silent = false;
   for (const TimeWindow& w : plan.node_silent) node_silent = node_silent || covers(w, t0_s, tick_s_);
   node_->set_silent(node_silent);
-  joint_silent_.assign(joint_silent_.size(), false);
+  boards_.clear_silences();
   for (const JointWindow& w : plan.joint_silent) {
-    if (covers(w.window, t0_s, tick_s_)) joint_silent_.at(static_cast<std::size_t>(w.joint - 1)) = true;
+    if (covers(w.window, t0_s, tick_s_)) boards_.set_silent(w.joint - 1, true);
   }
   if (!bus_ || plan.bus_bursts.empty()) return;
   double loss = options_.bus.loss_probability, corruption = options_.bus.corruption_probability;
@@ -92,46 +92,13 @@ void ClosedLoop::apply_fault_plan(double t0_s) {
   bus_->set_fault_probabilities(loss, corruption);
 }
 
-bool ClosedLoop::bus_off(int j, double t_s) const {
-  for (const JointWindow& w : options_.faults.bus_off) {
-    if (w.joint == j + 1 && t_s >= w.window.from_s && t_s < w.window.until_s) return true;
-  }
-  return false;
-}
-
 void ClosedLoop::send_control(protocol::ControlCommand command, int target) {
   if (!node_ || !node_->send_control(command, target)) {
     throw std::logic_error("closed loop: no simulated node, or its control queue is full");
   }
 }
 
-fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
-                                const ClosedLoopOptions& options) {
-  robot::BoardOptions b;
-  b.classic = !options.bus.fd;
-  b.torque_feedback = options.torque_feedback;
-  b.brake_engage_s = options.brake_engage_s;
-  // The tick of every node cycle the state goes out in: over CAN the second (its frames cross the
-  // bus before the node's next cycle), on the ideal bus the last (the freshest theta the node's
-  // next cycle can have). The start-up ends with the tick that takes the enable (delivery_tick):
-  // over CAN and without delay one tick into a cycle, else at a cycle's end.
-  const bool ends_on_cycle = !options.can_bus && options.transport_delay_cycles > 0;
-  b.state_phase_ticks = options.can_bus ? 3 : ends_on_cycle ? 0 : 1;
-  return robot::board_config(robot, j, params.torque_rate_limit_Nm_per_s, b);
-}
-
-void ClosedLoop::power_up_board(int joint) {
-  fw::JointAppConfig c = board_config(robot_, joint - 1, params_, options_);
-  if (options_.board_storage) c.storage = options_.board_storage(joint, c.params);
-  if (options_.board_identity) c.identity = options_.board_identity(joint);
-  if (!fw::JointApp::create(c, apps_.at(static_cast<std::size_t>(joint - 1)))) {
-    throw std::invalid_argument("closed loop: joint " + std::to_string(joint) + ": the board refuses the set its flash holds");
-  }
-}
-
-void ClosedLoop::reset_board(int joint) {
-  power_up_board(joint);
-}
+void ClosedLoop::reset_board(int joint) { boards_.power_up(joint, params_); }
 
 void ClosedLoop::start_boards() {
   const int n = robot_.model.n;
@@ -139,8 +106,7 @@ void ClosedLoop::start_boards() {
     throw std::invalid_argument("closed loop: the protocol carries at most " + std::to_string(protocol::kMaxJoints) + " joints");
   }
   if (options_.can_bus) bus_ = std::make_unique<hal::sim::SimBus>(options_.bus, n + 1);
-  apps_.assign(static_cast<std::size_t>(n), fw::JointApp{});
-  for (int j = 1; j <= n; ++j) power_up_board(j);
+  boards_.power_up_all(params_);
   node::NodeCoreOptions node_options{n, options_.bus.fd};
   node_options.configure_boards = !options_.external_node;
   node_options.board_params.joints = n;
@@ -148,8 +114,6 @@ void ClosedLoop::start_boards() {
   node_ = std::make_unique<node::NodeCore>(node_options);
   node_->set_period(1.0 / robot_.config.node_rate_hz);  // the law's RobotState::time_s
   finishing_ = false;
-  joint_silent_.assign(static_cast<std::size_t>(n), false);
-  board_held_.assign(static_cast<std::size_t>(n), false);
   // The node's frames in flight (see delivery_tick): over CAN the bus carries them (the
   // start-up's reach the boards at once); on the ideal bus they take transport_delay_cycles, the
   // start-up's too.
@@ -170,7 +134,6 @@ void ClosedLoop::start_boards() {
 }
 
 void ClosedLoop::start_up(int delay) {
-  const int n = robot_.model.n;
   // Start-up, outside the clock, as on a real bus (the node's configuring and starting phases):
   // the node writes every board's set and reads its CRC back, one request per joint and cycle;
   // then its heartbeat and an idle command take the boards from boot to ready; in three ticks
@@ -185,15 +148,11 @@ void ClosedLoop::start_up(int delay) {
     }
   };
   plant_side_.begin_tick();  // the springs' torque at rest, for every tick of the start-up
-  fw::JointOutputs out;
   const auto tick_boards = [&](const protocol::CanFrame* frames, int count, std::vector<protocol::CanFrame>* sent) {
-    for (int j = 0; j < n; ++j) {
-      const fw::JointInputs in = plant_side_.inputs_at_rest(j);
-      if (board_tap_) board_tap_(j + 1, in, frames, count);
-      apps_[static_cast<std::size_t>(j)].tick(frames, count, in, out);
-      log(out.frames, out.frame_count);
-      if (sent != nullptr) sent->insert(sent->end(), out.frames, out.frames + out.frame_count);
-    }
+    boards_.tick_at_rest(plant_side_, frames, count, [&](const protocol::CanFrame& f) {
+      log(&f, 1);
+      if (sent != nullptr) sent->push_back(f);
+    });
   };
   controller_ = control::ControllerData(robot_.model);
   node_cycles_ = 0;
@@ -240,12 +199,8 @@ void ClosedLoop::start_up(int delay) {
       deliver_to_node(f);
     }
   }
-  for (int j = 0; j < n; ++j) {
-    if (apps_[static_cast<std::size_t>(j)].state() != protocol::JointState::kEnabled) {
-      throw std::runtime_error("closed loop: a board did not enable at start-up");
-    }
-  }
-  u_applied_ = node_->u();
+  if (!boards_.all_enabled()) throw std::runtime_error("closed loop: a board did not enable at start-up");
+  boards_.command() = node_->u();  // in flight: what every board applies from its first tick
   plant_side_.release_brakes();
   started_ = true;
 }
@@ -305,8 +260,8 @@ void ClosedLoop::bus_cycle() {
     const double t_s = t0 + k * tick_s_;
     bus_->run_until(t_s);
     protocol::CanFrame board_rx[hal::sim::SimBus::kQueueDepth];
-    board_tick(
-        t_s,
+    boards_.tick(
+        plant_side_, t_s,
         [&](int j, const protocol::CanFrame*& frames) {
           frames = board_rx;
           return bus_->receive(j + 1, t_s, board_rx, hal::sim::SimBus::kQueueDepth);
@@ -320,8 +275,8 @@ int ClosedLoop::external_tick(const protocol::CanFrame* rx, int count, protocol:
   int sent = 0;
   const double t_s = time_s();
   apply_fault_plan(t_s);  // per tick: the real node's cycles are outside
-  board_tick(
-      t_s,
+  boards_.tick(
+      plant_side_, t_s,
       [&](int, const protocol::CanFrame*& frames) {
         frames = rx;
         return count;
@@ -331,28 +286,6 @@ int ClosedLoop::external_tick(const protocol::CanFrame* rx, int count, protocol:
       });
   ++external_ticks_;
   return sent;
-}
-
-template <typename Source, typename Sink>
-void ClosedLoop::board_tick(double t_s, Source&& source, Sink&& sink) {
-  const int n = robot_.model.n;
-  plant_side_.begin_tick();
-  for (int j = 0; j < n; ++j) {
-    const auto js = static_cast<std::size_t>(j);
-    fw::JointInputs in = plant_side_.inputs(j, t_s);
-    const bool off = bus_off(j, t_s);
-    in.bus_off = off;
-    const protocol::CanFrame* frames = nullptr;
-    int count = source(j, frames);
-    if (off) count = 0;  // what arrived is lost to a bus-off controller
-    if (board_tap_) board_tap_(j + 1, in, frames, count);
-    const fw::JointOutputs out = apps_[js].tick(frames, count, in);
-    plant_side_.drive(j, out.motor_torque_Nm.to_double(), out.brake, t_s);
-    u_applied_[j] = apps_[js].command_Nm().to_double();
-    if (joint_silent_[js] || board_held_[js] || off) continue;
-    for (int i = 0; i < out.frame_count; ++i) sink(j, out.frames[i]);
-  }
-  plant_side_.advance();
 }
 
 void ClosedLoop::cycle() {
@@ -375,8 +308,8 @@ void ClosedLoop::ideal_cycle() {
   faulted_ = node_->stats().stopped;
   const node::NodeCore::Output& due = outbox(cycle + 1);  // delivery_tick
   for (int k = 0; k < ticks_per_cycle_; ++k) {
-    board_tick(
-        t0 + k * tick_s_,
+    boards_.tick(
+        plant_side_, t0 + k * tick_s_,
         [&](int, const protocol::CanFrame*& frames) {
           frames = due.frames;
           return k == delivery_tick() ? due.count : 0;

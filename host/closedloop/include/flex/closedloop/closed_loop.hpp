@@ -60,6 +60,7 @@
 #include "flex/node/node_core.hpp"
 #include "flex/robot/board_setup.hpp"
 #include "flex/robot/robot.hpp"
+#include "flex/closedloop/joint_boards.hpp"
 #include "flex/closedloop/plant_side.hpp"
 #include "flex/sim/plant.hpp"
 
@@ -142,11 +143,6 @@ struct ClosedLoopOptions {
 // What the node saw on the bus (either transport).
 using NodeBusStats = node::NodeStats;
 
-// The joint-board application's configuration of joint index j (0-based) in this loop
-// (robot::board_config with the loop's bus format, torque feedback, brake and state phase).
-// Throws std::invalid_argument if the board refuses it.
-fw::JointAppConfig board_config(const robot::Robot& robot, int j, const control::ImpedanceParams& params,
-                                const ClosedLoopOptions& options);
 
 // The storage function (15) of the closed loop, split into its parts (J).
 struct Energy {
@@ -175,7 +171,7 @@ class ClosedLoop {
   sim::Plant& plant() { return plant_side_.plant(); }
   const control::ControllerData& controller() const { return controller_; }
   const model::VectorJ& motor_torque() const { return plant_side_.motor_torque(); }
-  const model::VectorJ& command() const { return u_applied_; }
+  const model::VectorJ& command() const { return boards_.command(); }
   // V of (15) at the current state (uses the controller's last evaluation of its potential at the
   // current theta: call after cycle()).
   Energy energy();
@@ -196,7 +192,7 @@ class ClosedLoop {
   int cycles_to_deliver() const { return options_.can_bus ? 1 : std::max(options_.transport_delay_cycles, 1); }
 
   // The boards, the bus (can_bus), what the node saw (faults: ClosedLoopOptions::faults).
-  const fw::JointApp& board(int joint) const { return apps_.at(static_cast<std::size_t>(joint - 1)); }
+  const fw::JointApp& board(int joint) const { return boards_.board(joint); }
   const hal::sim::SimBus& bus() const { return sim_bus(); }
   hal::sim::SimBus& bus() { return sim_bus(); }  // its monitors
   const NodeBusStats& node_stats() const { return node_->stats(); }
@@ -206,7 +202,7 @@ class ClosedLoop {
   const protocol::FrameCounts& node_counts() const { return node_->counts(); }
   // The board's application is not running (its bootloader has the bus, VirtualBoardFlash): it
   // sends nothing until released.
-  void hold_board_silent(int joint, bool held) { board_held_.at(static_cast<std::size_t>(joint - 1)) = held; }
+  void hold_board_silent(int joint, bool held) { boards_.hold_silent(joint, held); }
   // The board of joint powers up again (its configuration, storage and identity
   // asked for anew; boot state, brake on), as after a reset into a new image.
   void reset_board(int joint);
@@ -221,20 +217,16 @@ class ClosedLoop {
   int ticks_per_cycle() const { return ticks_per_cycle_; }
   // Called for every board tick with the board's inputs and the frames it got
   // before it runs (recording bit-exact vectors for the firmware tests); empty: none.
-  using BoardTap = std::function<void(int joint, const fw::JointInputs& in, const protocol::CanFrame* frames, int count)>;
-  void set_board_tap(BoardTap tap) { board_tap_ = std::move(tap); }
+  using BoardTap = JointBoards::Tap;
+  void set_board_tap(BoardTap tap) { boards_.set_tap(std::move(tap)); }
   double tick_s() const { return tick_s_; }
 
  private:
   void bus_cycle();
-  template <typename Source, typename Sink>
-  void board_tick(double t_s, Source&& source, Sink&& sink);
   void start_boards();
   void start_up(int delay);  // configuring, starting, enabled: outside the clock
-  void power_up_board(int joint);
   void node_cycle(const protocol::CanFrame* rx, int count, node::NodeCore::Output& out);
   void apply_fault_plan(double t0_s);  // the cycle's silences and the bus's probabilities
-  bool bus_off(int j, double t_s) const;
   void ideal_cycle();
   node::NodeCore::Output& outbox(std::uint64_t cycle);  // the node's frames of that cycle, in flight
   int delivery_tick() const;  // the tick of a cycle the node's due frames reach the boards in
@@ -245,10 +237,11 @@ class ClosedLoop {
   control::ImpedanceParams params_;
   ClosedLoopOptions options_;
   PlantSide plant_side_;
+  JointBoards boards_;
   control::ControllerData controller_;
   int ticks_per_cycle_ = 3;
   double tick_s_ = 1.0 / 3000.0;
-  model::VectorJ u_applied_, desired_inertia_;
+  model::VectorJ desired_inertia_;
   bool faulted_ = false, started_ = false, finishing_ = false;
   node::ImpedanceLaw builtin_law_;  // on params_ and controller_ (ClosedLoopOptions::law)
   // The node's frames of the last cycles, on their way to the boards (one slot a cycle, cycle %
@@ -258,12 +251,9 @@ class ClosedLoop {
   std::vector<protocol::CanFrame> to_node_;
   std::uint64_t ideal_bus_dropped_ = 0;
   std::unique_ptr<hal::sim::SimBus> bus_;  // can_bus mode
-  std::vector<fw::JointApp> apps_;
   std::unique_ptr<node::NodeCore> node_;
-  std::vector<bool> joint_silent_, board_held_;
   std::uint64_t external_ticks_ = 0;
   std::uint64_t node_cycles_ = 0;  // since the power-up (node_params_monitor)
-  BoardTap board_tap_;
 };
 
 }  // namespace flex::closedloop
