@@ -80,8 +80,9 @@ class Simulation {
     control_ = session_->start(law_, options);
   }
 
-  // Up to `cycles` node cycles (start-up included); false once the run has ended. Between chunks
-  // of cycles it takes the GIL back to see a signal (Ctrl-C raises KeyboardInterrupt there).
+  // Up to `cycles` node cycles (the start-up was done at construction); false once the run has
+  // ended. Between chunks of cycles it takes the GIL back to see a signal (Ctrl-C raises
+  // KeyboardInterrupt there).
   bool step(std::int64_t cycles) {
     if (cycles < 0) throw py::value_error("cycles: " + std::to_string(cycles) + ", not >= 0");
     constexpr std::int64_t kChunk = 100;  // 0.1 s of robot time at 1 kHz: a few ms of CPU

@@ -1,10 +1,13 @@
 // The simulated robot behind the session (api/robot_session.hpp) as flexctl sim's scenarios use it:
 // a run under the simulation's own law is the closed loop itself, cycle for cycle, on both
-// transports; after a stop the world runs on (coast) and restart() is the node's recovery; the
+// transports; every run starts afresh, and a law given from outside runs as the built-in one;
+// after a stop the world runs on (coast) and restart() is the node's recovery; a law that gives no
+// u at the start-up enables nothing; finish() disables every joint whatever the bus's delay; the
 // options the session cannot honour are refused.
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 #include "flex/api/robot_session.hpp"
@@ -75,6 +78,79 @@ TEST_CASE("simulated session: a run under the simulation's own law is the closed
   }
 }
 
+TEST_CASE("simulated session: every run starts afresh, and a given law runs as the built-in one", "[robot-api][sim]") {
+  const robot::Robot& robot = lwr7();
+  closedloop::ClosedLoopOptions o;
+  o.can_bus = true;  // the modeled sensors' noise: a run that does not start afresh drifts from a fresh loop
+  const control::ImpedanceParams params = robot::impedance_params(robot);
+  auto arm = api::RobotSession::simulated(robot, api::SimulationOptions{o, params, std::nullopt});
+  {
+    const auto first = arm->start(unlimited());
+    arm->simulation().params().desired_position_m.z() -= 0.01;  // retuned in the first run only
+    for (int c = 0; c < 200; ++c) REQUIRE(first->step());
+  }
+  closedloop::ClosedLoop bare(robot, params, o);
+  const auto second = arm->start(unlimited());
+  for (int c = 0; c < 300; ++c) {
+    REQUIRE(second->step());
+    bare.cycle();
+    REQUIRE(same_bits(arm->simulation().plant().state().q, bare.plant().state().q));
+  }
+  // The same law given from outside (node::ImpedanceLaw on the same parameters): the same run.
+  auto other = api::RobotSession::simulated(robot, api::SimulationOptions{o, params, std::nullopt});
+  control::ControllerData data(robot.model);
+  node::ImpedanceLaw law(robot.model, other->simulation().params(), data);
+  const auto given = other->start(law, unlimited());
+  closedloop::ClosedLoop reference(robot, params, o);
+  for (int c = 0; c < 300; ++c) {
+    REQUIRE(given->step());
+    reference.cycle();
+    REQUIRE(same_bits(other->simulation().plant().state().q, reference.plant().state().q));
+    REQUIRE(same_bits(other->simulation().command(), reference.command()));
+  }
+}
+
+TEST_CASE("simulated session: a law that never gives u at the start-up enables nothing, ever", "[robot-api][sim]") {
+  struct NoAnswer final : node::ControlLaw {
+    int calls = 0;
+    node::LawStatus compute(const node::RobotState&, model::VectorJ&) override {
+      ++calls;
+      return node::LawStatus::kFailed;
+    }
+  };
+  const robot::Robot& robot = lwr7();
+  auto arm = api::RobotSession::simulated(robot);
+  NoAnswer law;
+  const auto run = arm->start(law, unlimited());  // throws nothing
+  CHECK(law.calls > 0);
+  CHECK(run->done());
+  CHECK_FALSE(run->step());
+  const api::ControlResult r = run->result();
+  CHECK_FALSE(r.started);
+  CHECK(r.reason == "the start-up did not end: the law gave no u for the boards to enable on");
+  const model::VectorJ theta = arm->simulation().plant().state().theta;
+  const int calls = law.calls;
+  for (int c = 0; c < 100; ++c) run->coast();
+  CHECK(law.calls == calls);  // the node ended: the law is not asked again
+  for (int j = 1; j <= robot.model.n; ++j) CHECK(arm->simulation().board(j).state() != protocol::JointState::kEnabled);
+  CHECK((arm->simulation().plant().state().theta - theta).norm() < 1e-9);  // the brakes hold
+}
+
+TEST_CASE("simulated session: finish() disables every joint on the ideal bus with a delay too", "[robot-api][sim]") {
+  for (const int delay : {0, 1, 2, 3}) {
+    INFO("delay " << delay);
+    api::SimulationOptions o;
+    o.loop.transport_delay_cycles = delay;
+    auto arm = api::RobotSession::simulated(lwr7(), o);
+    const auto run = arm->start(unlimited());
+    for (int c = 0; c < 50; ++c) REQUIRE(run->step());
+    run->finish();
+    CHECK(run->result().completed);
+    CHECK(arm->simulation().node().phase() == node::NodePhase::kFinished);
+    CHECK(every_board_in(arm->simulation(), protocol::JointState::kReady));
+  }
+}
+
 TEST_CASE("simulated session: after a stop the world runs on (coast) and restart() starts the node again", "[robot-api][sim]") {
   const robot::Robot& robot = lwr7();
   constexpr int kJoint = 3;
@@ -97,14 +173,20 @@ TEST_CASE("simulated session: after a stop the world runs on (coast) and restart
   const double t_stop_s = loop.time_s();
   for (int c = 0; c < 100; ++c) run->coast();  // the safe reaction, past the silence
   CHECK(loop.time_s() == Approx(t_stop_s + 0.1).margin(1e-9));
-  CHECK_FALSE(every_board_in(loop, protocol::JointState::kEnabled));
+  // The node's stop taken by every board: the safe stop ran its course, the fault latched.
+  CHECK(every_board_in(loop, protocol::JointState::kFault));
+  for (int j = 1; j <= robot.model.n; ++j) CHECK(loop.board(j).fault() == protocol::FaultCode::kNodeRequest);
   CHECK_FALSE(run->step());  // the run ended: step() does nothing more
   REQUIRE(run->restart());
   for (int c = 0; c < 300; ++c) REQUIRE(run->step());
   CHECK(arm->simulation().node().phase() == node::NodePhase::kRunning);
   CHECK(every_board_in(arm->simulation(), protocol::JointState::kEnabled));
   run->finish();
-  CHECK(run->result().completed);
+  const api::ControlResult finished = run->result();
+  CHECK(finished.completed);
+  CHECK(finished.stop_reason == node::StopReason::kNone);  // the restart's run ended as asked
+  CHECK(finished.reason.empty());
+  CHECK(arm->simulation().node().phase() == node::NodePhase::kFinished);
   CHECK(every_board_in(arm->simulation(), protocol::JointState::kReady));
   CHECK_FALSE(run->restart());  // a finished run is not a stop to recover from
 }

@@ -246,7 +246,7 @@ TEST_CASE("a user's control callback through the robot API (api::RobotSession, t
   flex::api::ControlOptions o;
   o.duration_s = 10.0;
   auto session = arm->start(adapter, o);
-  for (int k = 0; k < 50; ++k) REQUIRE(session->step());  // the start-up: configured, enabled, running
+  for (int k = 0; k < 50; ++k) REQUIRE(session->step());  // running (the start-up was done by start())
   REQUIRE(session->node().phase() == flex::node::NodePhase::kRunning);
   for (const bool answer_cartesian : {false, true}) {
     cartesian = answer_cartesian;

@@ -73,12 +73,14 @@ node::LawStatus CallbackLaw::compute(const node::RobotState& state, model::Vecto
   return node::LawStatus::kOk;
 }
 
-RobotSession::RobotSession(const robot::Robot& description, const SimulationOptions& options)
+RobotSession::RobotSession(const robot::Robot& description, const SimulationOptions& options, bool simulated)
     : robot_(description), fd_(options.loop.bus.fd), params_(options.params ? *options.params : robot::node_params(description)),
       simulation_(options.loop), rest_theta_(options.rest_theta_rad) {
+  if (!simulated) return;
   if (simulation_.external_node) throw std::invalid_argument("robot session: the simulated robot's node is the session's (external_node)");
   simulation_.law = nullptr;
-  loop_ = std::make_unique<closedloop::ClosedLoop>(robot_, params_, simulation_);  // at rest, until a run starts
+  loop_ = std::make_shared<closedloop::ClosedLoop>(robot_, params_, simulation_);  // at rest, until a run starts
+  if (rest_theta_) loop_->reset_at_rest(*rest_theta_);
 }
 
 std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& description, bool fd) {
@@ -86,22 +88,20 @@ std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& descri
 }
 
 std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& description, const SimulationOptions& options) {
-  return std::unique_ptr<RobotSession>(new RobotSession(description, options));
+  return std::unique_ptr<RobotSession>(new RobotSession(description, options, true));
 }
 
 std::unique_ptr<RobotSession> RobotSession::socketcan(const robot::Robot& description, const std::string& iface,
                                                       const SocketCanOptions& options) {
   const bool fd = description.config.bus.format == "fd";
-  std::unique_ptr<RobotSession> s(new RobotSession(description, simulated_can_bus(fd)));
-  s->loop_.reset();
+  std::unique_ptr<RobotSession> s(new RobotSession(description, simulated_can_bus(fd), false));
   s->port_ = std::make_unique<hal::socketcan::SocketCanPort>(iface, hal::socketcan::PortOptions{fd, 0});
   s->can_ = options;
   return s;
 }
 
 std::unique_ptr<RobotSession> RobotSession::replay(const robot::Robot& description, const std::string& trace_path) {
-  std::unique_ptr<RobotSession> s(new RobotSession(description, simulated_can_bus(description.config.bus.format == "fd")));
-  s->loop_.reset();
+  std::unique_ptr<RobotSession> s(new RobotSession(description, simulated_can_bus(description.config.bus.format == "fd"), false));
   s->trace_ = trace::read_log_file(trace_path).frames;
   if (s->trace_.empty()) throw io::InputError(trace_path, 0, "the trace holds no frame");
   return s;
@@ -139,12 +139,18 @@ std::unique_ptr<ControlSession> RobotSession::start_run(node::ControlLaw* law, c
   if (!(options.duration_s >= 0.0) || !(options.budget_s > 0.0)) {
     throw std::invalid_argument("robot session: duration_s must be >= 0 and budget_s > 0");
   }
-  // The simulated robot at rest again, its boards powered up anew; the start-up runs the law
-  // (which may read simulation() meanwhile).
-  loop_->set_law(law);
-  loop_->reset_at_rest(rest_theta_ ? *rest_theta_ : robot::equilibrium(robot_.config));
-  ++runs_;
-  return std::make_unique<ControlSession>(*loop_, options);
+  // A fresh simulated robot (the session's parameters, the sensors' seed, no tip force, no tap)
+  // at rest at the start pose; a given law starts it up again, simulation() being the new robot
+  // meanwhile (a callback may read it).
+  if (runs_++ > 0) {
+    loop_ = std::make_shared<closedloop::ClosedLoop>(robot_, params_, simulation_);
+    if (rest_theta_ && law == nullptr) loop_->reset_at_rest(*rest_theta_);
+  }
+  if (law != nullptr) {
+    loop_->set_law(law);
+    loop_->reset_at_rest(rest_theta_ ? *rest_theta_ : robot::equilibrium(robot_.config));
+  }
+  return std::make_unique<ControlSession>(loop_, options);
 }
 
 std::unique_ptr<ControlSession> RobotSession::start(node::ControlLaw& law, const ControlOptions& options) { return start_run(&law, options); }
@@ -168,12 +174,15 @@ ControlResult RobotSession::control(const Callback& callback, const ControlOptio
   return r;
 }
 
-ControlSession::ControlSession(closedloop::ClosedLoop& loop, const ControlOptions& options)
-    : loop_(loop), options_(options), period_s_(loop.tick_s() * loop.ticks_per_cycle()), next_(std::chrono::steady_clock::now()) {
+ControlSession::ControlSession(std::shared_ptr<closedloop::ClosedLoop> loop, const ControlOptions& options)
+    : loop_(std::move(loop)), options_(options), period_s_(loop_->tick_s() * loop_->ticks_per_cycle()),
+      next_(std::chrono::steady_clock::now()) {
   cycles_limit_ = running_cycles(options.duration_s, period_s_);
-  started_ = loop_.started();
+  started_ = loop_->started();
   done_ = !started_;  // the start-up failed: nothing was enabled (result() says why)
 }
+
+ControlSession::~ControlSession() { loop_->set_law(nullptr); }
 
 bool ControlSession::step() {
   if (done_) return false;
@@ -181,13 +190,18 @@ bool ControlSession::step() {
     next_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s_));
     std::this_thread::sleep_until(next_);
   }
-  loop_.cycle();
-  const node::NodePhase phase = loop_.node().phase();
+  loop_->cycle();
+  const node::NodePhase phase = loop_->node().phase();
   if (phase == node::NodePhase::kStopped || phase == node::NodePhase::kFinished) {  // the stop went out this cycle
     done_ = true;
     return false;
   }
-  if (phase == node::NodePhase::kRunning && (loop_.node().stats().cycles >= cycles_limit_ || loop_.law().finished())) {
+  if (phase == node::NodePhase::kStarting && ++starting_cycles_ > kStartCycles) {  // a restart that does not come back
+    start_timed_out_ = true;
+    finish();
+    return false;
+  }
+  if (phase == node::NodePhase::kRunning && (loop_->node().stats().cycles >= cycles_limit_ || loop_->law().finished())) {
     finish();
     return false;
   }
@@ -196,26 +210,27 @@ bool ControlSession::step() {
 
 void ControlSession::finish() {
   if (done_) return;
-  loop_.finish();  // disable: motors off, brakes on
-  for (int k = 0; k < loop_.cycles_to_deliver(); ++k) loop_.cycle();
-  completed_ = started_;
+  loop_->finish();  // disable: motors off, brakes on
+  for (int k = 0; k < loop_->cycles_to_deliver(); ++k) loop_->cycle();
+  completed_ = started_ && !start_timed_out_;
   done_ = true;
 }
 
 void ControlSession::coast() {
   if (!done_) throw std::logic_error("control session: coast() is for after the run (step() while it runs)");
-  loop_.cycle();
+  loop_->cycle();
 }
 
 bool ControlSession::restart() {
-  if (!done_ || completed_ || !loop_.restart_node()) return false;
+  if (!done_ || completed_ || !loop_->restart_node()) return false;
   done_ = false;
+  starting_cycles_ = 0;
   return true;
 }
 
 ControlResult ControlSession::result() const {
   ControlResult r;
-  const node::NodeStats& s = loop_.node().stats();
+  const node::NodeStats& s = loop_->node().stats();
   r.started = started_;
   r.completed = completed_;
   r.stop_reason = s.stop_reason;
@@ -223,6 +238,7 @@ ControlResult ControlSession::result() const {
   if (!started_ && s.stop_reason == node::StopReason::kNone) {
     r.reason = "the start-up did not end: the law gave no u for the boards to enable on";
   }
+  if (start_timed_out_) r.reason = "the boards were not all enabled again within " + std::to_string(kStartCycles) + " node cycles of the restart";
   if (s.stop_reason != node::StopReason::kNone) {
     r.reason = stop_text(s.stop_reason, s.stopped_for_joint);
   }

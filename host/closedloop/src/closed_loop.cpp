@@ -165,7 +165,11 @@ void ClosedLoop::start_up(int delay) {
   started_ = false;
   const auto not_started = [&](const std::string& why) {
     if (options_.law == nullptr) throw std::runtime_error("closed loop: the node did not start" + why);
-    plant_side_.engage_brakes(time_s());  // the given law's failure: reported by started() and the node's stats
+    // The given law's failure, reported by started() and the node's stats: the node ends there
+    // (it never enables later), the boards stay disabled, their brakes on.
+    node::NodeCore::Output ignored;
+    if (node_->phase() != node::NodePhase::kStopped) node_->finish(ignored);
+    plant_side_.engage_brakes(time_s());
   };
   while (true) {
     const std::uint64_t cycle = node_cycles_;

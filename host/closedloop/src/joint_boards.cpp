@@ -33,6 +33,7 @@ void JointBoards::power_up_all(const control::ImpedanceParams& params) {
   for (int j = 1; j <= n; ++j) power_up(j, params);
   silent_.assign(static_cast<std::size_t>(n), false);
   held_.assign(static_cast<std::size_t>(n), false);
+  command_.setZero(n);
 }
 
 void JointBoards::power_up(int joint, const control::ImpedanceParams& params) {

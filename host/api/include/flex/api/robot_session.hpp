@@ -140,9 +140,10 @@ class RobotSession {
  public:
   // The simulated robot: fd false runs classic CAN.
   static std::unique_ptr<RobotSession> simulated(const robot::Robot& description, bool fd = true);
-  // The simulated robot as the options set it up (flexctl sim's scenarios). Throws
-  // std::invalid_argument for options the closed loop refuses, design::DesignError for a design
-  // that breaks condition (18).
+  // The simulated robot as the options set it up (flexctl sim's scenarios; options.loop.law is
+  // each run's, the given one is not used). Throws std::invalid_argument for options the closed
+  // loop refuses, design::DesignError for a design that breaks condition (18),
+  // std::runtime_error if the built-in law cannot start the robot up.
   static std::unique_ptr<RobotSession> simulated(const robot::Robot& description, const SimulationOptions& options);
   // The robot on a SocketCAN interface (vcan0, can0), in the robot file's bus format. Throws
   // std::runtime_error if the interface cannot be opened.
@@ -168,7 +169,7 @@ class RobotSession {
 
   const robot::Robot& description() const { return robot_; }
   const model::Model& model() const { return robot_.model; }
-  const control::ImpedanceParams& impedance_params() const { return params_; }  // the robot file's law
+  const control::ImpedanceParams& impedance_params() const { return params_; }  // the law's (SimulationOptions::params, else the robot file's)
   // The simulated robot: plant, boards, bus (std::logic_error on a bus or a replay).
   const closedloop::ClosedLoop& simulation() const;
   closedloop::ClosedLoop& simulation();              // the same, for a tip force between cycles
@@ -176,7 +177,7 @@ class RobotSession {
   bool replaying() const { return !trace_.empty(); }
 
  private:
-  RobotSession(const robot::Robot& description, const SimulationOptions& options);
+  RobotSession(const robot::Robot& description, const SimulationOptions& options, bool simulated);
   ControlResult run_on_bus(node::ControlLaw& law, const ControlOptions& options);
   ControlResult run_replay(node::ControlLaw& law, const ControlOptions& options);
   std::unique_ptr<ControlSession> start_run(node::ControlLaw* law, const ControlOptions& options);
@@ -185,7 +186,9 @@ class RobotSession {
   control::ImpedanceParams params_;
   closedloop::ClosedLoopOptions simulation_;
   std::optional<model::VectorJ> rest_theta_;
-  std::unique_ptr<closedloop::ClosedLoop> loop_;  // the simulated robot (at rest under the built-in law until a run starts)
+  // The simulated robot of the last run started (before the first: at rest at the start pose, its
+  // boards started under the built-in law, not stepped); a run's session shares its own.
+  std::shared_ptr<closedloop::ClosedLoop> loop_;
   std::unique_ptr<hal::socketcan::SocketCanPort> port_;  // a real interface instead
   SocketCanOptions can_;
   std::vector<trace::TraceFrame> trace_;  // a replay's recording instead
@@ -194,28 +197,35 @@ class RobotSession {
 
 class ControlSession {
  public:
-  ControlSession(closedloop::ClosedLoop& loop, const ControlOptions& options);
+  ControlSession(std::shared_ptr<closedloop::ClosedLoop> loop, const ControlOptions& options);
+  ~ControlSession();  // the loop forgets the run's law (which may end with the run)
+  ControlSession(const ControlSession&) = delete;
+  ControlSession& operator=(const ControlSession&) = delete;
+  static constexpr std::uint64_t kStartCycles = 2000;  // a restart's start-up: 2 s at 1 kHz, then the run ends
   // One node cycle; false once the run has ended: its duration run (every joint disabled), the
   // law finished (the same), or the node stopped every joint (its stop on its way to the boards:
   // over CAN it reaches them in this cycle, on the ideal bus with its delay).
   bool step();
   void finish();  // ends a run early: every joint disabled (motor off, brake on)
   // After the run ended: one more node cycle of the simulated world, the node stopped or
-  // finished (it sends nothing but what its phase sends); to watch the safe reaction.
+  // finished (it sends nothing but what its phase sends; it never enables again); to watch the
+  // safe reaction.
   void coast();
   // After a stop: the node's recovery (node::NodeCore::restart: every joint reset, started again
   // over the next cycles) and the run goes on; false (nothing done) if the node has not stopped.
+  // If the boards are not all enabled again within kStartCycles, the run ends there.
   bool restart();
   bool done() const { return done_; }
   ControlResult result() const;
-  const node::NodeCore& node() const { return loop_.node(); }
+  const node::NodeCore& node() const { return loop_->node(); }
 
  private:
-  closedloop::ClosedLoop& loop_;
+  std::shared_ptr<closedloop::ClosedLoop> loop_;
   ControlOptions options_;
   std::uint64_t cycles_limit_ = 0;
   double period_s_;
-  bool done_ = false, started_ = false, completed_ = false;
+  std::uint64_t starting_cycles_ = 0;  // since the last restart
+  bool done_ = false, started_ = false, completed_ = false, start_timed_out_ = false;
   std::chrono::steady_clock::time_point next_;
 };
 

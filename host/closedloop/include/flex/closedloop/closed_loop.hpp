@@ -132,8 +132,9 @@ struct ClosedLoopOptions {
   FaultPlan faults;  // checked at construction: every joint it names exists
   // The simulated node's control law (outliving the loop; api::RobotSession's run). Null: the
   // impedance law (control::compute) on params(), its data controller(). A given law that fails
-  // at the start-up throws nothing: the boards stay disabled, their brakes on, started() is
-  // false and the node's stats say why.
+  // at the start-up (throws, gives no number, or no u within the start-up's cycles) throws
+  // nothing: the node ends there, the boards stay disabled, their brakes on, started() is false
+  // and the node's stats say why.
   node::ControlLaw* law = nullptr;
   // Each board's identity at its power-up (the image its flash starts); empty:
   // virtual_board_identity.
@@ -157,7 +158,8 @@ class ClosedLoop {
   ClosedLoop& operator=(const ClosedLoop&) = delete;
 
   // At rest in the static equilibrium of motor position theta: q = qbar(theta), the springs carry
-  // gravity, the boards' filters primed, u = gbar(theta) in flight.
+  // gravity, the boards' filters primed, the law's first u in flight (the impedance law's:
+  // gbar(theta)), after a start-up under the node's law (started()).
   void reset_at_rest(const model::VectorJ& theta);
 
   // Advances one node cycle (joint_rate / node_rate joint ticks).

@@ -29,6 +29,8 @@ class JointBoards {
   using Tap = std::function<void(int joint, const fw::JointInputs& in, const protocol::CanFrame* frames, int count)>;
 
   JointBoards(const robot::Robot& robot, const ClosedLoopOptions& options);
+  JointBoards(const JointBoards&) = delete;  // refers to its loop's options
+  JointBoards& operator=(const JointBoards&) = delete;
 
   // Every board powered up (boot state, brake on); the loop's parameters give the torque rate limit.
   void power_up_all(const control::ImpedanceParams& params);
