@@ -3,7 +3,9 @@
 // transports; every run starts afresh, and a law given from outside runs as the built-in one;
 // after a stop the world runs on (coast) and restart() is the node's recovery; a law that gives no
 // u at the start-up enables nothing; finish() disables every joint whatever the bus's delay; the
-// options the session cannot honour are refused.
+// options the session cannot honour are refused; a restart that does not come back ends the run
+// and says so; a duration of 0 asks the law nothing; a start-up that throws leaves no law behind;
+// control() ends once a stop reached the boards.
 #include <catch2/catch.hpp>
 #include <cstring>
 #include <limits>
@@ -198,4 +200,65 @@ TEST_CASE("simulated session: a duration without end runs until finish(), and an
   api::SimulationOptions o = api::simulated_can_bus();
   o.loop.external_node = true;
   CHECK_THROWS_AS(api::RobotSession::simulated(lwr7(), o), std::invalid_argument);
+}
+
+TEST_CASE("simulated session: a restart that does not come back ends the run after kStartCycles, and says so", "[robot-api][sim]") {
+  api::SimulationOptions o = api::simulated_can_bus();
+  o.loop.faults.joint_silent.push_back({3, {0.1}});  // joint 3 silent from 0.1 s on: it never starts again
+  auto arm = api::RobotSession::simulated(lwr7(), o);
+  const auto run = arm->start(unlimited());
+  while (run->step()) {
+  }
+  REQUIRE(run->result().stop_reason == node::StopReason::kMissingStates);
+  REQUIRE(run->restart());
+  std::uint64_t steps = 1;
+  while (run->step()) ++steps;
+  CHECK(steps == api::ControlSession::kStartCycles);  // the 2000th cycle of the start-up is its last
+  const api::ControlResult r = run->result();
+  CHECK_FALSE(r.completed);
+  CHECK(r.reason == "the boards were not all enabled again within 2000 node cycles of the restart");
+}
+
+TEST_CASE("simulated session: a duration of 0 never asks the law, a start-up that throws leaves no law behind", "[robot-api][sim]") {
+  struct Counting final : node::ControlLaw {
+    int calls = 0;
+    node::LawStatus compute(const node::RobotState&, model::VectorJ& u) override {
+      ++calls;
+      u.setZero();
+      return node::LawStatus::kOk;
+    }
+  };
+  auto arm = api::RobotSession::simulated(lwr7());
+  Counting law;
+  api::ControlOptions zero;
+  zero.duration_s = 0.0;
+  const auto run = arm->start(law, zero);
+  const int at_start = law.calls;  // the start-up's
+  CHECK_FALSE(run->step());
+  CHECK(law.calls == at_start);
+  CHECK(run->result().completed);
+  CHECK(run->result().cycles == 0);
+
+  api::SimulationOptions o;
+  int power_ups = 0;
+  o.loop.bus_power_up = [&] {  // at construction, then at the run's start-up
+    if (++power_ups > 1) throw std::runtime_error("the bus failed at the second power-up");
+  };
+  auto failing = api::RobotSession::simulated(lwr7(), o);
+  Counting other;
+  CHECK_THROWS_AS(failing->start(other, unlimited()), std::runtime_error);
+  CHECK(&failing->simulation().law() != &other);
+}
+
+TEST_CASE("simulated session: control() ends after the stop reached the boards, on the ideal bus with a delay too", "[robot-api][sim]") {
+  for (const int delay : {0, 1, 2, 3}) {
+    INFO("delay " << delay);
+    api::SimulationOptions o;
+    o.loop.transport_delay_cycles = delay;
+    o.loop.faults.joint_silent.push_back({3, {0.1}});
+    auto arm = api::RobotSession::simulated(lwr7(), o);
+    const api::ControlResult r = arm->control([](const api::State& s) { return api::Command::torques(s.gravity()); }, unlimited());
+    CHECK(r.stop_reason == node::StopReason::kMissingStates);
+    for (int j = 1; j <= lwr7().model.n; ++j) CHECK(arm->simulation().board(j).state() != protocol::JointState::kEnabled);
+  }
 }

@@ -148,7 +148,12 @@ std::unique_ptr<ControlSession> RobotSession::start_run(node::ControlLaw* law, c
   }
   if (law != nullptr) {
     loop_->set_law(law);
-    loop_->reset_at_rest(rest_theta_ ? *rest_theta_ : robot::equilibrium(robot_.config));
+    try {
+      loop_->reset_at_rest(rest_theta_ ? *rest_theta_ : robot::equilibrium(robot_.config));
+    } catch (...) {
+      loop_->set_law(nullptr);  // no run holds the law: the loop must not keep it past the caller's
+      throw;
+    }
   }
   return std::make_unique<ControlSession>(loop_, options);
 }
@@ -162,6 +167,11 @@ ControlResult RobotSession::control(node::ControlLaw& law, const ControlOptions&
   if (!trace_.empty()) return run_replay(law, options);
   const std::unique_ptr<ControlSession> s = start(law, options);
   while (s->step()) {
+  }
+  // A stop ends the run in the cycle it goes out; on the ideal bus with a delay it is still on its
+  // way to the boards: let it arrive, as over CAN, before saying the run is over.
+  if (s->node().phase() == node::NodePhase::kStopped) {
+    for (int k = 1; k < simulation().cycles_to_deliver(); ++k) s->coast();
   }
   return s->result();
 }
@@ -186,6 +196,10 @@ ControlSession::~ControlSession() { loop_->set_law(nullptr); }
 
 bool ControlSession::step() {
   if (done_) return false;
+  if (loop_->node().phase() == node::NodePhase::kRunning && loop_->node().stats().cycles >= cycles_limit_) {
+    finish();  // a duration of 0: the law is never asked
+    return false;
+  }
   if (options_.real_time) {
     next_ += std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(period_s_));
     std::this_thread::sleep_until(next_);
@@ -196,7 +210,7 @@ bool ControlSession::step() {
     done_ = true;
     return false;
   }
-  if (phase == node::NodePhase::kStarting && ++starting_cycles_ > kStartCycles) {  // a restart that does not come back
+  if (phase == node::NodePhase::kStarting && ++starting_cycles_ >= kStartCycles) {  // a restart that does not come back
     start_timed_out_ = true;
     finish();
     return false;
@@ -238,10 +252,11 @@ ControlResult ControlSession::result() const {
   if (!started_ && s.stop_reason == node::StopReason::kNone) {
     r.reason = "the start-up did not end: the law gave no u for the boards to enable on";
   }
-  if (start_timed_out_) r.reason = "the boards were not all enabled again within " + std::to_string(kStartCycles) + " node cycles of the restart";
   if (s.stop_reason != node::StopReason::kNone) {
     r.reason = stop_text(s.stop_reason, s.stopped_for_joint);
   }
+  // Last: the node's stop that the restart was to recover from is still in its statistics.
+  if (start_timed_out_) r.reason = "the boards were not all enabled again within " + std::to_string(kStartCycles) + " node cycles of the restart";
   r.cycles = s.cycles;
   r.robot_time_s = static_cast<double>(s.cycles) * period_s_;
   return r;

@@ -18,7 +18,9 @@
 // bus, or the ideal one, its boards the joint-board application, the flexible-joint plant behind
 // them; `flexctl sim` runs its scenarios on it), as fast as the CPU allows or paced to real time; a
 // robot on a SocketCAN interface; a recorded trace (the law against the recording). One run's
-// state is a ControlSession: step() is one node cycle and allocates nothing.
+// state is a ControlSession: step() is one node cycle (the step that ends a run also delivers the
+// disable, ClosedLoop::cycles_to_deliver() cycles more, not paced) and allocates nothing. The
+// RobotSession must outlive its runs: the simulated robot refers to the session's robot.
 #pragma once
 
 #include <chrono>
@@ -204,7 +206,8 @@ class ControlSession {
   static constexpr std::uint64_t kStartCycles = 2000;  // a restart's start-up: 2 s at 1 kHz, then the run ends
   // One node cycle; false once the run has ended: its duration run (every joint disabled), the
   // law finished (the same), or the node stopped every joint (its stop on its way to the boards:
-  // over CAN it reaches them in this cycle, on the ideal bus with its delay).
+  // over CAN it reaches them in this cycle, on the ideal bus with its delay; control() waits
+  // for it).
   bool step();
   void finish();  // ends a run early: every joint disabled (motor off, brake on)
   // After the run ended: one more node cycle of the simulated world, the node stopped or
@@ -213,7 +216,8 @@ class ControlSession {
   void coast();
   // After a stop: the node's recovery (node::NodeCore::restart: every joint reset, started again
   // over the next cycles) and the run goes on; false (nothing done) if the node has not stopped.
-  // If the boards are not all enabled again within kStartCycles, the run ends there.
+  // If the boards are not all enabled again within kStartCycles, the run ends there (its
+  // reason says so).
   bool restart();
   bool done() const { return done_; }
   ControlResult result() const;
