@@ -79,8 +79,12 @@ RobotSession::RobotSession(const robot::Robot& description, const SimulationOpti
   if (!simulated) return;
   if (simulation_.external_node) throw std::invalid_argument("robot session: the simulated robot's node is the session's (external_node)");
   simulation_.law = nullptr;
-  loop_ = std::make_shared<closedloop::ClosedLoop>(robot_, params_, simulation_);  // at rest, until a run starts
-  if (rest_theta_) loop_->reset_at_rest(*rest_theta_);
+  build_loop(true);  // at rest, until a run starts
+}
+
+void RobotSession::build_loop(bool at_rest_pose) {
+  loop_ = std::make_shared<closedloop::ClosedLoop>(robot_, params_, simulation_);
+  if (rest_theta_ && at_rest_pose) loop_->reset_at_rest(*rest_theta_);
 }
 
 std::unique_ptr<RobotSession> RobotSession::simulated(const robot::Robot& description, bool fd) {
@@ -142,10 +146,7 @@ std::unique_ptr<ControlSession> RobotSession::start_run(node::ControlLaw* law, c
   // A fresh simulated robot (the session's parameters, the sensors' seed, no tip force, no tap)
   // at rest at the start pose; a given law starts it up again, simulation() being the new robot
   // meanwhile (a callback may read it).
-  if (runs_++ > 0) {
-    loop_ = std::make_shared<closedloop::ClosedLoop>(robot_, params_, simulation_);
-    if (rest_theta_ && law == nullptr) loop_->reset_at_rest(*rest_theta_);
-  }
+  if (runs_++ > 0) build_loop(law == nullptr);  // a given law's start-up below puts it at rest
   if (law != nullptr) {
     loop_->set_law(law);
     try {

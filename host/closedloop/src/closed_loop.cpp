@@ -242,11 +242,7 @@ void ClosedLoop::node_cycle(const protocol::CanFrame* rx, int count, node::NodeC
     node_->finish(out);
     return;
   }
-  if (options_.law != nullptr) {
-    node_->cycle(*options_.law, rx, count, out);
-  } else {
-    node_->cycle(builtin_law_, rx, count, out);
-  }
+  node_->cycle(options_.law != nullptr ? *options_.law : builtin_law_, rx, count, out);
 }
 
 void ClosedLoop::bus_cycle() {

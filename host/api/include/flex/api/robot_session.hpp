@@ -183,6 +183,9 @@ class RobotSession {
   ControlResult run_on_bus(node::ControlLaw& law, const ControlOptions& options);
   ControlResult run_replay(node::ControlLaw& law, const ControlOptions& options);
   std::unique_ptr<ControlSession> start_run(node::ControlLaw* law, const ControlOptions& options);
+  // A fresh simulated robot under the built-in law (the session's parameters and options), at
+  // rest at rest_theta_ if asked and set (else where the loop's construction puts it).
+  void build_loop(bool at_rest_pose);
   robot::Robot robot_;
   bool fd_;
   control::ImpedanceParams params_;
